@@ -1,0 +1,90 @@
+//! Tidy check: the layer rule of docs/ARCHITECTURE.md. A workspace crate may
+//! depend (normally or for builds) only on crates of strictly lower layers;
+//! control and guidance share a layer and must not depend on each other.
+//! Read from `cargo metadata`.
+
+use std::collections::BTreeMap;
+use std::process::Command;
+
+/// Layer of each workspace package, lowest first.
+fn layer(name: &str) -> Option<u32> {
+    Some(match name {
+        "quatvo-math" => 1,
+        "quatvo-geometry" => 2,
+        "quatvo-dynamics" => 3,
+        "quatvo-control" | "quatvo-guidance" => 4,
+        "quatvo-sim" => 5,
+        "quatvo-cli" | "xtask" => 6,
+        "quatvo-tests" => 7,
+        _ => return None,
+    })
+}
+
+#[test]
+fn crates_depend_only_on_lower_layers() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let packages = meta["packages"].as_array().unwrap();
+    let mut seen = BTreeMap::new();
+    let mut violations = Vec::new();
+    for pkg in packages {
+        let name = pkg["name"].as_str().unwrap();
+        let Some(own) = layer(name) else {
+            violations.push(format!(
+                "{name} has no layer: add it to this test and docs/ARCHITECTURE.md"
+            ));
+            continue;
+        };
+        seen.insert(name.to_owned(), own);
+        for dep in pkg["dependencies"].as_array().unwrap() {
+            let dep_name = dep["name"].as_str().unwrap();
+            let kind = dep["kind"].as_str().unwrap_or("normal");
+            if kind == "dev" {
+                continue;
+            }
+            if let Some(l) = layer(dep_name)
+                && l >= own
+            {
+                violations.push(format!(
+                    "{name} (layer {own}) depends on {dep_name} (layer {l})"
+                ));
+            }
+        }
+    }
+    assert!(
+        violations.is_empty(),
+        "layer violations:\n{}",
+        violations.join("\n")
+    );
+    for expected in [
+        "quatvo-math",
+        "quatvo-geometry",
+        "quatvo-dynamics",
+        "quatvo-control",
+        "quatvo-guidance",
+        "quatvo-sim",
+        "quatvo-cli",
+        "xtask",
+    ] {
+        assert!(
+            seen.contains_key(expected),
+            "{expected} is missing from the workspace"
+        );
+    }
+}
