@@ -1,0 +1,42 @@
+//! The one error type of `quatvo-geometry`.
+
+/// Why a geometric query has no ordinary answer. These are typed outcomes
+/// for degenerate or invalid input, never panics and never NaN.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum GeometryError {
+    /// The UAV is already inside the protected sphere (`d_uo ≤ r_ps`): the
+    /// VO cone does not exist (eq. 11's `asin(r_ps/d_uo)` is undefined).
+    #[error(
+        "already in conflict: separation {distance_m} m is not above the protected radius {radius_m} m"
+    )]
+    InConflict {
+        /// Current separation d_uo, m.
+        distance_m: f64,
+        /// Protected radius r_ps, m.
+        radius_m: f64,
+    },
+    /// The UAV's speed is zero, so it has no velocity direction, no s-frame
+    /// and no avoidance planes.
+    #[error("the UAV velocity is zero: no s-frame and no avoidance planes")]
+    ZeroSpeed,
+    /// An argument is NaN, infinite or out of range.
+    #[error("invalid argument `{name}`: {problem}")]
+    InvalidArgument {
+        /// The argument.
+        name: &'static str,
+        /// What is wrong with it.
+        problem: &'static str,
+    },
+}
+
+pub(crate) fn check_vec(name: &'static str, v: glam::DVec3) -> Result<(), GeometryError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(GeometryError::InvalidArgument {
+            name,
+            problem: "must be finite",
+        })
+    }
+}

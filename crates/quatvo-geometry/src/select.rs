@@ -1,0 +1,163 @@
+//! Plane selection (Algorithm 1, lines 7–15).
+//!
+//! Over the configured plane set, keep the planes whose section is an
+//! ellipse (eq. 19, `feasibleSection(δ)`) and take the velocity with the
+//! smallest |α|. Algorithm 1 leaves the empty case open ("AG needs to be
+//! extended"). quatvo extends it in two steps:
+//! 1. **Refined:** the same rule over a finer set, every 15° of δ in
+//!    (−90°, 90°] (δ and δ + 180° are the same plane);
+//! 2. **Least bad:** if still no plane is feasible, ignore eq. 19: over all
+//!    planes evaluated, the smallest |α| among real boundary crossings
+//!    (Fig. 5a/b); failing that (all Fig. 5c), the plane whose ±α_max
+//!    velocity is angularly closest to leaving the cone.
+
+use crate::cone::VoCone;
+use crate::error::{GeometryError, check_vec};
+use crate::plane::{AvoidancePlane, SFrame};
+use crate::velocity::{AvoidanceCase, PlaneSolution, check_alpha_max, solve_plane};
+use glam::DVec3;
+
+/// The refined plane set of step 1, rad: every 15° in (−90°, 90°].
+pub const REFINED_PLANES_RAD: [f64; 12] = {
+    let mut d = [0.0; 12];
+    let mut i = 0;
+    while i < 12 {
+        d[i] = (-75.0 + 15.0 * i as f64) * core::f64::consts::PI / 180.0;
+        i += 1;
+    }
+    d
+};
+
+/// The paper's plane set 𝒜𝒢 = [0, ±π/4, π/2] (Algorithm 1, line 1), rad.
+pub const PAPER_PLANES_RAD: [f64; 4] = [
+    0.0,
+    core::f64::consts::FRAC_PI_4,
+    -core::f64::consts::FRAC_PI_4,
+    core::f64::consts::FRAC_PI_2,
+];
+
+/// Where the chosen plane came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum PlaneSource {
+    /// A feasible plane of the configured set (Algorithm 1 as printed).
+    Configured,
+    /// A feasible plane of the refined set (no configured plane was feasible).
+    Refined,
+    /// No plane was feasible: the least-bad plane (see the module docs).
+    LeastBad,
+}
+
+/// The outcome of plane selection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Selection {
+    /// The chosen plane's solution (`case == Clear` when v_UAV is outside
+    /// the VO; then α = 0 and the velocity is v_UAV).
+    pub solution: PlaneSolution,
+    /// Where the plane came from.
+    pub source: PlaneSource,
+    /// How many configured planes were feasible (eq. 19).
+    pub feasible_configured: u32,
+}
+
+fn better_feasible(best: Option<PlaneSolution>, s: PlaneSolution) -> Option<PlaneSolution> {
+    match best {
+        Some(b) if b.alpha_rad.abs() <= s.alpha_rad.abs() => Some(b),
+        _ if s.section.feasible() => Some(s),
+        other => other,
+    }
+}
+
+/// Algorithm 1, lines 7–15, for one cone: the avoidance velocity over the
+/// planes `planes_rad` (δ values, rad; an empty list means the paper's set)
+/// of the s-frame `frame`, for the UAV velocity `v_uav_n` (n-frame, m/s, along
+/// `frame.x`) and the turn limit `alpha_max_rad` ∈ (0, π).
+pub fn select_avoidance(
+    cone: &VoCone,
+    frame: &SFrame,
+    v_uav_n: DVec3,
+    planes_rad: &[f64],
+    alpha_max_rad: f64,
+) -> Result<Selection, GeometryError> {
+    check_vec("v_uav_n", v_uav_n)?;
+    check_alpha_max(alpha_max_rad)?;
+    if v_uav_n == DVec3::ZERO {
+        return Err(GeometryError::ZeroSpeed);
+    }
+    if planes_rad.iter().any(|d| !d.is_finite()) {
+        return Err(GeometryError::InvalidArgument {
+            name: "planes_rad",
+            problem: "must be finite",
+        });
+    }
+    let planes = if planes_rad.is_empty() {
+        &PAPER_PLANES_RAD[..]
+    } else {
+        planes_rad
+    };
+    let solve = |delta: f64| {
+        solve_plane(
+            cone,
+            &AvoidancePlane::new(frame, delta),
+            v_uav_n,
+            alpha_max_rad,
+        )
+    };
+
+    let first = solve(planes[0])?;
+    if first.case == AvoidanceCase::Clear {
+        return Ok(Selection {
+            solution: first,
+            source: PlaneSource::Configured,
+            feasible_configured: 0,
+        });
+    }
+    // Least-bad bookkeeping over every plane evaluated.
+    let mut crossing: Option<PlaneSolution> = None;
+    let mut exit: Option<(f64, PlaneSolution)> = None;
+    let mut note = |s: PlaneSolution| {
+        if s.case == AvoidanceCase::NoIntersection {
+            let m = cone.angular_margin(s.velocity_n);
+            if exit.is_none_or(|(best, _)| m > best) {
+                exit = Some((m, s));
+            }
+        } else if crossing.is_none_or(|b| s.alpha_rad.abs() < b.alpha_rad.abs()) {
+            crossing = Some(s);
+        }
+    };
+
+    let mut best = None;
+    let mut feasible_configured = 0;
+    for (i, &delta) in planes.iter().enumerate() {
+        let s = if i == 0 { first } else { solve(delta)? };
+        feasible_configured += u32::from(s.section.feasible());
+        best = better_feasible(best, s);
+        note(s);
+    }
+    if let Some(solution) = best {
+        return Ok(Selection {
+            solution,
+            source: PlaneSource::Configured,
+            feasible_configured,
+        });
+    }
+    for &delta in &REFINED_PLANES_RAD {
+        let s = solve(delta)?;
+        best = better_feasible(best, s);
+        note(s);
+    }
+    if let Some(solution) = best {
+        return Ok(Selection {
+            solution,
+            source: PlaneSource::Refined,
+            feasible_configured,
+        });
+    }
+    let solution = crossing.or(exit.map(|(_, s)| s)).unwrap_or(first);
+    Ok(Selection {
+        solution,
+        source: PlaneSource::LeastBad,
+        feasible_configured,
+    })
+}
