@@ -29,7 +29,9 @@ pub struct VoCone {
     pub axis: DVec3,
     /// Half-angle η_vo, rad, in (0, π/2).
     pub half_angle_rad: f64,
-    /// cos η_vo.
+    /// sin η_vo = r_ps/d_uo.
+    pub sin_half_angle: f64,
+    /// cos η_vo = d_ai/d_uo.
     pub cos_half_angle: f64,
     /// UAV-to-obstacle distance d_uo, m.
     pub distance_m: f64,
@@ -41,10 +43,6 @@ pub struct VoCone {
     pub d_vo_m: f64,
     /// `r_vo = r_ps·d_ai/d_uo`, m (eq. 11).
     pub r_vo_m: f64,
-    /// Azimuth ψ_uo of the axis, rad (eq. 11).
-    pub psi_uo_rad: f64,
-    /// Elevation θ_uo of the axis, rad, positive along +z (down, NED).
-    pub theta_uo_rad: f64,
     /// Obstacle position relative to the UAV, `p_OBS − p_UAV`, n-frame, m.
     pub relative_position_m: DVec3,
     /// Axial extent of the truncated cone in velocity space (eq. 12), m/s.
@@ -89,17 +87,29 @@ impl VoCone {
             apex_m_s: v_obs_n,
             axis,
             half_angle_rad: sin_eta.asin(),
+            sin_half_angle: sin_eta,
             cos_half_angle: d_ai / d,
             distance_m: d,
             protected_radius_m: r,
             d_ai_m: d_ai,
             d_vo_m: d_vo,
             r_vo_m: r * d_ai / d,
-            psi_uo_rad: axis.y.atan2(axis.x),
-            theta_uo_rad: axis.z.clamp(-1.0, 1.0).asin(),
             relative_position_m: rel,
             truncation_m_s: d_vo,
         })
+    }
+
+    /// Azimuth ψ_uo of the axis, rad (eq. 11's spherical coordinates).
+    #[must_use]
+    pub fn psi_uo_rad(&self) -> f64 {
+        self.axis.y.atan2(self.axis.x)
+    }
+
+    /// Elevation θ_uo of the axis, rad, positive along +z (down, NED), so
+    /// that `k̂ = [cos θ cos ψ, cos θ sin ψ, sin θ]` (eq. 11).
+    #[must_use]
+    pub fn theta_uo_rad(&self) -> f64 {
+        self.axis.z.clamp(-1.0, 1.0).asin()
     }
 
     /// The same cone with another axial truncation (m/s; must be positive,

@@ -6,6 +6,9 @@
 //! the polynomial only touches zero (an exact tangency) may be missed, which
 //! is harmless for the boundary crossings this crate needs.
 
+/// Relative step size at which a root counts as converged to full precision.
+pub(crate) const FULL_PRECISION: f64 = 4.0 * f64::EPSILON;
+
 /// Up to four roots, ascending.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Roots {
@@ -81,7 +84,7 @@ pub(crate) fn real_roots(p: &[f64], lo: f64, hi: f64) -> Roots {
                 if fa == 0.0 {
                     out.push(a);
                 } else if fa * fb < 0.0 {
-                    out.push(safeguarded_newton(p, a, b, fa, fb));
+                    out.push(safeguarded_newton(p, a, b, fa, fb, FULL_PRECISION));
                 }
                 a = b;
                 fa = fb;
@@ -94,38 +97,205 @@ pub(crate) fn real_roots(p: &[f64], lo: f64, hi: f64) -> Roots {
     out
 }
 
-/// The root of `p` in `[a, b]`, where `p(a) = fa` and `p(b) = fb` have
-/// opposite signs: Newton steps, replaced by bisection whenever a step would
-/// leave the bracket.
-fn safeguarded_newton(p: &[f64], a: f64, b: f64, fa: f64, fb: f64) -> f64 {
-    // `neg` keeps the end where p < 0, `pos` the end where p > 0.
-    let (mut neg, mut pos) = if fa < 0.0 { (a, b) } else { (b, a) };
-    // Start from the regula-falsi point: on a monotone piece it is usually
-    // much closer to the root than the midpoint.
-    let mut t = a - fa * (b - a) / (fb - fa);
-    if !(t > a.min(b) && t < a.max(b)) {
-        t = 0.5 * (a + b);
+/// The sign-changing roots of `p` (degree ≤ 4, lowest coefficient first)
+/// nearest to `t0` on either side within `[lo, hi]`: `(below, above)`.
+/// `p(t0)` must not be zero. Only the two pieces next to `t0` are solved, so
+/// this is cheaper than [`real_roots`]. The roots are accurate to `rel_tol`
+/// relative (callers that polish on their own function pass a loose one).
+pub(crate) fn nearest_roots(
+    p: &[f64],
+    t0: f64,
+    lo: f64,
+    hi: f64,
+    rel_tol: f64,
+) -> (Option<f64>, Option<f64>) {
+    let mut n = p.len().min(5);
+    while n > 0 && p[n - 1] == 0.0 {
+        n -= 1;
     }
+    let p = &p[..n];
+    if n < 2 {
+        return (None, None);
+    }
+    let mut dp = [0.0; 4];
+    for i in 1..n {
+        dp[i - 1] = p[i] * i as f64;
+    }
+    let crit = if n == 5 {
+        cubic_roots(&[dp[0], dp[1], dp[2], dp[3]], lo, hi)
+    } else {
+        real_roots(&dp[..n - 1], lo, hi)
+    };
+    let f0 = eval(p, t0).0;
+    // Walk the monotone pieces outwards from t0 until the sign changes.
+    let walk = |breaks: &mut dyn Iterator<Item = f64>| {
+        let (mut a, mut fa) = (t0, f0);
+        for b in breaks {
+            let fb = eval(p, b).0;
+            if fb == 0.0 {
+                return Some(b);
+            }
+            if fa * fb < 0.0 {
+                return Some(safeguarded_newton(p, a, b, fa, fb, rel_tol));
+            }
+            a = b;
+            fa = fb;
+        }
+        None
+    };
+    let c = crit.as_slice();
+    let above = walk(
+        &mut c
+            .iter()
+            .copied()
+            .filter(|&x| x > t0)
+            .chain(core::iter::once(hi)),
+    );
+    let below = walk(
+        &mut c
+            .iter()
+            .rev()
+            .copied()
+            .filter(|&x| x < t0)
+            .chain(core::iter::once(lo)),
+    );
+    (below, above)
+}
+
+/// Real roots of the cubic `p` in `[lo, hi]`, ascending: the closed form
+/// (Cardano for one real root, the trigonometric form for three), each
+/// polished by one Newton step. A nearly vanishing leading coefficient falls
+/// back to [`real_roots`], which has no such conditioning problem.
+fn cubic_roots(p: &[f64; 4], lo: f64, hi: f64) -> Roots {
+    let scale = p.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if !(p[3].abs() > 1e-6 * scale) {
+        return real_roots(p, lo, hi);
+    }
+    let (b, c, d) = (p[2] / p[3], p[1] / p[3], p[0] / p[3]);
+    // t = x − b/3: x³ + P x + Q = 0.
+    let shift = b / 3.0;
+    let pp = c - b * shift;
+    let qq = 2.0 * shift * shift * shift - c * shift + d;
+    let disc = 0.25 * qq * qq + pp * pp * pp / 27.0;
+    let mut xs = [0.0; 3];
+    let count = if disc > 0.0 {
+        let u = (-0.5 * qq - qq.signum() * disc.sqrt()).cbrt();
+        xs[0] = if u != 0.0 { u - pp / (3.0 * u) } else { 0.0 };
+        1
+    } else {
+        let m = 2.0 * (-pp / 3.0).max(0.0).sqrt();
+        let arg = if m != 0.0 {
+            (3.0 * qq / (pp * m)).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        let phi = arg.acos() / 3.0;
+        let third = 2.0 * core::f64::consts::PI / 3.0;
+        xs = [
+            m * phi.cos(),
+            m * (phi - third).cos(),
+            m * (phi + third).cos(),
+        ];
+        3
+    };
+    let mut ts = [0.0; 3];
+    for i in 0..count {
+        let t = xs[i] - shift;
+        let (f, df) = eval(p, t);
+        ts[i] = if df != 0.0 { t - f / df } else { t };
+    }
+    let ts = &mut ts[..count];
+    ts.sort_unstable_by(f64::total_cmp);
+    let mut out = Roots::default();
+    for &t in ts.iter() {
+        if (lo..=hi).contains(&t) {
+            out.push(t);
+        }
+    }
+    out
+}
+
+/// `p`, `p'` and `p''` at `t`, by Horner's rule.
+#[inline]
+fn eval2(p: &[f64], t: f64) -> (f64, f64, f64) {
+    p.iter().rev().fold((0.0, 0.0, 0.0), |(f, d, dd), c| {
+        (f * t + c, d * t + f, dd * t + d)
+    })
+}
+
+/// The root of `p` in `[a, b]`, where `p(a) = fa` and `p(b) = fb` have
+/// opposite signs: Halley steps (cubically convergent, and far less prone
+/// than Newton's to overshoot on a steep quartic), replaced by an Illinois
+/// false-position step whenever a step would leave the shrinking bracket.
+fn safeguarded_newton(p: &[f64], a: f64, b: f64, fa: f64, fb: f64, rel_tol: f64) -> f64 {
+    // `neg` keeps the end where p < 0, `pos` the end where p > 0, with the
+    // (Illinois-scaled) values used for false position.
+    let ((mut neg, mut f_neg), (mut pos, mut f_pos)) = if fa < 0.0 {
+        ((a, fa), (b, fb))
+    } else {
+        ((b, fb), (a, fa))
+    };
+    let false_position = |neg: f64, f_neg: f64, pos: f64, f_pos: f64| {
+        let t = neg - f_neg * (pos - neg) / (f_pos - f_neg);
+        if t.is_finite() { t } else { 0.5 * (neg + pos) }
+    };
+    // Start from the root of the quadratic that matches p(a), p'(a) and p(b)
+    // (the walk starts `a` near the deepest point, where p is flat and a
+    // Newton or Halley step from `a` would crawl); fall back to false
+    // position.
+    let (_, da) = eval(p, a);
+    let h = b - a;
+    let curv = (fb - fa - da * h) / (h * h);
+    let disc = da * da - 4.0 * curv * fa;
+    let mut t = false_position(neg, f_neg, pos, f_pos);
+    if curv != 0.0 && disc >= 0.0 {
+        // Roots a + x of fa + da x + curv x², in the cancellation-free form.
+        let q = -0.5 * (da + da.signum() * disc.sqrt());
+        for x in [q / curv, if q != 0.0 { fa / q } else { f64::NAN }] {
+            let cand = a + x;
+            if cand > a.min(b) && cand < a.max(b) {
+                t = cand;
+                break;
+            }
+        }
+    }
+    let mut last_side = 0i8;
     for _ in 0..100 {
-        let (f, d) = eval(p, t);
+        let (f, d, dd) = eval2(p, t);
         if f == 0.0 {
             return t;
         }
+        // Illinois: if the same end moves twice in a row, halve the other
+        // end's value so false position cannot stagnate.
         if f < 0.0 {
             neg = t;
+            f_neg = f;
+            if last_side == -1 {
+                f_pos *= 0.5;
+            }
+            last_side = -1;
         } else {
             pos = t;
+            f_pos = f;
+            if last_side == 1 {
+                f_neg *= 0.5;
+            }
+            last_side = 1;
         }
         let (lo, hi) = if neg < pos { (neg, pos) } else { (pos, neg) };
-        let newton = t - f / d;
-        let next = if d != 0.0 && newton >= lo && newton <= hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - t).abs() <= 4.0 * f64::EPSILON * (1.0 + t.abs())
-            || hi - lo <= 4.0 * f64::EPSILON * (1.0 + t.abs())
+        let tol = rel_tol * (1.0 + t.abs());
+        // eval2's second component is p''/2.
+        let denom = d * d - f * dd;
+        let halley = t - f * d / denom;
+        // Near a critical point Halley's step is tiny but the root is far:
+        // take it only where Newton's step would fit inside the bracket.
+        let next = if f.abs() < d.abs() * (hi - lo) && denom != 0.0 && halley >= lo && halley <= hi
         {
+            halley
+        } else {
+            false_position(neg, f_neg, pos, f_pos).clamp(lo, hi)
+        };
+        if (next - t).abs() <= tol || hi - lo <= tol {
             return next;
         }
         t = next;
@@ -157,6 +327,33 @@ mod tests {
             assert!((g - w).abs() < 1e-13, "{g} vs {w}");
         }
         assert_eq!(real_roots(&p, 0.0, 1.0).as_slice().len(), 1);
+    }
+
+    #[test]
+    fn nearest_roots_match_the_full_set() {
+        // (t+1.5)(t+0.2)(t-0.3)(t-1.1) = t^4 + 0.3 t^3 - 1.75 t^2 + 0.141 t + 0.099
+        let p = [0.099, 0.141, -1.75, 0.3, 1.0];
+        let (b, a) = nearest_roots(&p, 0.0, -2.0, 2.0, FULL_PRECISION);
+        assert!((b.unwrap() + 0.2).abs() < 1e-13 && (a.unwrap() - 0.3).abs() < 1e-13);
+        let (b, a) = nearest_roots(&p, 0.0, -0.1, 0.2, FULL_PRECISION);
+        assert!(b.is_none() && a.is_none());
+    }
+
+    #[test]
+    fn closed_form_cubic_matches_isolation() {
+        for p in [
+            [0.3, -1.2, 0.1, 1.0],
+            [-0.5, 0.0, 0.0, 2.0],
+            [0.01, -0.6, 0.0, 1.0],
+            [1.0, 1.0, 1.0, 1.0],
+        ] {
+            let a = cubic_roots(&p, -3.0, 3.0);
+            let b = real_roots(&p, -3.0, 3.0);
+            assert_eq!(a.as_slice().len(), b.as_slice().len(), "{p:?}");
+            for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+                assert!((x - y).abs() < 1e-12, "{p:?}: {x} vs {y}");
+            }
+        }
     }
 
     #[test]

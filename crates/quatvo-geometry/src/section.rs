@@ -2,7 +2,6 @@
 
 use crate::cone::VoCone;
 use crate::plane::AvoidancePlane;
-use core::f64::consts::FRAC_PI_2;
 use glam::DVec3;
 use quatvo_math::cone_frame;
 
@@ -32,16 +31,23 @@ pub enum ConicShape {
 pub struct ConicSection {
     /// The shape.
     pub shape: ConicShape,
-    /// ζ_δ of eq. 18, rad in `[0, π/2]`: the angle between the cone axis and
-    /// the plane's normal line (`acos|k̂·n̂_δ|`, so the normal's sign is moot).
-    pub zeta_rad: f64,
-    /// Eq. 19: `ζ_δ < π/2 − η_vo`.
+    /// `cos ζ_δ = |k̂·n̂_δ|` (eq. 18; the absolute value makes the normal's
+    /// sign moot).
+    pub cos_zeta: f64,
+    /// Eq. 19: `ζ_δ < π/2 − η_vo`, evaluated as `cos ζ_δ > sin η_vo`.
     pub eq19: bool,
     /// Signed distance of the apex from the plane along `n̂_δ`, m/s.
     pub apex_offset_m_s: f64,
 }
 
 impl ConicSection {
+    /// ζ_δ of eq. 18, rad in `[0, π/2]`: the angle between the cone axis and
+    /// the plane's normal line.
+    #[must_use]
+    pub fn zeta_rad(&self) -> f64 {
+        self.cos_zeta.min(1.0).acos()
+    }
+
     /// Algorithm 1's `feasibleSection(δ)`: the section is an ellipse.
     #[inline]
     #[must_use]
@@ -59,8 +65,9 @@ const APEX_TOL: f64 = 1e-9;
 pub fn classify(cone: &VoCone, plane: &AvoidancePlane) -> ConicSection {
     let n = plane.normal;
     let n_k = n.dot(cone.axis);
-    let zeta = n_k.abs().min(1.0).acos();
-    let eq19 = zeta < FRAC_PI_2 - cone.half_angle_rad;
+    let cos_zeta = n_k.abs().min(1.0);
+    // ζ < π/2 − η  ⇔  cos ζ > cos(π/2 − η) = sin η  (both angles in [0, π/2]).
+    let eq19 = cos_zeta > cone.sin_half_angle;
     let h = n.dot(cone.apex_m_s);
     let shape = if h.abs() <= APEX_TOL * (1.0 + cone.apex_m_s.length()) {
         if eq19 {
@@ -80,7 +87,7 @@ pub fn classify(cone: &VoCone, plane: &AvoidancePlane) -> ConicSection {
     };
     ConicSection {
         shape,
-        zeta_rad: zeta,
+        cos_zeta,
         eq19,
         apex_offset_m_s: h,
     }
@@ -94,7 +101,7 @@ fn max_axial_extent(cone: &VoCone, n: DVec3, h: f64, n_k: f64) -> f64 {
     let m = (n - k * n_k)
         .try_normalize()
         .unwrap_or_else(|| k.any_orthonormal_vector());
-    let (s, c) = (cone.half_angle_rad.sin(), cone.cos_half_angle);
+    let (s, c) = (cone.sin_half_angle, cone.cos_half_angle);
     let t_plus = -h / n.dot(k * c + m * s);
     let t_minus = -h / n.dot(k * c - m * s);
     t_plus.max(t_minus) * c
@@ -111,7 +118,7 @@ fn max_axial_extent(cone: &VoCone, n: DVec3, h: f64, n_k: f64) -> f64 {
 /// `q ∈ (0, truncation]`. n-frame, m/s.
 #[must_use]
 pub fn section_point(cone: &VoCone, plane: &AvoidancePlane, phi_rad: f64) -> Option<DVec3> {
-    let r = cone_frame(cone.psi_uo_rad, cone.theta_uo_rad);
+    let r = cone_frame(cone.psi_uo_rad(), cone.theta_uo_rad());
     let tan_eta = cone.half_angle_rad.tan();
     let (s, c) = phi_rad.sin_cos();
     let g = cone.axis + (r.y_axis * c + r.z_axis * s) * tan_eta;
@@ -137,7 +144,7 @@ mod tests {
             100.0,
         )
         .unwrap();
-        let r = cone_frame(cone.psi_uo_rad, cone.theta_uo_rad);
+        let r = cone_frame(cone.psi_uo_rad(), cone.theta_uo_rad());
         assert!((r.x_axis - cone.axis).length() < 1e-14);
     }
 

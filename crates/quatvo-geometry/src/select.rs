@@ -14,7 +14,10 @@
 use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, SFrame};
-use crate::velocity::{AvoidanceCase, PlaneSolution, check_alpha_max, solve_plane};
+use crate::section::classify;
+use crate::velocity::{
+    AvoidanceCase, PlaneSolution, check_alpha_max, solve_classified, solve_plane,
+};
 use glam::DVec3;
 
 /// The refined plane set of step 1, rad: every 15° in (−90°, 90°].
@@ -61,11 +64,11 @@ pub struct Selection {
     pub feasible_configured: u32,
 }
 
+/// The better of two feasible solutions: the smaller |α|, the earlier on a tie.
 fn better_feasible(best: Option<PlaneSolution>, s: PlaneSolution) -> Option<PlaneSolution> {
     match best {
         Some(b) if b.alpha_rad.abs() <= s.alpha_rad.abs() => Some(b),
-        _ if s.section.feasible() => Some(s),
-        other => other,
+        _ => Some(s),
     }
 }
 
@@ -96,27 +99,59 @@ pub fn select_avoidance(
     } else {
         planes_rad
     };
-    let solve = |delta: f64| {
-        solve_plane(
-            cone,
-            &AvoidancePlane::new(frame, delta),
-            v_uav_n,
-            alpha_max_rad,
-        )
-    };
+    let plane = |delta: f64| AvoidancePlane::new(frame, delta);
+    let speed = v_uav_n.length();
+    let solve = |delta: f64| solve_plane(cone, &plane(delta), v_uav_n, alpha_max_rad);
 
-    let first = solve(planes[0])?;
-    if first.case == AvoidanceCase::Clear {
+    if !cone.contains(v_uav_n) {
+        let solution = solve(planes[0])?;
         return Ok(Selection {
-            solution: first,
+            solution,
             source: PlaneSource::Configured,
             feasible_configured: 0,
         });
     }
-    // Least-bad bookkeeping over every plane evaluated.
+    // Only planes with an elliptic section can be chosen, so the others are
+    // classified but not solved (they matter only for the least-bad case).
+    let best_feasible =
+        |set: &[f64], count: &mut u32| -> Result<Option<PlaneSolution>, GeometryError> {
+            let mut best = None;
+            for &delta in set {
+                let pl = plane(delta);
+                let section = classify(cone, &pl);
+                if section.feasible() {
+                    *count += 1;
+                    best = better_feasible(
+                        best,
+                        solve_classified(cone, &pl, section, v_uav_n, speed, alpha_max_rad),
+                    );
+                }
+            }
+            Ok(best)
+        };
+    let mut feasible_configured = 0;
+    if let Some(solution) = best_feasible(planes, &mut feasible_configured)? {
+        return Ok(Selection {
+            solution,
+            source: PlaneSource::Configured,
+            feasible_configured,
+        });
+    }
+    if let Some(solution) = best_feasible(&REFINED_PLANES_RAD, &mut 0)? {
+        return Ok(Selection {
+            solution,
+            source: PlaneSource::Refined,
+            feasible_configured,
+        });
+    }
+    // Least bad, over every plane: the smallest |α| among real boundary
+    // crossings, else the ±α_max velocity closest to leaving the cone.
     let mut crossing: Option<PlaneSolution> = None;
     let mut exit: Option<(f64, PlaneSolution)> = None;
-    let mut note = |s: PlaneSolution| {
+    let mut first = None;
+    for &delta in planes.iter().chain(&REFINED_PLANES_RAD) {
+        let s = solve(delta)?;
+        first.get_or_insert(s);
         if s.case == AvoidanceCase::NoIntersection {
             let m = cone.angular_margin(s.velocity_n);
             if exit.is_none_or(|(best, _)| m > best) {
@@ -125,36 +160,10 @@ pub fn select_avoidance(
         } else if crossing.is_none_or(|b| s.alpha_rad.abs() < b.alpha_rad.abs()) {
             crossing = Some(s);
         }
+    }
+    let Some(solution) = crossing.or(exit.map(|(_, s)| s)).or(first) else {
+        unreachable!("the plane list is never empty")
     };
-
-    let mut best = None;
-    let mut feasible_configured = 0;
-    for (i, &delta) in planes.iter().enumerate() {
-        let s = if i == 0 { first } else { solve(delta)? };
-        feasible_configured += u32::from(s.section.feasible());
-        best = better_feasible(best, s);
-        note(s);
-    }
-    if let Some(solution) = best {
-        return Ok(Selection {
-            solution,
-            source: PlaneSource::Configured,
-            feasible_configured,
-        });
-    }
-    for &delta in &REFINED_PLANES_RAD {
-        let s = solve(delta)?;
-        best = better_feasible(best, s);
-        note(s);
-    }
-    if let Some(solution) = best {
-        return Ok(Selection {
-            solution,
-            source: PlaneSource::Refined,
-            feasible_configured,
-        });
-    }
-    let solution = crossing.or(exit.map(|(_, s)| s)).unwrap_or(first);
     Ok(Selection {
         solution,
         source: PlaneSource::LeastBad,

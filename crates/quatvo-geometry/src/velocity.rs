@@ -15,7 +15,7 @@ use crate::arcs::ArcSet;
 use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
 use crate::plane::AvoidancePlane;
-use crate::poly::real_roots;
+use crate::poly::{nearest_roots, real_roots};
 use crate::section::{ConicSection, classify};
 use glam::DVec3;
 
@@ -63,35 +63,11 @@ pub(crate) fn check_alpha_max(alpha_max_rad: f64) -> Result<(), GeometryError> {
     }
 }
 
-/// `f(α)` and `df/dα` for the candidate of speed `v` at `alpha`.
-fn boundary(cone: &VoCone, plane: &AvoidancePlane, speed: f64, alpha: f64) -> (f64, f64) {
-    let (s, c) = alpha.sin_cos();
-    let w = (plane.x * c + plane.y * s) * speed - cone.apex_m_s;
-    let dw = (plane.y * c - plane.x * s) * speed;
-    let len = w.length();
-    let f = w.dot(cone.axis) - cone.cos_half_angle * len;
-    let df = dw.dot(cone.axis)
-        - if len > 0.0 {
-            cone.cos_half_angle * w.dot(dw) / len
-        } else {
-            0.0
-        };
-    (f, df)
-}
-
-/// The arcs of α in `[−α_max, α_max]` whose candidate velocity (speed
-/// `speed_m_s`, in `plane`) lies inside `cone`. `α_max` must lie in (0, π).
-#[must_use]
-pub fn blocked_arcs(
-    cone: &VoCone,
-    plane: &AvoidancePlane,
-    speed_m_s: f64,
-    alpha_max_rad: f64,
-) -> ArcSet {
-    let mut out = ArcSet::new();
-    if !(speed_m_s > 0.0 && speed_m_s.is_finite()) || check_alpha_max(alpha_max_rad).is_err() {
-        return out;
-    }
+/// The quartic in `t = tan(α/2)` whose real roots are where the candidate
+/// circle meets the (double) cone: `(1 + t²)² ((w·k̂)² − cos²η ‖w‖²)`,
+/// lowest coefficient first and scaled to a largest coefficient of 1.
+/// `None` if it vanishes identically.
+fn boundary_quartic(cone: &VoCone, plane: &AvoidancePlane, speed_m_s: f64) -> Option<[f64; 5]> {
     let v = speed_m_s;
     let k = cone.axis;
     let o = cone.apex_m_s;
@@ -115,30 +91,80 @@ pub fn blocked_arcs(
     ];
     let scale = p.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     if !(scale > 0.0 && scale.is_finite()) {
-        return out;
+        return None;
     }
     for x in &mut p {
         *x /= scale;
     }
+    Some(p)
+}
+
+/// The unit candidate direction at `t = tan(α/2)`, without trigonometry:
+/// `cos α = (1 − t²)/(1 + t²)`, `sin α = 2t/(1 + t²)`; and its derivative
+/// with respect to t.
+#[inline]
+fn direction_t(plane: &AvoidancePlane, t: f64) -> (DVec3, DVec3) {
+    let inv = 1.0 / (1.0 + t * t);
+    let (c, s) = ((1.0 - t * t) * inv, 2.0 * t * inv);
+    let dalpha_dt = 2.0 * inv;
+    (
+        plane.x * c + plane.y * s,
+        (plane.y * c - plane.x * s) * dalpha_dt,
+    )
+}
+
+/// A quartic root `t`, refined by one guarded Newton step on the exact
+/// boundary function `f` (the squared form loses about half the digits at a
+/// crossing), all in t so no trigonometry is needed.
+fn polish_t(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64) -> f64 {
+    let (u, du) = direction_t(plane, t);
+    let w = u * speed - cone.apex_m_s;
+    let dw = du * speed;
+    let len = w.length();
+    if !(len > 0.0) {
+        return t;
+    }
+    let f = w.dot(cone.axis) - cone.cos_half_angle * len;
+    let df = dw.dot(cone.axis) - cone.cos_half_angle * w.dot(dw) / len;
+    let step = if df != 0.0 { f / df } else { 0.0 };
+    if step.abs() < 1e-4 * (1.0 + t.abs()) {
+        t - step
+    } else {
+        t
+    }
+}
+
+/// α of a quartic root, polished (for [`blocked_arcs`]).
+fn polish(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64, alpha_max_rad: f64) -> f64 {
+    (2.0 * polish_t(cone, plane, speed, t).atan()).clamp(-alpha_max_rad, alpha_max_rad)
+}
+
+/// The arcs of α in `[−α_max, α_max]` whose candidate velocity (speed
+/// `speed_m_s`, in `plane`) lies inside `cone`. `α_max` must lie in (0, π).
+/// This is the general form (every arc, ready for unions over obstacles);
+/// [`solve_plane`] only needs the arc around α = 0 and finds it directly.
+#[must_use]
+pub fn blocked_arcs(
+    cone: &VoCone,
+    plane: &AvoidancePlane,
+    speed_m_s: f64,
+    alpha_max_rad: f64,
+) -> ArcSet {
+    let mut out = ArcSet::new();
+    if !(speed_m_s > 0.0 && speed_m_s.is_finite()) || check_alpha_max(alpha_max_rad).is_err() {
+        return out;
+    }
+    let Some(p) = boundary_quartic(cone, plane, speed_m_s) else {
+        return out;
+    };
     let t_max = (0.5 * alpha_max_rad).tan();
     let roots = real_roots(&p, -t_max, t_max);
-    // Breakpoints in α, polished by guarded Newton steps on f itself.
     let mut breaks = [0.0; 6];
     let mut n = 0;
     breaks[n] = -alpha_max_rad;
     n += 1;
     for &t in roots.as_slice() {
-        let mut alpha = 2.0 * t.atan();
-        for _ in 0..2 {
-            let (fv, dfv) = boundary(cone, plane, v, alpha);
-            if dfv == 0.0 {
-                break;
-            }
-            let step = fv / dfv;
-            if step.abs() < 1e-4 {
-                alpha = (alpha - step).clamp(-alpha_max_rad, alpha_max_rad);
-            }
-        }
+        let alpha = polish(cone, plane, speed_m_s, t, alpha_max_rad);
         if alpha > breaks[n - 1] {
             breaks[n] = alpha;
             n += 1;
@@ -150,7 +176,7 @@ pub fn blocked_arcs(
     }
     for w in breaks[..n].windows(2) {
         let mid = 0.5 * (w[0] + w[1]);
-        if cone.margin(plane.velocity(mid, v)) > 0.0 {
+        if cone.margin(plane.velocity(mid, speed_m_s)) > 0.0 {
             out.insert(w[0], w[1]);
         }
     }
@@ -178,7 +204,26 @@ pub fn solve_plane(
             problem: "its x axis must point along v_uav_n (build it from the UAV's s-frame)",
         });
     }
-    let section = classify(cone, plane);
+    Ok(solve_classified(
+        cone,
+        plane,
+        classify(cone, plane),
+        v_uav_n,
+        speed,
+        alpha_max_rad,
+    ))
+}
+
+/// [`solve_plane`] with the section already classified and the arguments
+/// already checked (`speed = ‖v_uav_n‖ > 0`, plane along v_UAV).
+pub(crate) fn solve_classified(
+    cone: &VoCone,
+    plane: &AvoidancePlane,
+    section: ConicSection,
+    v_uav_n: DVec3,
+    speed: f64,
+    alpha_max_rad: f64,
+) -> PlaneSolution {
     let clear = PlaneSolution {
         delta_rad: plane.delta_rad,
         alpha_rad: 0.0,
@@ -187,40 +232,51 @@ pub fn solve_plane(
         section,
     };
     if !cone.contains(v_uav_n) {
-        return Ok(clear);
+        return clear;
     }
-    let arcs = blocked_arcs(cone, plane, speed, alpha_max_rad);
-    let Some((lo, hi)) = arcs.containing(0.0) else {
-        // Only at the boundary to rounding error: nothing to avoid.
-        return Ok(clear);
+    // v(0) = v_UAV is inside, so h > 0 at t = 0 and the blocked arc around
+    // α = 0 ends at the nearest roots of h on either side: leaving the
+    // nappe crosses h = 0 before anything else can happen.
+    let Some(p) = boundary_quartic(cone, plane, speed) else {
+        return clear;
     };
-    let lo_in = lo > -alpha_max_rad;
-    let hi_in = hi < alpha_max_rad;
-    let (case, alpha) = match (lo_in, hi_in) {
-        (true, true) => (
-            AvoidanceCase::TwoIntersections,
-            if -lo < hi { lo } else { hi },
-        ),
-        (true, false) => (AvoidanceCase::OneIntersection, lo),
-        (false, true) => (AvoidanceCase::OneIntersection, hi),
-        (false, false) => {
+    let t_max = (0.5 * alpha_max_rad).tan();
+    // 1e-9 is ample: polish_t's Newton step on f squares the error.
+    let (below, above) = nearest_roots(&p, 0.0, -t_max, t_max, 1e-9);
+    // Work in t = tan(α/2), monotone in α: |t| orders |α| too.
+    let inside = |t: &f64| t.abs() < t_max;
+    let lo = below
+        .map(|t| polish_t(cone, plane, speed, t))
+        .filter(inside);
+    let hi = above
+        .map(|t| polish_t(cone, plane, speed, t))
+        .filter(inside);
+    let (case, t) = match (lo, hi) {
+        (Some(l), Some(h)) => (AvoidanceCase::TwoIntersections, if -l < h { l } else { h }),
+        (Some(l), None) => (AvoidanceCase::OneIntersection, l),
+        (None, Some(h)) => (AvoidanceCase::OneIntersection, h),
+        (None, None) => {
             let up = cone.angular_margin(plane.velocity(alpha_max_rad, speed));
             let down = cone.angular_margin(plane.velocity(-alpha_max_rad, speed));
-            (
-                AvoidanceCase::NoIntersection,
-                if down > up {
-                    -alpha_max_rad
-                } else {
-                    alpha_max_rad
-                },
-            )
+            let alpha = if down > up {
+                -alpha_max_rad
+            } else {
+                alpha_max_rad
+            };
+            return PlaneSolution {
+                delta_rad: plane.delta_rad,
+                alpha_rad: alpha,
+                velocity_n: plane.velocity(alpha, speed),
+                case: AvoidanceCase::NoIntersection,
+                section,
+            };
         }
     };
-    Ok(PlaneSolution {
+    PlaneSolution {
         delta_rad: plane.delta_rad,
-        alpha_rad: alpha,
-        velocity_n: plane.velocity(alpha, speed),
+        alpha_rad: 2.0 * t.atan(),
+        velocity_n: direction_t(plane, t).0 * speed,
         case,
         section,
-    })
+    }
 }

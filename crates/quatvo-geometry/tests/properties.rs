@@ -70,7 +70,7 @@ fn check_section_against_parry(cone: &VoCone, plane: &AvoidancePlane) -> Result<
     let height = cone.truncation_m_s;
     let sec = classify(cone, plane);
     let boundary = core::f64::consts::FRAC_PI_2 - cone.half_angle_rad;
-    prop_assume!((sec.zeta_rad - boundary).abs() > 0.02);
+    prop_assume!((sec.zeta_rad() - boundary).abs() > 0.02);
     prop_assume!(sec.apex_offset_m_s.abs() > 1e-3 * height);
     // parry's cone: apex at +y, base at -y. Map it so the apex sits at O_vo
     // and -y runs along the VO axis, with axial length `height`.
