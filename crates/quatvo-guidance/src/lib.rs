@@ -1,5 +1,34 @@
-//! `quatvo-guidance`: the paper's §4 and Algorithm 1 (to be filled in by the
-//! closed-loop issue): the destination task quaternion (eqs. 26–33), the
-//! avoidance task quaternion (eqs. 25, 34–38), their composition (eq. 39) in
-//! a general task hierarchy, and the avoidance-mode logic of eq. 15. It knows
-//! nothing about control laws or files; it never depends on `quatvo-control`.
+//! `quatvo-guidance`: the paper's §4 and Algorithm 1.
+//!
+//! **Owns:** the task hierarchy ([`Subtask`], [`compose`], [`TaskFrame`]),
+//! the paper's two behaviours (destination tracking, eqs. 26–33; obstacle
+//! avoidance, eqs. 25 and 34–38), their composition (eq. 39), the avoidance
+//! mode of eq. 15 with the λ angle ([`mode`]), the plane policy, and the
+//! guidance step of Algorithm 1, lines 4–21 ([`Guidance::step`]).
+//!
+//! **Knows nothing about:** control laws (it never depends on
+//! `quatvo-control`), time stepping, files.
+//!
+//! **Invariants:**
+//! - Frames: n is NED; e, a and d are the paper's; a quaternion `q_xy` takes
+//!   y-frame vectors into x, and each task's rate is in its own frame.
+//! - A finished or inactive subtask is the identity (Theorem 1): adding one
+//!   never changes the others.
+//! - The guidance holds its own state (mode, avoidance point, obstacle acted
+//!   on) and reports why it chose what it chose ([`GuidanceCommand`]).
+//! - Outputs are always finite for finite input: degenerate geometry is a
+//!   typed case of `quatvo-geometry`, handled here.
+
+mod behaviours;
+mod error;
+mod guidance;
+pub mod mode;
+mod task;
+
+pub use behaviours::{AvoidanceTask, DestinationTask};
+pub use error::GuidanceError;
+pub use guidance::{
+    Guidance, GuidanceCommand, GuidanceConfig, ObstacleTrack, PlaneChoice, PlanePolicy,
+};
+pub use mode::{ModeLogic, ModeReason, lambda_rad};
+pub use task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose, point_task};

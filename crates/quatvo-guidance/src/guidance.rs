@@ -1,0 +1,406 @@
+//! Algorithm 1, lines 4–21: the guidance step.
+
+use crate::behaviours::{AvoidanceTask, DestinationTask};
+use crate::error::GuidanceError;
+use crate::mode::{ModeInputs, ModeLogic, ModeReason, lambda_rad, next_mode};
+use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput};
+use glam::{DQuat, DVec3};
+use quatvo_dynamics::AircraftState;
+use quatvo_geometry::{
+    AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, PlaneSource, SFrame, VoCone,
+    select_avoidance, solve_plane,
+};
+use quatvo_math::shortest_arc_from_x;
+
+/// Which avoidance plane is used (Simulations 1 and 2).
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlanePolicy {
+    /// Simulation 1: every guidance period, the smallest |α| over these
+    /// planes (δ, rad), with the fallback of `quatvo_geometry::select_avoidance`.
+    Updated {
+        /// The plane set 𝒜𝒢, rad.
+        planes_rad: Vec<f64>,
+    },
+    /// Simulation 2: always the one plane δ, rad, whatever its section.
+    Fixed {
+        /// δ, rad.
+        delta_rad: f64,
+    },
+}
+
+/// The guidance parameters (Table 1 and Algorithm 1, line 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GuidanceConfig {
+    /// Destination p_d^n, m.
+    pub goal_n: DVec3,
+    /// Whether obstacles are avoided at all.
+    pub avoidance_enabled: bool,
+    /// r_ps, m.
+    pub protected_radius_m: f64,
+    /// d_safe, m.
+    pub safe_distance_m: f64,
+    /// λ*, rad.
+    pub lambda_star_rad: f64,
+    /// α_max, rad, in (0, π).
+    pub alpha_max_rad: f64,
+    /// The plane policy.
+    pub plane_policy: PlanePolicy,
+    /// How eq. 15 is evaluated.
+    pub mode_logic: ModeLogic,
+    /// The guidance period τ, s: the avoidance point starts v_avo·τ ahead of
+    /// the UAV, so its line of sight is never zero.
+    pub period_s: f64,
+}
+
+impl GuidanceConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), GuidanceError> {
+        let bad = |name: &'static str, problem: &str| {
+            Err(GuidanceError::InvalidParameter {
+                name,
+                problem: problem.into(),
+            })
+        };
+        if !self.goal_n.is_finite() {
+            return bad("goal.position", "must be finite");
+        }
+        for (name, v) in [
+            ("avoidance.protected_radius", self.protected_radius_m),
+            ("avoidance.safe_distance", self.safe_distance_m),
+            ("time.guidance_period", self.period_s),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return bad(name, "must be positive and finite");
+            }
+        }
+        if !(self.lambda_star_rad >= 0.0 && self.lambda_star_rad <= core::f64::consts::PI) {
+            return bad("avoidance.lambda_star_deg", "must lie in [0, 180] degrees");
+        }
+        if !(self.alpha_max_rad > 0.0 && self.alpha_max_rad < core::f64::consts::PI) {
+            return bad(
+                "avoidance.alpha_max_deg",
+                "must lie strictly between 0 and 180 degrees",
+            );
+        }
+        match &self.plane_policy {
+            PlanePolicy::Updated { planes_rad } => {
+                if planes_rad.is_empty() {
+                    return bad("avoidance.planes_deg", "must list at least one plane");
+                }
+                if planes_rad.iter().any(|d| !d.is_finite()) {
+                    return bad("avoidance.planes_deg", "must be finite");
+                }
+            }
+            PlanePolicy::Fixed { delta_rad } => {
+                if !delta_rad.is_finite() {
+                    return bad("avoidance.fixed_plane_deg", "must be finite");
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A measured obstacle (Assumption 3: exact by default).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleTrack {
+    /// Position p_OBS^n, m.
+    pub p_n: DVec3,
+    /// Velocity v_OBS^n, m/s.
+    pub v_n: DVec3,
+}
+
+/// The plane the avoidance velocity came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneChoice {
+    /// δ, rad.
+    pub delta_rad: f64,
+    /// α, rad.
+    pub alpha_rad: f64,
+    /// Fig. 5 case.
+    pub case: AvoidanceCase,
+    /// Section shape.
+    pub shape: ConicShape,
+    /// For the updated policy, which step of the selection chose it.
+    pub source: Option<PlaneSource>,
+}
+
+/// What one guidance step decided, and why (Algorithm 1, lines 4–21).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuidanceCommand {
+    /// Time, s.
+    pub t_s: f64,
+    /// The mode flag Y: avoidance on.
+    pub avoiding: bool,
+    /// Why the mode is what it is.
+    pub reason: ModeReason,
+    /// The obstacle acted on (index into the obstacle list), if any is near.
+    pub obstacle: Option<usize>,
+    /// Its separation, m.
+    pub distance_m: Option<f64>,
+    /// Its λ, rad.
+    pub lambda_rad: Option<f64>,
+    /// The UAV is inside the protected sphere (no VO cone exists); the last
+    /// avoidance velocity is kept.
+    pub in_conflict: bool,
+    /// v_avo, n-frame, m/s (while avoiding).
+    pub v_avo_n: Option<DVec3>,
+    /// p_avo, n-frame, m (while avoiding).
+    pub p_avo_n: Option<DVec3>,
+    /// The plane used (while avoiding and a cone exists).
+    pub plane: Option<PlaneChoice>,
+    /// The desired frame d at `t_s`: q_nd and ω_nd^d (eq. 39).
+    pub desired: TaskFrame,
+    /// Task 1's output, q_ne and ω_ne^e.
+    pub destination: TaskOutput,
+    /// Task 2's output, q_ea and ω_ea^a (identity when not avoiding).
+    pub avoidance: TaskOutput,
+}
+
+/// The guidance: holds the mode, the avoidance point and the obstacle acted
+/// on between steps.
+pub struct Guidance {
+    config: GuidanceConfig,
+    destination: DestinationTask,
+    avoidance: AvoidanceTask,
+    extra: Vec<Box<dyn Subtask + Send>>,
+    obstacle: Option<usize>,
+}
+
+impl core::fmt::Debug for Guidance {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Guidance")
+            .field("config", &self.config)
+            .field("avoidance", &self.avoidance)
+            .field(
+                "extra",
+                &self.extra.iter().map(|t| t.name()).collect::<Vec<_>>(),
+            )
+            .finish()
+    }
+}
+
+struct Assessment {
+    index: usize,
+    distance_m: f64,
+    in_vo: bool,
+    lambda_rad: f64,
+    hit_time_s: f64,
+}
+
+impl Guidance {
+    /// A guidance with the paper's two behaviours.
+    pub fn new(config: GuidanceConfig) -> Result<Self, GuidanceError> {
+        config.validate()?;
+        Ok(Self {
+            destination: DestinationTask {
+                goal_n: config.goal_n,
+            },
+            avoidance: AvoidanceTask::default(),
+            extra: Vec::new(),
+            obstacle: None,
+            config,
+        })
+    }
+
+    /// Appends a subtask after (that is, above) the paper's two: it is
+    /// expressed in the a-frame and subsumes both.
+    #[must_use]
+    pub fn with_subtask(mut self, task: Box<dyn Subtask + Send>) -> Self {
+        self.extra.push(task);
+        self
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &GuidanceConfig {
+        &self.config
+    }
+
+    /// Whether avoidance mode is on.
+    #[must_use]
+    pub fn avoiding(&self) -> bool {
+        self.avoidance.active
+    }
+
+    /// The desired frame at `t_s` for `state`, with the latest decisions
+    /// (mode, v_avo) held: eqs. 25–39 re-evaluated between guidance steps.
+    pub fn desired(
+        &mut self,
+        t_s: f64,
+        state: &AircraftState,
+    ) -> (TaskFrame, TaskOutput, TaskOutput) {
+        let ctx = TaskContext {
+            t_s,
+            p_n: state.p_n,
+            v_n: state.v_n(),
+        };
+        let d = self.destination.evaluate(&ctx, &TaskFrame::INERTIAL);
+        let mut frame = TaskFrame::INERTIAL.then(&d);
+        let a = self.avoidance.evaluate(&ctx, &frame);
+        frame = frame.then(&a);
+        for task in &mut self.extra {
+            let out = task.evaluate(&ctx, &frame);
+            frame = frame.then(&out);
+        }
+        (frame, d, a)
+    }
+
+    fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleTrack) -> Assessment {
+        let distance_m = (o.p_n - p).length();
+        let cone = VoCone::new(p, o.p_n, o.v_n, self.config.protected_radius_m).ok();
+        Assessment {
+            index: i,
+            distance_m,
+            in_vo: cone.is_none_or(|c| c.contains(v)),
+            lambda_rad: lambda_rad(p, v, o.p_n, o.v_n),
+            hit_time_s: cone
+                .and_then(|c| c.hit_time_s(v, f64::MAX))
+                .unwrap_or(if cone.is_none() { 0.0 } else { f64::INFINITY }),
+        }
+    }
+
+    /// One guidance step (Algorithm 1, lines 4–21) at time `t_s`.
+    ///
+    /// Picks the obstacle to act on (the latched one while avoiding;
+    /// otherwise the one that would be hit soonest, or the nearest),
+    /// updates the mode (eq. 15), and while avoiding solves for v_avo
+    /// (eqs. 22–23 over the plane policy), advances the avoidance point
+    /// (eq. 25) and builds q_nd (eq. 39).
+    pub fn step(
+        &mut self,
+        t_s: f64,
+        state: &AircraftState,
+        obstacles: &[ObstacleTrack],
+    ) -> GuidanceCommand {
+        let p = state.p_n;
+        let v = state.v_n();
+        let cfg = &self.config;
+        let mut reason = ModeReason::Far;
+        let mut plane = None;
+        let mut in_conflict = false;
+        let mut chosen: Option<Assessment> = None;
+        if cfg.avoidance_enabled && !obstacles.is_empty() {
+            let latched = self
+                .obstacle
+                .filter(|i| self.avoidance.active && *i < obstacles.len());
+            chosen = match latched {
+                Some(i) => Some(self.assess(p, v, i, &obstacles[i])),
+                None => obstacles
+                    .iter()
+                    .enumerate()
+                    .map(|(i, o)| self.assess(p, v, i, o))
+                    .min_by(|a, b| {
+                        let urgent = |x: &Assessment| {
+                            x.distance_m <= cfg.safe_distance_m
+                                && x.in_vo
+                                && x.lambda_rad > cfg.lambda_star_rad
+                        };
+                        urgent(b)
+                            .cmp(&urgent(a))
+                            .then(a.hit_time_s.total_cmp(&b.hit_time_s))
+                            .then(a.distance_m.total_cmp(&b.distance_m))
+                    }),
+            };
+        }
+        if let Some(a) = &chosen {
+            let inputs = ModeInputs {
+                distance_m: a.distance_m,
+                in_vo: a.in_vo,
+                lambda_rad: a.lambda_rad,
+            };
+            let was = self.avoidance.active;
+            let (on, why) = next_mode(
+                cfg.mode_logic,
+                was,
+                &inputs,
+                cfg.safe_distance_m,
+                cfg.lambda_star_rad,
+            );
+            reason = why;
+            if on {
+                let o = obstacles[a.index];
+                match VoCone::new(p, o.p_n, o.v_n, cfg.protected_radius_m) {
+                    Ok(cone) => {
+                        let q_ns =
+                            state.q_nb * shortest_arc_from_x(state.v_b).unwrap_or(DQuat::IDENTITY);
+                        let frame = SFrame::from_quat(q_ns);
+                        let solved = match &cfg.plane_policy {
+                            PlanePolicy::Updated { planes_rad } => {
+                                select_avoidance(&cone, &frame, v, planes_rad, cfg.alpha_max_rad)
+                                    .map(|s| (s.solution, Some(s.source)))
+                            }
+                            PlanePolicy::Fixed { delta_rad } => solve_plane(
+                                &cone,
+                                &AvoidancePlane::new(&frame, *delta_rad),
+                                v,
+                                cfg.alpha_max_rad,
+                            )
+                            .map(|s| (s, None)),
+                        };
+                        match solved {
+                            Ok((s, source)) => {
+                                plane = Some(PlaneChoice {
+                                    delta_rad: s.delta_rad,
+                                    alpha_rad: s.alpha_rad,
+                                    case: s.case,
+                                    shape: s.section.shape,
+                                    source,
+                                });
+                                if was && cfg.mode_logic == ModeLogic::Latched {
+                                    self.avoidance.update_velocity(t_s, s.velocity_n);
+                                } else {
+                                    self.start_avoidance(t_s, p, s.velocity_n);
+                                }
+                            }
+                            // Zero speed: nothing to rotate; keep what we had.
+                            Err(_) if was => {}
+                            Err(_) => self.start_avoidance(t_s, p, v),
+                        }
+                    }
+                    Err(GeometryError::InConflict { .. }) => {
+                        in_conflict = true;
+                        if !was {
+                            self.start_avoidance(t_s, p, v);
+                        }
+                    }
+                    Err(_) if was => {}
+                    Err(_) => self.start_avoidance(t_s, p, v),
+                }
+                self.obstacle = Some(a.index);
+            } else {
+                self.avoidance.active = false;
+                self.obstacle = None;
+            }
+        } else {
+            self.avoidance.active = false;
+            self.obstacle = None;
+        }
+        let (desired, destination, avoidance) = self.desired(t_s, state);
+        let active = self.avoidance.active;
+        GuidanceCommand {
+            t_s,
+            avoiding: active,
+            reason,
+            obstacle: chosen.as_ref().map(|a| a.index),
+            distance_m: chosen.as_ref().map(|a| a.distance_m),
+            lambda_rad: chosen.as_ref().map(|a| a.lambda_rad),
+            in_conflict,
+            v_avo_n: active.then_some(self.avoidance.velocity_n),
+            p_avo_n: active.then(|| self.avoidance.point_at(t_s)),
+            plane: if active { plane } else { None },
+            desired,
+            destination,
+            avoidance,
+        }
+    }
+
+    fn start_avoidance(&mut self, t_s: f64, p_n: DVec3, v_avo_n: DVec3) {
+        self.avoidance = AvoidanceTask {
+            active: true,
+            point_n: p_n + v_avo_n * self.config.period_s,
+            velocity_n: v_avo_n,
+            t_ref_s: t_s,
+        };
+    }
+}
