@@ -126,7 +126,7 @@ impl AttitudeLaw {
             if self.sign * q_ds.w < -0.05 {
                 self.sign = -self.sign;
             }
-            q_ds = q_ds * self.sign;
+            q_ds *= self.sign;
         }
         let q_star = attitude_error(q_ds);
         let e_s = attitude_error_matrix(q_ds).transpose_mul_vec4(q_star);

@@ -1,0 +1,226 @@
+//! The `quatvo` binary as a user runs it: exit codes, error messages that
+//! name the key, output files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn quatvo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_quatvo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/examples")
+        .join(name)
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("quatvo-cli-test-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Writes a broken variant of the head-on example and checks `validate` and
+/// `run` both exit with `code` and an error naming `needle`.
+fn bad(tag: &str, from: &str, to: &str, code: i32, needle: &str) {
+    bad_for(tag, from, to, code, needle, &["validate", "run"]);
+}
+
+fn bad_for(tag: &str, from: &str, to: &str, code: i32, needle: &str, cmds: &[&str]) {
+    let text = std::fs::read_to_string(example("head-on.toml")).unwrap();
+    assert!(text.contains(from), "{from} not in the example");
+    let dir = temp_dir(tag);
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    for &cmd in cmds {
+        let out_dir = dir.join("out");
+        let full = [
+            cmd,
+            path.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ];
+        let out = quatvo(&full[..if cmd == "run" { 4 } else { 2 }]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{tag} {cmd}: {err}");
+        assert!(
+            err.contains(needle),
+            "{tag} {cmd}: `{needle}` not in: {err}"
+        );
+        assert!(
+            err.contains("bad.toml") || code != 1,
+            "{tag} {cmd}: file not named: {err}"
+        );
+    }
+    assert!(
+        !dir.join("out").exists(),
+        "{tag}: a failed run wrote output"
+    );
+}
+
+#[test]
+fn unknown_key_is_exit_1_and_named() {
+    bad(
+        "unknown",
+        "arrival_radius = 5.0",
+        "arrival_radius = 5.0\narrival_tolerance = 1.0",
+        1,
+        "arrival_tolerance",
+    );
+}
+
+#[test]
+fn negative_radius_is_exit_1_and_named() {
+    bad(
+        "negative",
+        "protected_radius = 100.0",
+        "protected_radius = -100.0",
+        1,
+        "avoidance.protected_radius",
+    );
+}
+
+#[test]
+fn nan_is_exit_1_and_named() {
+    bad(
+        "nan",
+        "safe_distance = 500.0",
+        "safe_distance = nan",
+        1,
+        "avoidance.safe_distance",
+    );
+}
+
+#[test]
+fn missing_field_is_exit_1_and_named() {
+    bad("missing", "speed = 40.0", "", 1, "speed");
+}
+
+#[test]
+fn unknown_model_is_exit_1_and_named() {
+    bad(
+        "model",
+        "model = \"paper-uav\"",
+        "model = \"cessna-172\"",
+        1,
+        "cessna-172",
+    );
+}
+
+#[test]
+fn zero_step_is_exit_1_and_named() {
+    bad(
+        "step",
+        "plant_step = 0.001",
+        "plant_step = 0.0",
+        1,
+        "time.plant_step",
+    );
+}
+
+#[test]
+fn non_finite_state_is_exit_2_and_names_time_and_variable() {
+    let (from, to) = (
+        "body_rates = [0.0, 0.0, 0.0]",
+        "body_rates = [1e300, 1e300, 0.0]",
+    );
+    bad_for("blowup", from, to, 2, "t = 0.000 s", &["run"]);
+    bad_for("blowup-v", from, to, 0, "", &["validate"]);
+}
+
+#[test]
+fn run_writes_csv_and_summary_without_nan() {
+    let dir = temp_dir("run");
+    let out = quatvo(&[
+        "run",
+        example("crossing.toml").to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("arrival time") && stdout.contains("min separation"));
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("t_s,x_n_m,y_n_m,z_n_m") && header.contains("distance_obstacle0_m"));
+    let cols = header.split(',').count();
+    for line in csv.lines().skip(1) {
+        assert_eq!(line.split(',').count(), cols);
+        assert!(
+            !line.to_lowercase().contains("nan") && !line.contains("inf"),
+            "{line}"
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "scenario",
+        "outcome",
+        "sim_time_s",
+        "arrival_time_s",
+        "min_separation_m",
+        "min_separation_time_s",
+        "protected_radius_m",
+        "conflict",
+        "first_conflict_time_s",
+        "avoidance_intervals_s",
+        "reconvergence_time_s",
+        "max_thrust_n",
+        "max_abs_deflection_deg",
+        "saturated_time_s",
+        "wall_time_s",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["outcome"], "arrived");
+    assert!(
+        std::fs::read_dir(&dir).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .contains(".tmp"))
+    );
+}
+
+#[test]
+fn no_obstacle_run_has_null_separations() {
+    let dir = temp_dir("noobs");
+    let out = quatvo(&[
+        "run",
+        example("no-obstacle.toml").to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["min_separation_m"].is_null() && summary["min_separation_time_s"].is_null());
+    assert_eq!(summary["conflict"], false);
+}
+
+#[test]
+fn validate_accepts_every_shipped_scenario() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    for sub in ["examples", "paper"] {
+        for e in std::fs::read_dir(root.join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                let out = quatvo(&["validate", p.to_str().unwrap()]);
+                assert!(
+                    out.status.success(),
+                    "{}: {}",
+                    p.display(),
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+        }
+    }
+}

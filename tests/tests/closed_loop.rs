@@ -1,0 +1,164 @@
+//! Closed-loop integration tests: the whole stack flying the shipped
+//! example scenarios and variations of them. Expected outcomes are the
+//! definitions of success (arrival within Λ, separation ≥ r_ps, limits
+//! respected), not recorded numbers.
+
+use glam::{DQuat, DVec3};
+use quatvo_sim::{Outcome, Scenario, ScenarioFile, run};
+use std::path::{Path, PathBuf};
+
+fn scenario_path(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios")
+        .join(rel)
+}
+
+fn load_raw(rel: &str) -> ScenarioFile {
+    let text = std::fs::read_to_string(scenario_path(rel)).unwrap();
+    toml::from_str(&text).unwrap()
+}
+
+fn build(raw: ScenarioFile) -> Scenario {
+    Scenario::from_file(raw, "<test>", None).unwrap()
+}
+
+#[test]
+fn arrives_without_obstacles_from_several_headings_including_goal_behind() {
+    // Goal 1.5 km north-east and 50 m lower; start headings from north
+    // through east, south (the goal behind the aircraft) and west.
+    for heading_deg in [0.0_f64, 90.0, 180.0, 225.0, 270.0] {
+        let mut raw = load_raw("examples/no-obstacle.toml");
+        raw.goal.position = [1200.0, 900.0, -50.0];
+        let q = DQuat::from_rotation_z(heading_deg.to_radians());
+        raw.aircraft.attitude = [q.w, q.x, q.y, q.z];
+        let r = run(&build(raw)).unwrap();
+        assert_eq!(
+            r.summary.outcome,
+            Outcome::Arrived,
+            "heading {heading_deg}: {:?}",
+            r.summary
+        );
+        let last = r.records.last().unwrap();
+        assert!((last.p_n - DVec3::new(1200.0, 900.0, -50.0)).length() <= 5.0);
+    }
+}
+
+#[test]
+fn head_on_and_crossing_keep_separation_above_the_protected_radius() {
+    for name in [
+        "examples/head-on.toml",
+        "examples/crossing.toml",
+        "examples/two-obstacles.toml",
+    ] {
+        let s = Scenario::from_path(&scenario_path(name)).unwrap();
+        let r = run(&s).unwrap();
+        let m = &r.summary;
+        assert_eq!(m.outcome, Outcome::Arrived, "{name}");
+        assert!(
+            !m.conflict,
+            "{name}: min separation {:?}",
+            m.min_separation_m
+        );
+        assert!(m.min_separation_m.unwrap() >= m.protected_radius_m);
+        assert!(!m.avoidance_intervals_s.is_empty(), "{name} never avoided");
+    }
+}
+
+#[test]
+fn the_same_encounters_without_avoidance_conflict() {
+    for name in ["examples/head-on.toml", "examples/crossing.toml"] {
+        let mut raw = load_raw(name);
+        raw.avoidance.enabled = false;
+        let r = run(&build(raw)).unwrap();
+        assert!(
+            r.summary.conflict,
+            "{name}: min separation {:?}",
+            r.summary.min_separation_m
+        );
+        assert!(r.summary.avoidance_intervals_s.is_empty());
+    }
+}
+
+#[test]
+fn a_scenario_run_twice_gives_identical_results() {
+    let s = Scenario::from_path(&scenario_path("examples/crossing.toml")).unwrap();
+    let (mut a, mut b) = (run(&s).unwrap(), run(&s).unwrap());
+    a.summary.wall_time_s = 0.0;
+    b.summary.wall_time_s = 0.0;
+    assert_eq!(a.summary, b.summary);
+    assert_eq!(a.records, b.records);
+}
+
+#[test]
+fn deflections_and_thrust_never_leave_their_limits() {
+    for name in [
+        "paper/sim1.toml",
+        "examples/head-on.toml",
+        "examples/crossing.toml",
+    ] {
+        let s = Scenario::from_path(&scenario_path(name)).unwrap();
+        let lim = s.model.params.limits;
+        let r = run(&s).unwrap();
+        for rec in &r.records {
+            assert!(
+                (0.0..=lim.max_thrust_n).contains(&rec.thrust_n),
+                "{name} t={} T={}",
+                rec.t_s,
+                rec.thrust_n
+            );
+            assert!(
+                rec.surfaces_rad.abs().max_element() <= lim.max_deflection_rad + 1e-12,
+                "{name} t={}",
+                rec.t_s
+            );
+        }
+        assert!(r.summary.max_thrust_n <= lim.max_thrust_n);
+        assert!(r.summary.max_abs_deflection_deg <= lim.max_deflection_rad.to_degrees() + 1e-9);
+    }
+}
+
+#[test]
+fn avoidance_mode_ends_after_the_obstacle_is_passed_and_does_not_chatter() {
+    for name in [
+        "paper/sim1.toml",
+        "examples/head-on.toml",
+        "examples/crossing.toml",
+    ] {
+        let s = Scenario::from_path(&scenario_path(name)).unwrap();
+        let r = run(&s).unwrap();
+        let m = &r.summary;
+        // One interval: on once, off once, while the obstacle is close.
+        assert_eq!(
+            m.avoidance_intervals_s.len(),
+            1,
+            "{name}: {:?}",
+            m.avoidance_intervals_s
+        );
+        let [start, end] = m.avoidance_intervals_s[0];
+        assert!(end < m.sim_time_s, "{name}: avoidance never ended");
+        // It ends once the UAV has passed the obstacle: the separation grows
+        // from then on, i.e. the closest approach came before the end of the
+        // interval plus one guidance period.
+        let t_min = m.min_separation_time_s.unwrap();
+        assert!(
+            t_min > start && t_min <= end + s.guidance.period_s,
+            "{name}: cpa {t_min}, mode {start}-{end}"
+        );
+    }
+}
+
+#[test]
+fn re_evaluating_eq15_literally_switches_the_mode_on_and_off() {
+    // The printed logic (eq. 15 every tau) against the latch, on Simulation 1.
+    let mut raw = load_raw("paper/sim1.toml");
+    raw.avoidance.mode_logic = "as-printed".into();
+    let printed = run(&build(raw)).unwrap();
+    let latched = run(&Scenario::from_path(&scenario_path("paper/sim1.toml")).unwrap()).unwrap();
+    assert_eq!(latched.summary.avoidance_intervals_s.len(), 1);
+    assert!(
+        printed.summary.avoidance_intervals_s.len() > 1,
+        "as printed: {:?}",
+        printed.summary.avoidance_intervals_s
+    );
+    assert!(printed.summary.min_separation_m.unwrap() < latched.summary.min_separation_m.unwrap());
+}
