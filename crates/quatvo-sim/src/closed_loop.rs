@@ -257,6 +257,7 @@ fn sample(
         v_b: state.v_b,
         v_n: state.v_n(),
         q_nb: state.q_nb,
+        w_b: state.w_b,
         euler_rad: DVec3::new(e.roll_rad, e.pitch_rad, e.yaw_rad),
         alpha_rad: ang.alpha_rad,
         beta_rad: ang.beta_rad,

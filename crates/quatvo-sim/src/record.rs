@@ -18,6 +18,8 @@ pub struct Record {
     pub v_n: DVec3,
     /// Attitude q_nb (glam order inside; written scalar first).
     pub q_nb: DQuat,
+    /// Body rates ω_nb^b (p, q, r), rad/s.
+    pub w_b: DVec3,
     /// Roll, pitch, yaw, rad.
     pub euler_rad: DVec3,
     /// Angle of attack, rad.
@@ -52,7 +54,7 @@ pub struct Record {
 #[must_use]
 pub fn csv_header(n_obstacles: usize) -> String {
     let mut h = String::from(
-        "t_s,x_n_m,y_n_m,z_n_m,u_b_m_s,v_b_m_s,w_b_m_s,vx_n_m_s,vy_n_m_s,vz_n_m_s,q0,q1,q2,q3,\
+        "t_s,x_n_m,y_n_m,z_n_m,u_b_m_s,v_b_m_s,w_b_m_s,vx_n_m_s,vy_n_m_s,vz_n_m_s,q0,q1,q2,q3,p_rad_s,q_rad_s,r_rad_s,\
 roll_deg,pitch_deg,yaw_deg,alpha_deg,beta_deg,speed_m_s,thrust_n,aileron_deg,elevator_deg,rudder_deg,\
 sat_thrust,sat_aileron,sat_elevator,sat_rudder,qstar0,qstar1,qstar2,qstar3,error_angle_deg,\
 rate_err_p_rad_s,rate_err_q_rad_s,rate_err_r_rad_s,mode_y,v_avo_x_m_s,v_avo_y_m_s,v_avo_z_m_s,plane_delta_deg",
@@ -93,6 +95,9 @@ impl Record {
             q.x,
             q.y,
             q.z,
+            self.w_b.x,
+            self.w_b.y,
+            self.w_b.z,
             deg(self.euler_rad.x),
             deg(self.euler_rad.y),
             deg(self.euler_rad.z),

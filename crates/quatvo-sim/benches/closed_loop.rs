@@ -1,0 +1,40 @@
+//! Criterion bench `closed_loop`: Simulation 1 of the paper flown to arrival
+//! by the whole closed loop (guidance every 0.5 s, laws every 10 ms, RK4
+//! every 1 ms, recording every 50 ms), beside the bare plant integrated over
+//! the same number of steps with the inputs held. Goal (issue 4): the closed
+//! loop costs at most 1.5× the bare plant.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use quatvo_dynamics::{Controls, Plant};
+use quatvo_sim::{Scenario, run};
+use std::hint::black_box;
+use std::path::Path;
+
+fn closed_loop(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/sim1.toml");
+    let s = Scenario::from_path(&path).unwrap();
+    let steps = (run(&s).unwrap().summary.sim_time_s / s.raw.time.plant_step).round() as usize;
+    eprintln!("closed_loop: {steps} plant steps per run");
+    let mut group = c.benchmark_group("closed_loop");
+    group.sample_size(20);
+    group.bench_function("paper_sim1_closed_loop", |b| {
+        b.iter(|| black_box(run(black_box(&s)).unwrap().summary.sim_time_s))
+    });
+    let held = Controls {
+        thrust_n: 40.0,
+        surfaces_rad: glam::DVec3::new(0.0, -0.02, 0.0),
+    };
+    group.bench_function("bare_plant_same_steps", |b| {
+        b.iter(|| {
+            let mut p = Plant::new(s.model.clone(), s.initial);
+            for _ in 0..steps {
+                p.step(black_box(held), 1e-3).unwrap();
+            }
+            black_box(p.state.p_n)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop);
+criterion_main!(benches);

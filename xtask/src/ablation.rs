@@ -1,0 +1,158 @@
+//! `cargo xtask ablation`: the measured effect of each place where quatvo
+//! departs from the printed laws (docs/deviations.md), on Simulation 1 and
+//! on a heading reversal. Each variant switches one choice back to the
+//! printed form.
+
+use quatvo_control::LawOptions;
+use quatvo_guidance::ModeLogic;
+use quatvo_sim::{CommandHold, Scenario, ScenarioFile, run};
+use std::path::Path;
+
+struct Variant {
+    name: &'static str,
+    apply: fn(&mut Scenario),
+}
+
+const VARIANTS: &[Variant] = &[
+    Variant {
+        name: "quatvo (all fixes)",
+        apply: |_| {},
+    },
+    Variant {
+        name: "as printed (all off)",
+        apply: |s| {
+            s.law_options = LawOptions::AS_PRINTED;
+            s.command_hold = CommandHold::ZeroOrder;
+            s.guidance.mode_logic = ModeLogic::AsPrinted;
+        },
+    },
+    Variant {
+        name: "omega_bs differenced",
+        apply: |s| s.law_options.omega_bs_feedforward_only = false,
+    },
+    Variant {
+        name: "no hemisphere choice",
+        apply: |s| s.law_options.hemisphere = false,
+    },
+    Variant {
+        name: "no w_ref_dot filter",
+        apply: |s| s.law_options.w_ref_dot_filter_s = 0.0,
+    },
+    Variant {
+        name: "no anti-windup",
+        apply: |s| s.law_options.anti_windup = false,
+    },
+    Variant {
+        name: "zero-order command hold",
+        apply: |s| s.command_hold = CommandHold::ZeroOrder,
+    },
+    Variant {
+        name: "eq. 15 re-evaluated",
+        apply: |s| s.guidance.mode_logic = ModeLogic::AsPrinted,
+    },
+];
+
+fn load(root: &Path, rel: &str, record_interval: f64) -> Scenario {
+    let path = root.join(rel);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut raw: ScenarioFile =
+        toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    raw.time.record_interval = record_interval;
+    Scenario::from_file(raw, &path.display().to_string(), path.parent())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Prints the ablation table.
+pub fn ablation(root: &Path) -> Result<(), String> {
+    println!("## Ablation on Simulation 1 (scenarios/paper/sim1.toml), records every 10 ms");
+    println!();
+    println!(
+        "| variant | arrival (s) | min sep. (m) | avoid. intervals | pitch-rate RMS 30–40 s (deg/s) | mean abs elevator step 30–40 s (deg) | max error after 3 s (deg) | thrust sat. (s) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    for v in VARIANTS {
+        let mut s = load(root, "scenarios/paper/sim1.toml", 0.01);
+        (v.apply)(&mut s);
+        match run(&s) {
+            Ok(r) => {
+                let seg: Vec<_> = r
+                    .records
+                    .iter()
+                    .filter(|x| (30.0..40.0).contains(&x.t_s))
+                    .collect();
+                let pitch_rms = rms(seg.iter().map(|x| x.w_b.y.to_degrees()));
+                let de = seg
+                    .windows(2)
+                    .map(|w| {
+                        (w[1].surfaces_rad.y - w[0].surfaces_rad.y)
+                            .abs()
+                            .to_degrees()
+                    })
+                    .sum::<f64>()
+                    / (seg.len().max(2) - 1) as f64;
+                let max_err = r
+                    .records
+                    .iter()
+                    .filter(|x| x.t_s > 3.0)
+                    .map(|x| x.error_angle_rad.to_degrees())
+                    .fold(0.0, f64::max);
+                let m = &r.summary;
+                println!(
+                    "| {} | {} | {} | {} | {:.2} | {:.3} | {:.1} | {:.2} |",
+                    v.name,
+                    m.arrival_time_s.map_or("—".into(), |t| format!("{t:.2}")),
+                    m.min_separation_m.map_or("—".into(), |d| format!("{d:.1}")),
+                    m.avoidance_intervals_s.len(),
+                    pitch_rms,
+                    de,
+                    max_err,
+                    m.thrust_saturated_time_s
+                );
+            }
+            Err(e) => println!("| {} | failed: {e} | | | | | | |", v.name),
+        }
+    }
+    println!();
+    println!(
+        "## Heading reversal (goal 1.5 km behind, scenarios/examples/no-obstacle.toml turned)"
+    );
+    println!();
+    println!("| variant | outcome | arrival (s) | max error after 3 s (deg) |");
+    println!("|---|---|---|---|");
+    for v in VARIANTS.iter().filter(|v| {
+        matches!(
+            v.name,
+            "quatvo (all fixes)" | "as printed (all off)" | "no hemisphere choice"
+        )
+    }) {
+        let mut s = load(root, "scenarios/examples/no-obstacle.toml", 0.05);
+        s.guidance.goal_n = quatvo_math::DVec3::new(-1500.0, 100.0, -100.0);
+        (v.apply)(&mut s);
+        match run(&s) {
+            Ok(r) => {
+                let max_err = r
+                    .records
+                    .iter()
+                    .filter(|x| x.t_s > 3.0)
+                    .map(|x| x.error_angle_rad.to_degrees())
+                    .fold(0.0, f64::max);
+                println!(
+                    "| {} | {:?} | {} | {:.1} |",
+                    v.name,
+                    r.summary.outcome,
+                    r.summary
+                        .arrival_time_s
+                        .map_or("—".into(), |t| format!("{t:.2}")),
+                    max_err
+                );
+            }
+            Err(e) => println!("| {} | failed: {e} | | |", v.name),
+        }
+    }
+    Ok(())
+}
+
+fn rms(it: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = it.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    if n == 0 { 0.0 } else { (s / n as f64).sqrt() }
+}
