@@ -3,8 +3,11 @@
 //! - `cargo xtask reproduce`: the project's main job (see docs/reproduction.md).
 //! - `cargo xtask ablation`: the measured effect of each deviation from the
 //!   printed laws (docs/deviations.md).
+//! - `cargo xtask calibrate`: the C_D0 for which Simulation 1 takes the
+//!   paper's 41.35 s (docs/reproduction.md).
 
 mod ablation;
+mod calibrate;
 mod reproduce;
 
 use std::path::{Path, PathBuf};
@@ -22,8 +25,9 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("reproduce") => reproduce::reproduce(&root(), args.iter().any(|a| a == "--check")),
         Some("ablation") => ablation::ablation(&root()),
+        Some("calibrate") => calibrate::calibrate(&root()),
         _ => {
-            eprintln!("usage: cargo xtask reproduce [--check] | cargo xtask ablation");
+            eprintln!("usage: cargo xtask reproduce [--check] | ablation | calibrate");
             return ExitCode::from(2);
         }
     };

@@ -1,13 +1,16 @@
 //! `quatvo`: the command-line front end.
 //!
-//! - `quatvo run SCENARIO [--out DIR]` flies a scenario and writes
-//!   `trajectory.csv` and `summary.json` into DIR (default `out/<name>/`).
+//! - `quatvo run SCENARIO [--out DIR] [--no-plots]` flies a scenario and
+//!   writes `trajectory.csv`, `summary.json` and the SVG plots
+//!   (`trajectory.svg`, `distance.svg`, `states.svg`) into DIR (default
+//!   `out/<name>/`). With obstacles and avoidance on, the same encounter is
+//!   also flown without avoidance and drawn dashed.
 //! - `quatvo validate SCENARIO` checks a scenario file.
 //!
 //! Exit codes: 0 success, 1 bad input, 2 simulation failure.
 
 use clap::{Parser, Subcommand};
-use quatvo_sim::{Scenario, SimError, output, run};
+use quatvo_sim::{Scenario, SimError, output, plot, run};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -28,6 +31,9 @@ enum Command {
         /// Output folder (default: out/<scenario name>/).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Skip the SVG plots.
+        #[arg(long)]
+        no_plots: bool,
     },
     /// Check a scenario file and print what is wrong with it.
     Validate {
@@ -45,6 +51,34 @@ fn exit_for(e: &SimError) -> ExitCode {
     }
 }
 
+/// The run's plots, with the no-avoidance twin when there is something to
+/// avoid.
+fn plots(
+    s: &Scenario,
+    result: &quatvo_sim::RunResult,
+    dir: &std::path::Path,
+) -> Result<(), SimError> {
+    let twin = if s.guidance.avoidance_enabled && !s.obstacles.is_empty() {
+        let mut off = s.clone();
+        off.guidance.avoidance_enabled = false;
+        Some(run(&off)?)
+    } else {
+        None
+    };
+    let ctx = plot::PlotContext {
+        title: &s.raw.name,
+        obstacles: &s.obstacles,
+        protected_radius_m: s.guidance.protected_radius_m,
+        goal_n: s.guidance.goal_n,
+    };
+    plot::write_run_plots(
+        dir,
+        &ctx,
+        &result.records,
+        twin.as_ref().map(|r| &r.records[..]),
+    )
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -60,7 +94,11 @@ fn main() -> ExitCode {
             }
             Err(e) => exit_for(&e),
         },
-        Command::Run { scenario, out } => {
+        Command::Run {
+            scenario,
+            out,
+            no_plots,
+        } => {
             let s = match Scenario::from_path(&scenario) {
                 Ok(s) => s,
                 Err(e) => return exit_for(&e),
@@ -73,6 +111,9 @@ fn main() -> ExitCode {
             if let Err(e) = output::write_run(&dir, &result, s.obstacles.len()) {
                 eprintln!("error: {e}");
                 return ExitCode::from(1);
+            }
+            if !no_plots && let Err(e) = plots(&s, &result, &dir) {
+                return exit_for(&e);
             }
             let m = &result.summary;
             let opt =

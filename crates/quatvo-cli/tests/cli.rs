@@ -181,6 +181,17 @@ fn run_writes_csv_and_summary_without_nan() {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(summary["outcome"], "arrived");
+    for plot in ["trajectory.svg", "distance.svg", "states.svg"] {
+        let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{plot} is not a whole SVG"
+        );
+        assert!(
+            svg.contains("time (s)") || svg.contains("east y (m)"),
+            "{plot} lacks axis labels"
+        );
+    }
     assert!(
         std::fs::read_dir(&dir).unwrap().all(|e| !e
             .unwrap()

@@ -20,6 +20,10 @@ pub const BUILTIN_AIRCRAFT: &[(&str, &str)] = &[
         include_str!("../../../scenarios/aircraft/paper-uav.toml"),
     ),
     (
+        "paper-uav-uncalibrated",
+        include_str!("../../../scenarios/aircraft/paper-uav-uncalibrated.toml"),
+    ),
+    (
         "aerosonde",
         include_str!("../../../scenarios/aircraft/aerosonde.toml"),
     ),

@@ -4,9 +4,10 @@
 //! closed loop at three rates (plant RK4 step, control period, guidance
 //! period τ; [`run`]), constant-velocity obstacles, the recorder
 //! ([`record`]), the metrics ([`Summary`]) and atomic output files
-//! ([`output`]).
+//! ([`output`]), and, with the default `plots` feature, SVG plots of runs
+//! laid out like the paper's figures (`plot`).
 //!
-//! **Knows nothing about:** command lines, plots.
+//! **Knows nothing about:** command lines.
 //!
 //! **Invariants:**
 //! - Time is `k · plant_step` (no accumulated rounding); control runs every
@@ -22,6 +23,8 @@ pub mod closed_loop;
 mod error;
 pub mod metrics;
 pub mod output;
+#[cfg(feature = "plots")]
+pub mod plot;
 pub mod record;
 pub mod scenario;
 

@@ -1,0 +1,50 @@
+//! `cargo xtask calibrate`: finds the parasitic drag coefficient C_D0 of
+//! `paper-uav-uncalibrated` for which Simulation 1 arrives at the paper's
+//! 41.35 s, by bisection (the flight time falls as C_D0 falls). This is the
+//! one figure the aircraft is calibrated on (docs/reproduction.md); it
+//! prints the value, and `scenarios/aircraft/paper-uav.toml` records it.
+
+use quatvo_dynamics::{AircraftModel, AircraftParams};
+use quatvo_sim::{Scenario, run};
+use std::path::Path;
+
+/// The paper's Simulation 1 flight time, s (§6).
+pub const PAPER_SIM1_FLIGHT_TIME_S: f64 = 41.35;
+
+/// Simulation 1's arrival time with C_D0 = `cd0`.
+pub fn sim1_arrival(root: &Path, cd0: f64) -> Result<Option<f64>, String> {
+    let mut s =
+        Scenario::from_path(&root.join("scenarios/paper/sim1.toml")).map_err(|e| e.to_string())?;
+    let mut p: AircraftParams =
+        AircraftParams::builtin("paper-uav-uncalibrated").map_err(|e| e.to_string())?;
+    p.limits = s.model.params.limits;
+    p.aero.c_drag_0 = cd0;
+    s.model = AircraftModel::new(p);
+    Ok(run(&s).map_err(|e| e.to_string())?.summary.arrival_time_s)
+}
+
+pub fn calibrate(root: &Path) -> Result<(), String> {
+    let (mut lo, mut hi) = (0.0_f64, 0.0437_f64);
+    let at = |c| {
+        sim1_arrival(root, c).and_then(|t| t.ok_or_else(|| format!("no arrival at C_D0 = {c}")))
+    };
+    println!(
+        "C_D0 = {lo:.5}: {:.3} s; C_D0 = {hi:.5}: {:.3} s",
+        at(lo)?,
+        at(hi)?
+    );
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if at(mid)? > PAPER_SIM1_FLIGHT_TIME_S {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let c = 0.5 * (lo + hi);
+    println!(
+        "calibrated C_D0 = {c:.5} (Simulation 1 arrives at {:.3} s; paper {PAPER_SIM1_FLIGHT_TIME_S} s)",
+        at(c)?
+    );
+    Ok(())
+}
