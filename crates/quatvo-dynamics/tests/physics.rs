@@ -200,3 +200,20 @@ fn non_finite_input_and_bad_step_are_errors() {
     assert!(plant.step(t.controls, f64::INFINITY).is_err());
     assert_eq!(plant.state, before);
 }
+
+#[test]
+fn control_forces_are_off_by_default_and_follow_the_set_when_on() {
+    let model = paper_uav();
+    let v_b = DVec3::new(40.0, 0.0, 0.0);
+    let u2 = DVec3::new(0.0, 0.1, 0.0);
+    assert_eq!(model.control_force_b(v_b, u2), DVec3::ZERO);
+    let mut p = AircraftParams::builtin("paper-uav").unwrap();
+    p.aero.control_forces = true;
+    let on = AircraftModel::new(p);
+    // At alpha = 0 the elevator's lift q̄S·C_Lδe·δe acts along −z_b.
+    let qs = on.dynamic_pressure(v_b) * on.params.geometry.wing_area_m2;
+    let want_z = -qs * on.params.aero.c_lift_delta_e * 0.1;
+    let f = on.control_force_b(v_b, u2);
+    assert!((f.z - want_z).abs() < 1e-12 * qs, "{} vs {want_z}", f.z);
+    assert!(f.x.abs() < 1e-12 * qs && f.y.abs() < 1e-12 * qs);
+}

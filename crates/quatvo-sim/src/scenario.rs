@@ -20,16 +20,13 @@ use std::path::{Path, PathBuf};
 pub struct TimeSection {
     /// Longest simulated time, s.
     pub duration: f64,
-    /// RK4 step of the plant, s (default 0.001).
-    #[serde(default = "default_plant_step")]
+    /// RK4 step of the plant, s (the paper's loop: 0.001).
     pub plant_step: f64,
-    /// Period of the control laws, s (default 0.01); a whole number of
-    /// plant steps.
-    #[serde(default = "default_control_period")]
+    /// Period of the control laws, s (0.01 for the paper); a whole number
+    /// of plant steps.
     pub control_period: f64,
-    /// Guidance/detection period τ, s (default 0.5, Table 1); a whole number
-    /// of control periods.
-    #[serde(default = "default_guidance_period")]
+    /// Guidance/detection period τ, s (Table 1: 0.5); a whole number of
+    /// control periods.
     pub guidance_period: f64,
     /// Interval between recorded samples, s (default 0.05); a whole number
     /// of plant steps.
@@ -37,15 +34,6 @@ pub struct TimeSection {
     pub record_interval: f64,
 }
 
-fn default_plant_step() -> f64 {
-    0.001
-}
-fn default_control_period() -> f64 {
-    0.01
-}
-fn default_guidance_period() -> f64 {
-    0.5
-}
 fn default_record_interval() -> f64 {
     0.05
 }
@@ -94,10 +82,8 @@ pub struct AvoidanceSection {
     /// α_max, degrees, in (0, 180).
     pub alpha_max_deg: f64,
     /// The plane set 𝒜𝒢, degrees (used by `plane_mode = "updated"`).
-    #[serde(default = "default_planes")]
     pub planes_deg: Vec<f64>,
     /// `"updated"` (Simulation 1) or `"fixed"` (Simulation 2).
-    #[serde(default = "default_plane_mode")]
     pub plane_mode: String,
     /// The plane δ for `plane_mode = "fixed"`, degrees.
     #[serde(default)]
@@ -107,12 +93,6 @@ pub struct AvoidanceSection {
     pub mode_logic: String,
 }
 
-fn default_planes() -> Vec<f64> {
-    vec![0.0, 45.0, -45.0, 90.0]
-}
-fn default_plane_mode() -> String {
-    "updated".into()
-}
 fn default_mode_logic() -> String {
     "latched".into()
 }
