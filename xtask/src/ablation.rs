@@ -90,12 +90,7 @@ pub fn ablation(root: &Path) -> Result<(), String> {
                     })
                     .sum::<f64>()
                     / (seg.len().max(2) - 1) as f64;
-                let max_err = r
-                    .records
-                    .iter()
-                    .filter(|x| x.t_s > 3.0)
-                    .map(|x| x.error_angle_rad.to_degrees())
-                    .fold(0.0, f64::max);
+                let max_err = max_error_after_deg(&r.records, 3.0);
                 let m = &r.summary;
                 println!(
                     "| {} | {} | {} | {} | {:.2} | {:.3} | {:.1} | {:.2} |",
@@ -130,12 +125,7 @@ pub fn ablation(root: &Path) -> Result<(), String> {
         (v.apply)(&mut s);
         match run(&s) {
             Ok(r) => {
-                let max_err = r
-                    .records
-                    .iter()
-                    .filter(|x| x.t_s > 3.0)
-                    .map(|x| x.error_angle_rad.to_degrees())
-                    .fold(0.0, f64::max);
+                let max_err = max_error_after_deg(&r.records, 3.0);
                 println!(
                     "| {} | {:?} | {} | {:.1} |",
                     v.name,
@@ -150,6 +140,15 @@ pub fn ablation(root: &Path) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The largest attitude error after `t0_s`, degrees.
+fn max_error_after_deg(records: &[quatvo_sim::record::Record], t0_s: f64) -> f64 {
+    records
+        .iter()
+        .filter(|x| x.t_s > t0_s)
+        .map(|x| x.error_angle_rad.to_degrees())
+        .fold(0.0, f64::max)
 }
 
 fn rms(it: impl Iterator<Item = f64>) -> f64 {

@@ -11,20 +11,32 @@ use std::path::Path;
 /// The paper's Simulation 1 flight time, s (§6).
 pub const PAPER_SIM1_FLIGHT_TIME_S: f64 = 41.35;
 
-/// Simulation 1's arrival time with C_D0 = `cd0`.
-pub fn sim1_arrival(root: &Path, cd0: f64) -> Result<Option<f64>, String> {
-    let mut s =
-        Scenario::from_path(&root.join("scenarios/paper/sim1.toml")).map_err(|e| e.to_string())?;
-    let mut p: AircraftParams =
-        AircraftParams::builtin("paper-uav-uncalibrated").map_err(|e| e.to_string())?;
+/// The set's own parasitic drag, kept in `paper-uav-uncalibrated`.
+pub const UNCALIBRATED_CD0: f64 = 0.0437;
+
+/// `s` flown with `paper-uav-uncalibrated` and C_D0 = `cd0` (the
+/// scenario's limits kept).
+pub fn with_uncalibrated(s: &Scenario, cd0: f64) -> Result<Scenario, String> {
+    let mut p = AircraftParams::builtin("paper-uav-uncalibrated").map_err(|e| e.to_string())?;
     p.limits = s.model.params.limits;
     p.aero.c_drag_0 = cd0;
-    s.model = AircraftModel::new(p);
-    Ok(run(&s).map_err(|e| e.to_string())?.summary.arrival_time_s)
+    let mut out = s.clone();
+    out.model = AircraftModel::new(p);
+    Ok(out)
+}
+
+/// Simulation 1's arrival time with C_D0 = `cd0`.
+pub fn sim1_arrival(root: &Path, cd0: f64) -> Result<Option<f64>, String> {
+    let s =
+        Scenario::from_path(&root.join("scenarios/paper/sim1.toml")).map_err(|e| e.to_string())?;
+    Ok(run(&with_uncalibrated(&s, cd0)?)
+        .map_err(|e| e.to_string())?
+        .summary
+        .arrival_time_s)
 }
 
 pub fn calibrate(root: &Path) -> Result<(), String> {
-    let (mut lo, mut hi) = (0.0_f64, 0.0437_f64);
+    let (mut lo, mut hi) = (0.0_f64, UNCALIBRATED_CD0);
     let at = |c| {
         sim1_arrival(root, c).and_then(|t| t.ok_or_else(|| format!("no arrival at C_D0 = {c}")))
     };

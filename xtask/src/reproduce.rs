@@ -6,7 +6,9 @@
 //! `--check` exits non-zero when a claim that docs/reproduction.md lists as
 //! reproduced is no longer reproduced.
 
-use crate::calibrate::{PAPER_SIM1_FLIGHT_TIME_S, sim1_arrival};
+use crate::calibrate::{
+    PAPER_SIM1_FLIGHT_TIME_S, UNCALIBRATED_CD0, sim1_arrival, with_uncalibrated,
+};
 use quatvo_geometry::safe_distance_bound;
 use quatvo_sim::plot::{PlotContext, PlotRun, write_comparison_plots, write_run_plots};
 use quatvo_sim::{RunResult, Scenario, output, run};
@@ -201,7 +203,7 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
         verdict: verdict(s1_min > r_ps),
         reason: "minimum over the run, checked every plant step".into(),
     });
-    let unc_sim1 = sim1_arrival(root, 0.0437)?;
+    let unc_sim1 = sim1_arrival(root, UNCALIBRATED_CD0)?;
     let t1 = s1.arrival_time_s;
     claims.push(Claim {
         id: "sim1-flight-time",
@@ -406,17 +408,10 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
 
     let bound = safe_distance_bound(40.0, r_ps, 0.5, core::f64::consts::FRAC_PI_2, 40.0)
         .map_err(|e| e.to_string())?;
-    let unc_cpa = {
-        let mut s = noavo.scenario.clone();
-        let mut p = quatvo_dynamics::AircraftParams::builtin("paper-uav-uncalibrated")
-            .map_err(|e| e.to_string())?;
-        p.limits = s.model.params.limits;
-        s.model = quatvo_dynamics::AircraftModel::new(p);
-        run(&s)
-            .map_err(|e| e.to_string())?
-            .summary
-            .min_separation_time_s
-    };
+    let unc_cpa = run(&with_uncalibrated(&noavo.scenario, UNCALIBRATED_CD0)?)
+        .map_err(|e| e.to_string())?
+        .summary
+        .min_separation_time_s;
     let run_lines: Vec<RunLine> = runs
         .values()
         .map(|f| {
