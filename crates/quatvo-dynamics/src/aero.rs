@@ -130,9 +130,16 @@ impl AircraftModel {
         // come from one: e^{Mα} and the precomputed e^{Mα₀} (validation keeps
         // M ≤ 200, so neither factor overflows on its own).
         let e = (m * alpha_rad).exp();
-        let ea = e / (e + self.exp_m_alpha0);
-        let eb = 1.0 / (1.0 + e * self.exp_m_alpha0);
-        let sigma = ea + eb - ea * eb;
+        let c = self.exp_m_alpha0;
+        // σa + σb − σa·σb over one common denominator (one division), while
+        // e²·C cannot overflow; the two-term form otherwise.
+        let sigma = if e < 1e100 {
+            (e + c + e * e * c) / ((e + c) * (1.0 + e * c))
+        } else {
+            let ea = e / (e + c);
+            let eb = 1.0 / (1.0 + e * c);
+            ea + eb - ea * eb
+        };
         let flat_plate = 2.0 * alpha_rad.signum() * sin_alpha * sin_alpha * cos_alpha;
         (1.0 - sigma) * (a.c_lift_0 + a.c_lift_alpha * alpha_rad) + sigma * flat_plate
     }
@@ -152,13 +159,12 @@ impl AircraftModel {
         if !self.options.gravity {
             return DVec3::ZERO;
         }
-        q_nb.inverse()
-            * DVec3::new(
-                0.0,
-                0.0,
-                self.mass_kg() * self.params.environment.gravity_m_s2,
-            )
+        // R_n^b ẑ, the third row of R(q_nb), written out (q_nb is unit).
+        let (w, x, y, z) = (q_nb.w, q_nb.x, q_nb.y, q_nb.z);
+        let down_b = DVec3::new(2.0 * (x * z - w * y), 2.0 * (y * z + w * x), w * w - x * x - y * y + z * z);
+        down_b * (self.mass_kg() * self.params.environment.gravity_m_s2)
     }
+
 
     /// The quantities every aerodynamic term of one evaluation shares, for
     /// body velocity `v_b` (m/s): α, β, airspeed, q̄S and ¼ρVS.

@@ -217,3 +217,18 @@ fn control_forces_are_off_by_default_and_follow_the_set_when_on() {
     assert!((f.z - want_z).abs() < 1e-12 * qs, "{} vs {want_z}", f.z);
     assert!(f.x.abs() < 1e-12 * qs && f.y.abs() < 1e-12 * qs);
 }
+
+#[test]
+fn lift_blending_matches_beard_mclain_eq_4_10() {
+    // σ(α) = (1 + e^{−M(α−α0)} + e^{M(α+α0)}) / ((1 + e^{−M(α−α0)})(1 + e^{M(α+α0)}))
+    let model = paper_uav();
+    let a = model.params.aero;
+    for alpha in [-1.2, -0.5, -0.2, 0.0, 0.1, 0.3, 0.45, 0.47, 0.5, 0.8, 1.5] {
+        let (m, a0) = (a.stall_blend_per_rad, a.stall_alpha_rad);
+        let (x, y) = ((-m * (alpha - a0)).exp(), (m * (alpha + a0)).exp());
+        let sigma = (1.0 + x + y) / ((1.0 + x) * (1.0 + y));
+        let flat = 2.0 * f64::signum(alpha) * alpha.sin().powi(2) * alpha.cos();
+        let want = (1.0 - sigma) * (a.c_lift_0 + a.c_lift_alpha * alpha) + sigma * flat;
+        assert!((model.lift_coefficient(alpha) - want).abs() < 1e-12, "alpha {alpha}");
+    }
+}
