@@ -161,10 +161,13 @@ impl AircraftModel {
         }
         // R_n^b ẑ, the third row of R(q_nb), written out (q_nb is unit).
         let (w, x, y, z) = (q_nb.w, q_nb.x, q_nb.y, q_nb.z);
-        let down_b = DVec3::new(2.0 * (x * z - w * y), 2.0 * (y * z + w * x), w * w - x * x - y * y + z * z);
+        let down_b = DVec3::new(
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            w * w - x * x - y * y + z * z,
+        );
         down_b * (self.mass_kg() * self.params.environment.gravity_m_s2)
     }
-
 
     /// The quantities every aerodynamic term of one evaluation shares, for
     /// body velocity `v_b` (m/s): α, β, airspeed, q̄S and ¼ρVS.

@@ -229,6 +229,9 @@ fn lift_blending_matches_beard_mclain_eq_4_10() {
         let sigma = (1.0 + x + y) / ((1.0 + x) * (1.0 + y));
         let flat = 2.0 * f64::signum(alpha) * alpha.sin().powi(2) * alpha.cos();
         let want = (1.0 - sigma) * (a.c_lift_0 + a.c_lift_alpha * alpha) + sigma * flat;
-        assert!((model.lift_coefficient(alpha) - want).abs() < 1e-12, "alpha {alpha}");
+        assert!(
+            (model.lift_coefficient(alpha) - want).abs() < 1e-12,
+            "alpha {alpha}"
+        );
     }
 }

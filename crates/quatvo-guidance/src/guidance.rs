@@ -143,6 +143,8 @@ pub struct GuidanceCommand {
     /// The UAV is inside the protected sphere (no VO cone exists); the last
     /// avoidance velocity is kept.
     pub in_conflict: bool,
+    /// When the current avoidance began (t₀ of eq. 25), s.
+    pub avoidance_started_s: Option<f64>,
     /// v_avo, n-frame, m/s (while avoiding).
     pub v_avo_n: Option<DVec3>,
     /// p_avo, n-frame, m (while avoiding).
@@ -165,6 +167,7 @@ pub struct Guidance {
     avoidance: AvoidanceTask,
     extra: Vec<Box<dyn Subtask + Send>>,
     obstacle: Option<usize>,
+    started_s: Option<f64>,
 }
 
 impl core::fmt::Debug for Guidance {
@@ -199,6 +202,7 @@ impl Guidance {
             avoidance: AvoidanceTask::default(),
             extra: Vec::new(),
             obstacle: None,
+            started_s: None,
             config,
         })
     }
@@ -369,12 +373,10 @@ impl Guidance {
                 }
                 self.obstacle = Some(a.index);
             } else {
-                self.avoidance.active = false;
-                self.obstacle = None;
+                self.stop_avoidance();
             }
         } else {
-            self.avoidance.active = false;
-            self.obstacle = None;
+            self.stop_avoidance();
         }
         let (desired, destination, avoidance) = self.desired(t_s, state);
         let active = self.avoidance.active;
@@ -386,6 +388,7 @@ impl Guidance {
             distance_m: chosen.as_ref().map(|a| a.distance_m),
             lambda_rad: chosen.as_ref().map(|a| a.lambda_rad),
             in_conflict,
+            avoidance_started_s: self.started_s,
             v_avo_n: active.then_some(self.avoidance.velocity_n),
             p_avo_n: active.then(|| self.avoidance.point_at(t_s)),
             plane: if active { plane } else { None },
@@ -395,7 +398,14 @@ impl Guidance {
         }
     }
 
+    fn stop_avoidance(&mut self) {
+        self.avoidance.active = false;
+        self.obstacle = None;
+        self.started_s = None;
+    }
+
     fn start_avoidance(&mut self, t_s: f64, p_n: DVec3, v_avo_n: DVec3) {
+        self.started_s = Some(t_s);
         self.avoidance = AvoidanceTask {
             active: true,
             point_n: p_n + v_avo_n * self.config.period_s,

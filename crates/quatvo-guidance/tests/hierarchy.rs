@@ -1,12 +1,11 @@
 //! The task hierarchy: the destination rate is eq. 33's closed form, the
-//! composite rates are the true rates of the composed frames' x-axes, an
-//! inactive task is the identity (Theorem 1), and a third subtask plugs in
-//! without touching the core.
+//! composite rates are the true rates of the composed frames' x-axes, and an
+//! inactive task is the identity (Theorem 1). A third subtask is shown in
+//! the workspace's `tests/tests/third_subtask.rs`.
 
 use glam::{DQuat, DVec3};
 use quatvo_guidance::{
     AvoidanceTask, DestinationTask, Subtask, TaskContext, TaskFrame, TaskOutput, compose,
-    point_task,
 };
 
 fn ctx(t: f64, p: DVec3, v: DVec3) -> TaskContext {
@@ -86,75 +85,4 @@ fn inactive_avoidance_is_the_identity_theorem_1() {
     assert_eq!(outs[1], TaskOutput::IDENTITY);
     assert!((both.q_n.dot(alone.q_n).abs() - 1.0).abs() < 1e-15);
     assert!((both.w - alone.w).length() < 1e-15);
-}
-
-/// A third behaviour, written outside the crate: keep the desired direction
-/// climbing at least `k · (floor − altitude)` (capped at 20°) below an
-/// altitude floor.
-struct AltitudeFloor {
-    floor_m: f64,
-    deg_per_m: f64,
-}
-
-impl Subtask for AltitudeFloor {
-    fn name(&self) -> &'static str {
-        "altitude-floor"
-    }
-
-    fn evaluate(&mut self, ctx: &TaskContext, above: &TaskFrame) -> TaskOutput {
-        let deficit = self.floor_m + ctx.p_n.z; // altitude is −z
-        if deficit <= 0.0 {
-            return TaskOutput::IDENTITY;
-        }
-        let gamma_min = (self.deg_per_m * deficit).min(20.0).to_radians();
-        let x = above.q_n * DVec3::X;
-        let gamma = (-x.z).clamp(-1.0, 1.0).asin();
-        if gamma >= gamma_min {
-            return TaskOutput::IDENTITY;
-        }
-        // Lift x to the climb angle gamma_min, keeping its heading.
-        let heading = x.y.atan2(x.x);
-        let lifted = DVec3::new(
-            gamma_min.cos() * heading.cos(),
-            gamma_min.cos() * heading.sin(),
-            -gamma_min.sin(),
-        );
-        let arc_n = quatvo_math::shortest_arc(x, lifted, DVec3::Z).unwrap();
-        TaskOutput {
-            q: above.q_n.inverse() * arc_n * above.q_n,
-            w: DVec3::ZERO,
-        }
-    }
-}
-
-#[test]
-fn a_third_subtask_plugs_in_without_touching_the_core() {
-    // Goal far below: without the floor the desired direction dives.
-    let goal = DVec3::new(1500.0, 0.0, 500.0);
-    let c = ctx(0.0, DVec3::new(0.0, 0.0, -30.0), DVec3::new(40.0, 0.0, 0.0));
-    let mut d = DestinationTask { goal_n: goal };
-    let mut a = AvoidanceTask::default();
-    let mut floor = AltitudeFloor {
-        floor_m: 50.0,
-        deg_per_m: 0.5,
-    };
-    let without = compose(&c, &mut [&mut d, &mut a], None);
-    let with = compose(&c, &mut [&mut d, &mut a, &mut floor], None);
-    assert!((without.q_n * DVec3::X).z > 0.2, "dives towards the goal");
-    let x = with.q_n * DVec3::X;
-    assert!(
-        ((-x.z).asin().to_degrees() - 10.0).abs() < 1e-9,
-        "climbs at 0.5 deg/m x 20 m = 10 deg"
-    );
-    // Above the floor it is the identity.
-    let high = ctx(
-        0.0,
-        DVec3::new(0.0, 0.0, -300.0),
-        DVec3::new(40.0, 0.0, 0.0),
-    );
-    let plain = compose(&high, &mut [&mut d], None);
-    let floored = compose(&high, &mut [&mut d, &mut floor], None);
-    assert!((plain.q_n.dot(floored.q_n).abs() - 1.0).abs() < 1e-15);
-    // The point-task helper stays available to such tasks.
-    let _ = point_task(&c, &with, goal, DVec3::ZERO);
 }
