@@ -67,7 +67,7 @@ pub fn ablation(root: &Path) -> Result<(), String> {
     println!("## Ablation on Simulation 1 (scenarios/paper/sim1.toml), records every 10 ms");
     println!();
     println!(
-        "| variant | arrival (s) | min sep. (m) | avoid. intervals | pitch-rate RMS 30–40 s (deg/s) | mean abs elevator step 30–40 s (deg) | max error after 3 s (deg) | thrust sat. (s) |"
+        "| variant | arrival (s) | min sep. (m) | avoid. intervals | pitch-rate RMS 15–28 s (deg/s) | mean abs elevator step 15–28 s (deg) | max error after 3 s (deg) | thrust sat. (s) |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     for v in VARIANTS {
@@ -78,7 +78,7 @@ pub fn ablation(root: &Path) -> Result<(), String> {
                 let seg: Vec<_> = r
                     .records
                     .iter()
-                    .filter(|x| (30.0..40.0).contains(&x.t_s))
+                    .filter(|x| (15.0..28.0).contains(&x.t_s))
                     .collect();
                 let pitch_rms = rms(seg.iter().map(|x| x.w_b.y.to_degrees()));
                 let de = seg
@@ -112,7 +112,7 @@ pub fn ablation(root: &Path) -> Result<(), String> {
         "## Heading reversal (goal 1.5 km behind, scenarios/examples/no-obstacle.toml turned)"
     );
     println!();
-    println!("| variant | outcome | arrival (s) | max error after 3 s (deg) |");
+    println!("| variant | outcome | arrival (s) | attitude error below 5° from (s) |");
     println!("|---|---|---|---|");
     for v in VARIANTS.iter().filter(|v| {
         matches!(
@@ -125,15 +125,19 @@ pub fn ablation(root: &Path) -> Result<(), String> {
         (v.apply)(&mut s);
         match run(&s) {
             Ok(r) => {
-                let max_err = max_error_after_deg(&r.records, 3.0);
+                let settled = r
+                    .records
+                    .iter()
+                    .find(|x| x.t_s > 0.5 && x.error_angle_rad < 5f64.to_radians())
+                    .map(|x| x.t_s);
                 println!(
-                    "| {} | {:?} | {} | {:.1} |",
+                    "| {} | {:?} | {} | {} |",
                     v.name,
                     r.summary.outcome,
                     r.summary
                         .arrival_time_s
                         .map_or("—".into(), |t| format!("{t:.2}")),
-                    max_err
+                    settled.map_or("never".into(), |t| format!("{t:.2}"))
                 );
             }
             Err(e) => println!("| {} | failed: {e} | | |", v.name),
