@@ -241,8 +241,8 @@ pub(crate) fn solve_classified(
         return clear;
     };
     let t_max = (0.5 * alpha_max_rad).tan();
-    // 1e-9 is ample: polish_t's Newton step on f squares the error.
-    let (below, above) = nearest_roots(&p, 0.0, -t_max, t_max, 1e-9);
+    // 1e-6 is ample: polish_t's Newton step on f squares the error.
+    let (below, above) = nearest_roots(&p, 0.0, -t_max, t_max, 1e-6);
     // Work in t = tan(α/2), monotone in α: |t| orders |α| too.
     let inside = |t: &f64| t.abs() < t_max;
     let lo = below
