@@ -284,6 +284,24 @@ impl AircraftModel {
         self.control_effectiveness_at(&self.aero_point(v_b))
     }
 
+    /// The surface moment `A(V) u₂` (eq. 4), N·m, at a precomputed
+    /// [`AeroPoint`], without forming the matrix.
+    #[inline]
+    #[must_use]
+    pub fn control_moment_at(&self, pt: &AeroPoint, u2: DVec3) -> DVec3 {
+        if !self.options.aerodynamics {
+            return DVec3::ZERO;
+        }
+        let g = &self.params.geometry;
+        let a = &self.params.aero;
+        let (qb, qc) = (pt.qbar_s * g.span_m, pt.qbar_s * g.chord_m);
+        DVec3::new(
+            qb * (a.c_ell_delta_a * u2.x + a.c_ell_delta_r * u2.z),
+            qc * a.c_m_delta_e * u2.y,
+            qb * (a.c_n_delta_a * u2.x + a.c_n_delta_r * u2.z),
+        )
+    }
+
     /// [`Self::control_effectiveness`] at a precomputed [`AeroPoint`].
     #[must_use]
     pub fn control_effectiveness_at(&self, pt: &AeroPoint) -> DMat3 {

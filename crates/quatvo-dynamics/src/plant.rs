@@ -139,7 +139,7 @@ pub fn derivative(model: &AircraftModel, x: &AircraftState, u: &Controls) -> Sta
         + DVec3::new(u.thrust_n, 0.0, 0.0);
     let j = model.inertia();
     let moment = model.moment_at(&pt, x.w_b) - x.w_b.cross(j * x.w_b)
-        + model.control_effectiveness_at(&pt) * u.surfaces_rad;
+        + model.control_moment_at(&pt, u.surfaces_rad);
     StateDerivative {
         p_n: x.q_nb * x.v_b,
         v_b: force * model.inv_mass() - x.w_b.cross(x.v_b),

@@ -235,3 +235,14 @@ fn lift_blending_matches_beard_mclain_eq_4_10() {
         );
     }
 }
+
+#[test]
+fn control_moment_equals_the_effectiveness_matrix_times_u2() {
+    let model = paper_uav();
+    let v_b = DVec3::new(42.0, 1.5, 3.0);
+    let u2 = DVec3::new(0.05, -0.1, 0.2);
+    let pt = model.aero_point(v_b);
+    let direct = model.control_moment_at(&pt, u2);
+    let via_a = model.control_effectiveness(v_b) * u2;
+    assert!((direct - via_a).length() <= 1e-12 * via_a.length());
+}
