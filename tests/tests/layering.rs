@@ -88,3 +88,42 @@ fn crates_depend_only_on_lower_layers() {
         );
     }
 }
+
+#[test]
+fn one_glam_in_the_normal_dependency_tree() {
+    // glam 0.33, the version parry3d-f64 0.31 uses; dev-only crates (such as
+    // dodgy_3d in the geometry bench) may bring others.
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args([
+            "tree",
+            "-e",
+            "normal",
+            "--workspace",
+            "--offline",
+            "--prefix",
+            "none",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo tree runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut glams: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("glam v"))
+        .map(|l| l.split(' ').nth(1).unwrap())
+        .collect();
+    glams.sort_unstable();
+    glams.dedup();
+    assert_eq!(
+        glams.len(),
+        1,
+        "glam versions in the normal tree: {glams:?}"
+    );
+    assert!(glams[0].starts_with("v0.33."), "{glams:?}");
+}
