@@ -242,12 +242,13 @@ fn distance_panel(
         .light_line_style(RGBColor(238, 238, 238))
         .draw()?;
     for (i, r) in runs.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
         let n_obs = r
             .records
             .first()
             .map_or(0, |x| x.obstacle_distances_m.len());
         for k in 0..n_obs {
+            // One colour per (run, obstacle) pair; later runs may also be dashed.
+            let color = PALETTE[(i * n_obs + k) % PALETTE.len()];
             let line: Vec<(f64, f64)> = r
                 .records
                 .iter()
