@@ -16,7 +16,7 @@ use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::section::classify;
 use crate::velocity::{
-    AvoidanceCase, PlaneSolution, check_alpha_max, solve_classified, solve_plane,
+    AvoidanceCase, Candidates, PlaneSolution, check_alpha_max, solve_inside, solve_plane,
 };
 use glam::DVec3;
 
@@ -100,7 +100,7 @@ pub fn select_avoidance(
         planes_rad
     };
     let plane = |delta: f64| AvoidancePlane::new(frame, delta);
-    let speed = v_uav_n.length();
+    let candidates = Candidates::new(v_uav_n, alpha_max_rad);
     let solve = |delta: f64| solve_plane(cone, &plane(delta), v_uav_n, alpha_max_rad);
 
     if !cone.contains(v_uav_n) {
@@ -121,10 +121,7 @@ pub fn select_avoidance(
                 let section = classify(cone, &pl);
                 if section.feasible() {
                     *count += 1;
-                    best = better_feasible(
-                        best,
-                        solve_classified(cone, &pl, section, v_uav_n, speed, alpha_max_rad),
-                    );
+                    best = better_feasible(best, solve_inside(cone, &pl, section, &candidates));
                 }
             }
             Ok(best)

@@ -52,6 +52,19 @@ pub struct PlaneSolution {
     pub section: ConicSection,
 }
 
+impl PlaneSolution {
+    /// No avoidance needed in `plane`: α = 0 and the velocity unchanged.
+    fn clear(plane: &AvoidancePlane, section: ConicSection, v_uav_n: DVec3) -> Self {
+        Self {
+            delta_rad: plane.delta_rad,
+            alpha_rad: 0.0,
+            velocity_n: v_uav_n,
+            case: AvoidanceCase::Clear,
+            section,
+        }
+    }
+}
+
 pub(crate) fn check_alpha_max(alpha_max_rad: f64) -> Result<(), GeometryError> {
     if alpha_max_rad > 0.0 && alpha_max_rad < core::f64::consts::PI {
         Ok(())
@@ -204,43 +217,57 @@ pub fn solve_plane(
             problem: "its x axis must point along v_uav_n (build it from the UAV's s-frame)",
         });
     }
-    Ok(solve_classified(
+    let section = classify(cone, plane);
+    if !cone.contains(v_uav_n) {
+        return Ok(PlaneSolution::clear(plane, section, v_uav_n));
+    }
+    Ok(solve_inside(
         cone,
         plane,
-        classify(cone, plane),
-        v_uav_n,
-        speed,
-        alpha_max_rad,
+        section,
+        &Candidates::new(v_uav_n, alpha_max_rad),
     ))
 }
 
-/// [`solve_plane`] with the section already classified and the arguments
-/// already checked (`speed = ‖v_uav_n‖ > 0`, plane along v_UAV).
-pub(crate) fn solve_classified(
+/// The candidates of one solve, shared by every plane of a selection: the
+/// UAV velocity (n-frame, m/s) and speed, α_max and `tan(α_max/2)`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Candidates {
+    pub(crate) v_uav_n: DVec3,
+    pub(crate) speed: f64,
+    pub(crate) alpha_max_rad: f64,
+    pub(crate) t_max: f64,
+}
+
+impl Candidates {
+    /// For a checked, non-zero `v_uav_n` and α_max in (0, π).
+    pub(crate) fn new(v_uav_n: DVec3, alpha_max_rad: f64) -> Self {
+        Self {
+            v_uav_n,
+            speed: v_uav_n.length(),
+            alpha_max_rad,
+            t_max: (0.5 * alpha_max_rad).tan(),
+        }
+    }
+}
+
+/// [`solve_plane`] for a v_UAV already known to be inside the VO, with the
+/// section already classified and the arguments already checked.
+pub(crate) fn solve_inside(
     cone: &VoCone,
     plane: &AvoidancePlane,
     section: ConicSection,
-    v_uav_n: DVec3,
-    speed: f64,
-    alpha_max_rad: f64,
+    c: &Candidates,
 ) -> PlaneSolution {
-    let clear = PlaneSolution {
-        delta_rad: plane.delta_rad,
-        alpha_rad: 0.0,
-        velocity_n: v_uav_n,
-        case: AvoidanceCase::Clear,
-        section,
-    };
-    if !cone.contains(v_uav_n) {
-        return clear;
-    }
+    let (v_uav_n, speed, alpha_max_rad) = (c.v_uav_n, c.speed, c.alpha_max_rad);
+    let clear = PlaneSolution::clear(plane, section, v_uav_n);
     // v(0) = v_UAV is inside, so h > 0 at t = 0 and the blocked arc around
     // α = 0 ends at the nearest roots of h on either side: leaving the
     // nappe crosses h = 0 before anything else can happen.
     let Some(p) = boundary_quartic(cone, plane, speed) else {
         return clear;
     };
-    let t_max = (0.5 * alpha_max_rad).tan();
+    let t_max = c.t_max;
     // 1e-6 is ample: polish_t's Newton step on f squares the error.
     let (below, above) = nearest_roots(&p, 0.0, -t_max, t_max, 1e-6);
     // Work in t = tan(α/2), monotone in α: |t| orders |α| too.
