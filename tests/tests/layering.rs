@@ -20,26 +20,32 @@ fn layer(name: &str) -> Option<u32> {
     })
 }
 
-#[test]
-fn crates_depend_only_on_lower_layers() {
+/// Runs `cargo <args>` in the workspace and returns its standard output.
+fn cargo(args: &[&str]) -> Vec<u8> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--offline",
-        ])
+        .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .expect("cargo metadata runs");
+        .expect("cargo runs");
     assert!(
         out.status.success(),
-        "{}",
+        "cargo {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    out.stdout
+}
+
+#[test]
+fn crates_depend_only_on_lower_layers() {
+    let stdout = cargo(&[
+        "metadata",
+        "--format-version",
+        "1",
+        "--no-deps",
+        "--offline",
+    ]);
+    let meta: serde_json::Value = serde_json::from_slice(&stdout).unwrap();
     let packages = meta["packages"].as_array().unwrap();
     let mut seen = BTreeMap::new();
     let mut violations = Vec::new();
@@ -93,26 +99,16 @@ fn crates_depend_only_on_lower_layers() {
 fn one_glam_in_the_normal_dependency_tree() {
     // glam 0.33, the version parry3d-f64 0.31 uses; dev-only crates (such as
     // dodgy_3d in the geometry bench) may bring others.
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(cargo)
-        .args([
-            "tree",
-            "-e",
-            "normal",
-            "--workspace",
-            "--offline",
-            "--prefix",
-            "none",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8_lossy(&out.stdout);
+    let stdout = cargo(&[
+        "tree",
+        "-e",
+        "normal",
+        "--workspace",
+        "--offline",
+        "--prefix",
+        "none",
+    ]);
+    let text = String::from_utf8_lossy(&stdout);
     let mut glams: Vec<&str> = text
         .lines()
         .filter(|l| l.starts_with("glam v"))

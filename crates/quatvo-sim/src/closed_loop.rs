@@ -155,10 +155,10 @@ pub fn run_with(
             }
             att_out = Some(a);
         }
-        // Separation and arrival at this instant.
-        let mut distances = Vec::with_capacity(n_obs);
+        // Separation and arrival at this instant (no allocation per step).
+        let distance = |o: &ObstacleTrack| (state.p_n - (o.p_n + o.v_n * t)).length();
         for (i, o) in scenario.obstacles.iter().enumerate() {
-            let d = (state.p_n - (o.p_n + o.v_n * t)).length();
+            let d = distance(o);
             if d < min_sep[i] {
                 min_sep[i] = d;
                 min_sep_t[i] = t;
@@ -166,7 +166,6 @@ pub fn run_with(
             if d < r_ps && first_conflict.is_none() {
                 first_conflict = Some(t);
             }
-            distances.push(d);
         }
         let arrived = (state.p_n - goal).length() <= arrival;
         let done = arrived || k >= max_steps;
@@ -178,7 +177,7 @@ pub fn run_with(
                 clipped,
                 att_out.as_ref(),
                 cmd.as_ref(),
-                distances,
+                scenario.obstacles.iter().map(distance).collect(),
             ));
         }
         if arrived {
