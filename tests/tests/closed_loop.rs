@@ -4,7 +4,8 @@
 //! respected), not recorded numbers.
 
 use glam::{DQuat, DVec3};
-use quatvo_sim::{Outcome, Scenario, ScenarioFile, run};
+use quatvo_sim::scenario::ModeLogicKey;
+use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run};
 use std::path::{Path, PathBuf};
 
 fn scenario_path(rel: &str) -> PathBuf {
@@ -18,8 +19,8 @@ fn load_raw(rel: &str) -> ScenarioFile {
     toml::from_str(&text).unwrap()
 }
 
-fn build(raw: ScenarioFile) -> Scenario {
-    Scenario::from_file(raw, "<test>", None).unwrap()
+fn build(raw: ScenarioFile) -> SimConfig {
+    SimConfig::from_file(&raw, "<test>", None).unwrap()
 }
 
 #[test]
@@ -50,7 +51,7 @@ fn head_on_and_crossing_keep_separation_above_the_protected_radius() {
         "examples/crossing.toml",
         "examples/two-obstacles.toml",
     ] {
-        let s = Scenario::from_path(&scenario_path(name)).unwrap();
+        let s = SimConfig::from_path(&scenario_path(name)).unwrap();
         let r = run(&s).unwrap();
         let m = &r.summary;
         assert_eq!(m.outcome, Outcome::Arrived, "{name}");
@@ -81,10 +82,8 @@ fn the_same_encounters_without_avoidance_conflict() {
 
 #[test]
 fn a_scenario_run_twice_gives_identical_results() {
-    let s = Scenario::from_path(&scenario_path("examples/crossing.toml")).unwrap();
-    let (mut a, mut b) = (run(&s).unwrap(), run(&s).unwrap());
-    a.summary.wall_time_s = 0.0;
-    b.summary.wall_time_s = 0.0;
+    let s = SimConfig::from_path(&scenario_path("examples/crossing.toml")).unwrap();
+    let (a, b) = (run(&s).unwrap(), run(&s).unwrap());
     assert_eq!(a.summary, b.summary);
     assert_eq!(a.records, b.records);
 }
@@ -96,8 +95,8 @@ fn deflections_and_thrust_never_leave_their_limits() {
         "examples/head-on.toml",
         "examples/crossing.toml",
     ] {
-        let s = Scenario::from_path(&scenario_path(name)).unwrap();
-        let lim = s.model.params.limits;
+        let s = SimConfig::from_path(&scenario_path(name)).unwrap();
+        let lim = s.ownship().model().params.limits;
         let r = run(&s).unwrap();
         for rec in &r.records {
             assert!(
@@ -124,7 +123,7 @@ fn avoidance_mode_ends_after_the_obstacle_is_passed_and_does_not_chatter() {
         "examples/head-on.toml",
         "examples/crossing.toml",
     ] {
-        let s = Scenario::from_path(&scenario_path(name)).unwrap();
+        let s = SimConfig::from_path(&scenario_path(name)).unwrap();
         let r = run(&s).unwrap();
         let m = &r.summary;
         // One interval: on once, off once, while the obstacle is close.
@@ -141,7 +140,7 @@ fn avoidance_mode_ends_after_the_obstacle_is_passed_and_does_not_chatter() {
         // interval plus one guidance period.
         let t_min = m.min_separation_time_s.unwrap();
         assert!(
-            t_min > start && t_min <= end + s.guidance.period_s,
+            t_min > start && t_min <= end + s.ownship().guidance().period_s,
             "{name}: cpa {t_min}, mode {start}-{end}"
         );
     }
@@ -151,9 +150,9 @@ fn avoidance_mode_ends_after_the_obstacle_is_passed_and_does_not_chatter() {
 fn re_evaluating_eq15_literally_switches_the_mode_on_and_off() {
     // The printed logic (eq. 15 every tau) against the latch, on Simulation 1.
     let mut raw = load_raw("paper/sim1.toml");
-    raw.avoidance.mode_logic = "as-printed".into();
+    raw.avoidance.mode_logic = ModeLogicKey::AsPrinted;
     let printed = run(&build(raw)).unwrap();
-    let latched = run(&Scenario::from_path(&scenario_path("paper/sim1.toml")).unwrap()).unwrap();
+    let latched = run(&SimConfig::from_path(&scenario_path("paper/sim1.toml")).unwrap()).unwrap();
     assert_eq!(latched.summary.avoidance_intervals_s.len(), 1);
     assert!(
         printed.summary.avoidance_intervals_s.len() > 1,

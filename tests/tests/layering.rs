@@ -1,6 +1,7 @@
 //! Tidy check: the layer rule of docs/ARCHITECTURE.md. A workspace crate may
 //! depend (normally or for builds) only on crates of strictly lower layers;
-//! control and guidance share a layer and must not depend on each other.
+//! control and guidance share a layer and must not depend on each other;
+//! guidance never depends on the plant (quatvo-dynamics).
 //! Read from `cargo metadata`.
 
 use std::collections::BTreeMap;
@@ -63,6 +64,13 @@ fn crates_depend_only_on_lower_layers() {
             let kind = dep["kind"].as_str().unwrap_or("normal");
             if kind == "dev" {
                 continue;
+            }
+            if name == "quatvo-guidance" && dep_name == "quatvo-dynamics" {
+                violations.push(
+                    "quatvo-guidance depends on quatvo-dynamics: guidance sees kinematic state, \
+                     never the plant"
+                        .into(),
+                );
             }
             if let Some(l) = layer(dep_name)
                 && l >= own

@@ -7,7 +7,7 @@ use glam::DVec3;
 use quatvo_guidance::{
     AvoidanceTask, DestinationTask, Subtask, TaskContext, TaskFrame, TaskOutput, compose,
 };
-use quatvo_sim::{Outcome, Scenario, ScenarioFile, run, run_with};
+use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run, run_with};
 use std::path::Path;
 
 struct AltitudeFloor {
@@ -85,7 +85,7 @@ fn in_closed_loop_the_floor_holds_the_uav_up() {
     let mut raw: ScenarioFile = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     raw.goal.position = [4000.0, 0.0, 300.0];
     raw.time.duration = 60.0;
-    let s = Scenario::from_file(raw, "<test>", None).unwrap();
+    let s = SimConfig::from_file(&raw, "<test>", None).unwrap();
     let min_alt = |r: &quatvo_sim::RunResult| {
         r.records
             .iter()

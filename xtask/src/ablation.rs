@@ -5,12 +5,12 @@
 
 use quatvo_control::LawOptions;
 use quatvo_guidance::ModeLogic;
-use quatvo_sim::{CommandHold, Scenario, ScenarioFile, run};
+use quatvo_sim::{CommandHold, SimConfig, SimConfigBuilder, run};
 use std::path::Path;
 
 struct Variant {
     name: &'static str,
-    apply: fn(&mut Scenario),
+    apply: fn(&mut SimConfigBuilder),
 }
 
 const VARIANTS: &[Variant] = &[
@@ -21,45 +21,48 @@ const VARIANTS: &[Variant] = &[
     Variant {
         name: "as printed (all off)",
         apply: |s| {
-            s.law_options = LawOptions::AS_PRINTED;
-            s.command_hold = CommandHold::ZeroOrder;
-            s.guidance.mode_logic = ModeLogic::AsPrinted;
+            let u = &mut s.uavs[0];
+            u.law_options = LawOptions::AS_PRINTED;
+            u.command_hold = CommandHold::ZeroOrder;
+            u.guidance.mode_logic = ModeLogic::AsPrinted;
         },
     },
     Variant {
         name: "omega_bs differenced",
-        apply: |s| s.law_options.omega_bs_feedforward_only = false,
+        apply: |s| s.uavs[0].law_options.omega_bs_feedforward_only = false,
     },
     Variant {
         name: "no hemisphere choice",
-        apply: |s| s.law_options.hemisphere = false,
+        apply: |s| s.uavs[0].law_options.hemisphere = false,
     },
     Variant {
         name: "no w_ref_dot filter",
-        apply: |s| s.law_options.w_ref_dot_filter_s = 0.0,
+        apply: |s| s.uavs[0].law_options.w_ref_dot_filter_s = 0.0,
     },
     Variant {
         name: "no anti-windup",
-        apply: |s| s.law_options.anti_windup = false,
+        apply: |s| s.uavs[0].law_options.anti_windup = false,
     },
     Variant {
         name: "zero-order command hold",
-        apply: |s| s.command_hold = CommandHold::ZeroOrder,
+        apply: |s| s.uavs[0].command_hold = CommandHold::ZeroOrder,
     },
     Variant {
         name: "eq. 15 re-evaluated",
-        apply: |s| s.guidance.mode_logic = ModeLogic::AsPrinted,
+        apply: |s| s.uavs[0].guidance.mode_logic = ModeLogic::AsPrinted,
     },
 ];
 
-fn load(root: &Path, rel: &str, record_interval: f64) -> Scenario {
-    let path = root.join(rel);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut raw: ScenarioFile =
-        toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    raw.time.record_interval = record_interval;
-    Scenario::from_file(raw, &path.display().to_string(), path.parent())
-        .unwrap_or_else(|e| panic!("{e}"))
+fn load(root: &Path, rel: &str, record_interval: f64) -> Result<SimConfigBuilder, String> {
+    let mut b = SimConfig::from_path(&root.join(rel))
+        .map_err(|e| e.to_string())?
+        .to_builder();
+    b.time.record_interval_s = record_interval;
+    Ok(b)
+}
+
+fn build(b: SimConfigBuilder) -> Result<SimConfig, String> {
+    b.build().map_err(|e| e.to_string())
 }
 
 /// Prints the ablation table.
@@ -71,9 +74,9 @@ pub fn ablation(root: &Path) -> Result<(), String> {
     );
     println!("|---|---|---|---|---|---|---|---|");
     for v in VARIANTS {
-        let mut s = load(root, "scenarios/paper/sim1.toml", 0.01);
+        let mut s = load(root, "scenarios/paper/sim1.toml", 0.01)?;
         (v.apply)(&mut s);
-        match run(&s) {
+        match run(&build(s)?) {
             Ok(r) => {
                 let seg: Vec<_> = r
                     .records
@@ -120,10 +123,10 @@ pub fn ablation(root: &Path) -> Result<(), String> {
             "quatvo (all fixes)" | "as printed (all off)" | "no hemisphere choice"
         )
     }) {
-        let mut s = load(root, "scenarios/examples/no-obstacle.toml", 0.05);
-        s.guidance.goal_n = quatvo_math::DVec3::new(-1500.0, 100.0, -100.0);
+        let mut s = load(root, "scenarios/examples/no-obstacle.toml", 0.05)?;
+        s.uavs[0].guidance.goal_n = quatvo_math::DVec3::new(-1500.0, 100.0, -100.0);
         (v.apply)(&mut s);
-        match run(&s) {
+        match run(&build(s)?) {
             Ok(r) => {
                 let settled = r
                     .records

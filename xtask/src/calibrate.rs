@@ -4,8 +4,8 @@
 //! one figure the aircraft is calibrated on (docs/reproduction.md); it
 //! prints the value, and `scenarios/aircraft/paper-uav.toml` records it.
 
-use quatvo_dynamics::{AircraftModel, AircraftParams};
-use quatvo_sim::{Scenario, run};
+use quatvo_dynamics::AircraftParams;
+use quatvo_sim::{SimConfig, run};
 use std::path::Path;
 
 /// The paper's Simulation 1 flight time, s (§6).
@@ -16,19 +16,21 @@ pub const UNCALIBRATED_CD0: f64 = 0.0437;
 
 /// `s` flown with `paper-uav-uncalibrated` and C_D0 = `cd0` (the
 /// scenario's limits kept).
-pub fn with_uncalibrated(s: &Scenario, cd0: f64) -> Result<Scenario, String> {
+pub fn with_uncalibrated(s: &SimConfig, cd0: f64) -> Result<SimConfig, String> {
     let mut p = AircraftParams::builtin("paper-uav-uncalibrated").map_err(|e| e.to_string())?;
-    p.limits = s.model.params.limits;
     p.aero.c_drag_0 = cd0;
-    let mut out = s.clone();
-    out.model = AircraftModel::new(p);
-    Ok(out)
+    let mut b = s.to_builder();
+    for u in &mut b.uavs {
+        p.limits = u.params.limits;
+        u.params = p.clone();
+    }
+    b.build().map_err(|e| e.to_string())
 }
 
 /// Simulation 1's arrival time with C_D0 = `cd0`.
 pub fn sim1_arrival(root: &Path, cd0: f64) -> Result<Option<f64>, String> {
     let s =
-        Scenario::from_path(&root.join("scenarios/paper/sim1.toml")).map_err(|e| e.to_string())?;
+        SimConfig::from_path(&root.join("scenarios/paper/sim1.toml")).map_err(|e| e.to_string())?;
     Ok(run(&with_uncalibrated(&s, cd0)?)
         .map_err(|e| e.to_string())?
         .summary

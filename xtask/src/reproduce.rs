@@ -10,8 +10,8 @@ use crate::calibrate::{
     PAPER_SIM1_FLIGHT_TIME_S, UNCALIBRATED_CD0, sim1_arrival, with_uncalibrated,
 };
 use quatvo_geometry::safe_distance_bound;
-use quatvo_sim::plot::{PlotContext, PlotRun, write_comparison_plots, write_run_plots};
-use quatvo_sim::{RunResult, Scenario, output, run};
+use quatvo_sim::plot::{PlotContext, PlotRun, write_comparison_plots, write_run_plots_with_twin};
+use quatvo_sim::{RunResult, SimConfig, output, run};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -89,7 +89,7 @@ fn fmt_opt(v: Option<f64>, unit: &str) -> String {
 }
 
 struct Flown {
-    scenario: Scenario,
+    scenario: SimConfig,
     result: RunResult,
 }
 
@@ -104,12 +104,12 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
             .collect();
         files.sort();
         for f in files {
-            let scenario = Scenario::from_path(&f).map_err(|e| e.to_string())?;
+            let scenario = SimConfig::from_path(&f).map_err(|e| e.to_string())?;
             let result = run(&scenario).map_err(|e| format!("{}: {e}", f.display()))?;
-            let dir = out.join(&scenario.raw.name);
-            output::write_run(&dir, &result, scenario.obstacles.len())
+            let dir = out.join(scenario.name());
+            output::write_run(&dir, &result, scenario.obstacles().len())
                 .map_err(|e| e.to_string())?;
-            runs.insert(scenario.raw.name.clone(), Flown { scenario, result });
+            runs.insert(scenario.name().to_owned(), Flown { scenario, result });
         }
     }
     let get = |name: &str| {
@@ -125,31 +125,13 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
         ("90", get("paper-sim2-delta90")?, 46.2),
     ];
     let printed_pd = get("paper-sim1-pd-as-printed")?;
-    let r_ps = sim1.scenario.guidance.protected_radius_m;
+    let r_ps = sim1.scenario.ownship().guidance().protected_radius_m;
 
     // Plots: every run with its no-avoidance twin where one exists, and
     // Fig. 11 (the fixed planes and the updated one together).
     for f in runs.values() {
-        let ctx = PlotContext {
-            title: &f.scenario.raw.name,
-            obstacles: &f.scenario.obstacles,
-            protected_radius_m: f.scenario.guidance.protected_radius_m,
-            goal_n: f.scenario.guidance.goal_n,
-        };
-        let twin = if f.scenario.guidance.avoidance_enabled && !f.scenario.obstacles.is_empty() {
-            let mut off = f.scenario.clone();
-            off.guidance.avoidance_enabled = false;
-            Some(run(&off).map_err(|e| e.to_string())?)
-        } else {
-            None
-        };
-        write_run_plots(
-            &out.join(&f.scenario.raw.name),
-            &ctx,
-            &f.result.records,
-            twin.as_ref().map(|r| &r.records[..]),
-        )
-        .map_err(|e| e.to_string())?;
+        write_run_plots_with_twin(&out.join(f.scenario.name()), &f.scenario, &f.result.records)
+            .map_err(|e| e.to_string())?;
     }
     let labels = [
         "updated planes (Sim. 1)",
@@ -170,9 +152,7 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
     }
     let ctx = PlotContext {
         title: "Simulation 2",
-        obstacles: &sim1.scenario.obstacles,
-        protected_radius_m: r_ps,
-        goal_n: sim1.scenario.guidance.goal_n,
+        ..PlotContext::of(&sim1.scenario)
     };
     write_comparison_plots(&out.join("fig11"), &ctx, &fig11).map_err(|e| e.to_string())?;
 
@@ -244,7 +224,7 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
         reason: "our mode ends when λ < 90°, i.e. at the closest approach; the paper's λ is not defined and its mode ends earlier".into(),
     });
     let recs = &sim1.result.records;
-    let t_max_thrust = sim1.scenario.model.params.limits.max_thrust_n;
+    let t_max_thrust = sim1.scenario.ownship().model().params.limits.max_thrust_n;
     let starts_at_max = recs
         .first()
         .is_some_and(|r| r.thrust_n >= t_max_thrust - 1e-9);
@@ -366,7 +346,7 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
     });
     let paper_runs: Vec<&Flown> = runs
         .values()
-        .filter(|f| f.scenario.raw.name.starts_with("paper-"))
+        .filter(|f| f.scenario.name().starts_with("paper-"))
         .collect();
     let worst_defl = paper_runs
         .iter()

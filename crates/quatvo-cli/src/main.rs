@@ -1,22 +1,34 @@
 //! `quatvo`: the command-line front end.
 //!
 //! - `quatvo run SCENARIO [--out DIR] [--no-plots]` flies a scenario and
-//!   writes `trajectory.csv`, `summary.json` and the SVG plots
-//!   (`trajectory.svg`, `distance.svg`, `states.svg`) into DIR (default
-//!   `out/<name>/`). With obstacles and avoidance on, the same encounter is
-//!   also flown without avoidance and drawn dashed.
-//! - `quatvo validate SCENARIO` checks a scenario file.
+//!   writes its output folder (default `out/<name>/`) as one set.
+//! - `quatvo validate SCENARIO` checks a scenario file: it accepts only
+//!   what `run` can fly.
 //!
-//! Exit codes: 0 success, 1 bad input, 2 simulation failure.
+//! Exit codes: 0 success, 1 bad input, 2 simulation failure, 64 usage error.
 
 use clap::{Parser, Subcommand};
-use quatvo_sim::{Scenario, SimError, output, plot, run};
+use quatvo_sim::{SimConfig, SimError, Summary, output};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+const RUN_HELP: &str = "\
+Output files (in DIR, replaced as one set):
+  trajectory.csv  samples at the record interval; a header with units
+  guidance.csv    one row per guidance step: mode, reason, lambda, plane,
+                  Fig. 5 case, selection source, v_avo
+  summary.json    metrics: arrival, minimum separation, avoidance, saturation
+  trajectory.svg, distance.svg, states.svg   plots (unless --no-plots)
+
+Exit codes:
+  0   success
+  1   bad input (the message names the file, the key and the problem)
+  2   the simulation failed (the message names the time and the variable)
+  64  usage error";
+
 /// quatvo: 3D velocity-obstacle guidance for fixed-wing UAVs.
 #[derive(Parser)]
-#[command(version, about)]
+#[command(name = "quatvo", version, about)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -24,13 +36,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Fly a scenario; write trajectory.csv and summary.json.
+    /// Fly a scenario; write its output folder.
+    #[command(after_help = RUN_HELP)]
     Run {
         /// The scenario file (TOML).
         scenario: PathBuf,
         /// Output folder (default: out/<scenario name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
+        #[arg(long, value_parser = clap::builder::NonEmptyStringValueParser::new())]
+        out: Option<String>,
         /// Skip the SVG plots.
         #[arg(long)]
         no_plots: bool,
@@ -42,6 +55,9 @@ enum Command {
     },
 }
 
+/// EX_USAGE of sysexits.h.
+const EXIT_USAGE: u8 = 64;
+
 fn exit_for(e: &SimError) -> ExitCode {
     eprintln!("error: {e}");
     if e.is_input_error() {
@@ -51,44 +67,82 @@ fn exit_for(e: &SimError) -> ExitCode {
     }
 }
 
-/// The run's plots, with the no-avoidance twin when there is something to
-/// avoid.
-fn plots(
-    s: &Scenario,
-    result: &quatvo_sim::RunResult,
-    dir: &std::path::Path,
-) -> Result<(), SimError> {
-    let twin = if s.guidance.avoidance_enabled && !s.obstacles.is_empty() {
-        let mut off = s.clone();
-        off.guidance.avoidance_enabled = false;
-        Some(run(&off)?)
+fn print_summary(m: &Summary, dir: &std::path::Path, wall_s: f64) {
+    let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_owned(), |x| format!("{x:.2} {unit}"));
+    println!(
+        "{}: {:?} after {:.2} s",
+        m.scenario, m.outcome, m.sim_time_s
+    );
+    println!("  arrival time        {}", opt(m.arrival_time_s, "s"));
+    println!(
+        "  min separation      {} at {} (r_ps = {} m){}",
+        opt(m.min_separation_m, "m"),
+        opt(m.min_separation_time_s, "s"),
+        m.protected_radius_m,
+        if m.conflict { "  CONFLICT" } else { "" }
+    );
+    let iv: Vec<String> = m
+        .avoidance_intervals_s
+        .iter()
+        .map(|[a, b]| format!("{a:.1}-{b:.1} s"))
+        .collect();
+    let iv = if iv.is_empty() {
+        "-".into()
     } else {
-        None
+        iv.join(", ")
     };
-    let ctx = plot::PlotContext {
-        title: &s.raw.name,
-        obstacles: &s.obstacles,
-        protected_radius_m: s.guidance.protected_radius_m,
-        goal_n: s.guidance.goal_n,
+    println!("  avoidance           {iv}");
+    println!(
+        "  peak thrust         {:.1} N, peak deflection {:.2} deg",
+        m.max_thrust_n, m.max_abs_deflection_deg
+    );
+    println!(
+        "  saturated           {:.2} s (thrust {:.2} s, surfaces {:.2} s)",
+        m.saturated_time_s, m.thrust_saturated_time_s, m.surface_saturated_time_s
+    );
+    println!("  wall time           {wall_s:.3} s");
+    println!("  wrote               {}", dir.display());
+}
+
+fn run(scenario: &std::path::Path, out: Option<String>, no_plots: bool) -> ExitCode {
+    let config = match SimConfig::from_path(scenario) {
+        Ok(s) => s,
+        Err(e) => return exit_for(&e),
     };
-    plot::write_run_plots(
-        dir,
-        &ctx,
-        &result.records,
-        twin.as_ref().map(|r| &r.records[..]),
-    )
+    let dir = out.map_or_else(|| PathBuf::from("out").join(config.name()), PathBuf::from);
+    if let Err(e) = output::check_target(&dir) {
+        return exit_for(&e);
+    }
+    let wall = std::time::Instant::now();
+    match output::fly_to_dir(&config, &dir, !no_plots) {
+        Ok(summary) => {
+            print_summary(&summary, &dir, wall.elapsed().as_secs_f64());
+            ExitCode::SUCCESS
+        }
+        Err(e) => exit_for(&e),
+    }
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(EXIT_USAGE)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     match cli.command {
-        Command::Validate { scenario } => match Scenario::from_path(&scenario) {
+        Command::Validate { scenario } => match SimConfig::from_path(&scenario) {
             Ok(s) => {
                 println!(
                     "{}: ok ({}, {} obstacle(s))",
                     scenario.display(),
-                    s.raw.name,
-                    s.obstacles.len()
+                    s.name(),
+                    s.obstacles().len()
                 );
                 ExitCode::SUCCESS
             }
@@ -98,61 +152,6 @@ fn main() -> ExitCode {
             scenario,
             out,
             no_plots,
-        } => {
-            let s = match Scenario::from_path(&scenario) {
-                Ok(s) => s,
-                Err(e) => return exit_for(&e),
-            };
-            let result = match run(&s) {
-                Ok(r) => r,
-                Err(e) => return exit_for(&e),
-            };
-            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&s.raw.name));
-            if let Err(e) = output::write_run(&dir, &result, s.obstacles.len()) {
-                eprintln!("error: {e}");
-                return ExitCode::from(1);
-            }
-            if !no_plots && let Err(e) = plots(&s, &result, &dir) {
-                return exit_for(&e);
-            }
-            let m = &result.summary;
-            let opt =
-                |v: Option<f64>, unit: &str| v.map_or("-".to_owned(), |x| format!("{x:.2} {unit}"));
-            println!(
-                "{}: {:?} after {:.2} s",
-                m.scenario, m.outcome, m.sim_time_s
-            );
-            println!("  arrival time        {}", opt(m.arrival_time_s, "s"));
-            println!(
-                "  min separation      {} at {} (r_ps = {} m){}",
-                opt(m.min_separation_m, "m"),
-                opt(m.min_separation_time_s, "s"),
-                m.protected_radius_m,
-                if m.conflict { "  CONFLICT" } else { "" }
-            );
-            let iv: Vec<String> = m
-                .avoidance_intervals_s
-                .iter()
-                .map(|[a, b]| format!("{a:.1}-{b:.1} s"))
-                .collect();
-            println!(
-                "  avoidance           {}",
-                if iv.is_empty() {
-                    "-".into()
-                } else {
-                    iv.join(", ")
-                }
-            );
-            println!(
-                "  peak thrust         {:.1} N, peak deflection {:.2} deg",
-                m.max_thrust_n, m.max_abs_deflection_deg
-            );
-            println!(
-                "  saturated           {:.2} s (thrust {:.2} s, surfaces {:.2} s)",
-                m.saturated_time_s, m.thrust_saturated_time_s, m.surface_saturated_time_s
-            );
-            println!("  wrote               {}", dir.display());
-            ExitCode::SUCCESS
-        }
+        } => run(&scenario, out, no_plots),
     }
 }

@@ -124,11 +124,13 @@ fn zero_step_is_exit_1_and_named() {
 
 #[test]
 fn non_finite_state_is_exit_2_and_names_time_and_variable() {
+    // RK4 at 0.5 s is unstable for the short-period mode: the state
+    // diverges, and the run must say when and which variable.
     let (from, to) = (
-        "body_rates = [0.0, 0.0, 0.0]",
-        "body_rates = [1e300, 1e300, 0.0]",
+        "plant_step = 0.001\ncontrol_period = 0.01\nguidance_period = 0.5",
+        "plant_step = 0.5\ncontrol_period = 0.5\nguidance_period = 0.5\nrecord_interval = 0.5",
     );
-    bad_for("blowup", from, to, 2, "t = 0.000 s", &["run"]);
+    bad_for("blowup", from, to, 2, "non-finite aircraft state", &["run"]);
     bad_for("blowup-v", from, to, 0, "", &["validate"]);
 }
 
@@ -176,10 +178,13 @@ fn run_writes_csv_and_summary_without_nan() {
         "max_thrust_n",
         "max_abs_deflection_deg",
         "saturated_time_s",
-        "wall_time_s",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
+    assert!(
+        summary.get("wall_time_s").is_none(),
+        "summary.json must not depend on the machine"
+    );
     assert_eq!(summary["outcome"], "arrived");
     for plot in ["trajectory.svg", "distance.svg", "states.svg"] {
         let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
@@ -198,6 +203,15 @@ fn run_writes_csv_and_summary_without_nan() {
             .file_name()
             .to_string_lossy()
             .contains(".tmp"))
+    );
+    let parent = dir.parent().unwrap();
+    assert!(
+        std::fs::read_dir(parent).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".quatvo-")),
+        "a temporary folder was left behind"
     );
 }
 

@@ -80,12 +80,12 @@ impl AttitudeLaw {
         for k in ks.to_array() {
             positive("ks", k)?;
         }
-        if !(options.w_ref_dot_filter_s >= 0.0 && options.w_ref_dot_filter_s.is_finite()) {
-            return Err(ControlError::InvalidParameter {
+        quatvo_math::require::non_negative(options.w_ref_dot_filter_s).map_err(|violation| {
+            ControlError::InvalidParameter {
                 name: "w_ref_dot_filter_s",
-                problem: "must be non-negative and finite".into(),
-            });
-        }
+                violation,
+            }
+        })?;
         Ok(Self {
             kappa1,
             kappa2,

@@ -1,15 +1,19 @@
 //! The one error type of `quatvo-control`.
 
-/// A control law could not produce a command.
+use quatvo_math::require::Violation;
+
+/// A control law could not be built or could not produce a command.
+/// Parameters are named as the law's constructor arguments (`k1`,
+/// `kappa1`, …); the file layer maps them to file keys.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControlError {
     /// A gain or setting is out of range.
-    #[error("invalid control parameter `{name}`: {problem}")]
+    #[error("invalid control parameter `{name}`: {violation}")]
     InvalidParameter {
-        /// The parameter (as named in scenario files).
+        /// The parameter.
         name: &'static str,
         /// What is wrong with it.
-        problem: String,
+        violation: Violation,
     },
     /// An input (state, target) is NaN or infinite.
     #[error("non-finite control input `{name}`")]
@@ -20,12 +24,6 @@ pub enum ControlError {
 }
 
 pub(crate) fn positive(name: &'static str, v: f64) -> Result<f64, ControlError> {
-    if v > 0.0 && v.is_finite() {
-        Ok(v)
-    } else {
-        Err(ControlError::InvalidParameter {
-            name,
-            problem: format!("must be positive and finite, got {v}"),
-        })
-    }
+    quatvo_math::require::positive(v)
+        .map_err(|violation| ControlError::InvalidParameter { name, violation })
 }

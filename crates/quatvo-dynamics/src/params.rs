@@ -307,6 +307,18 @@ impl AircraftParams {
                 "must lie strictly between 0 and 90 degrees",
             ));
         }
+        self.validate_inertia_and_controls(origin)
+    }
+
+    /// The inertia is symmetric positive-definite and every surface acts.
+    fn validate_inertia_and_controls(&self, origin: &str) -> Result<(), DynamicsError> {
+        let bad = |field: &str, problem: &str| DynamicsError::InvalidParameter {
+            origin: origin.to_owned(),
+            field: field.to_owned(),
+            problem: problem.to_owned(),
+        };
+        let j = &self.mass.inertia_kg_m2;
+        let a = &self.aero;
         let scale = j.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
         for (r, c) in [(0, 1), (0, 2), (1, 2)] {
             if (j[r][c] - j[c][r]).abs() > 1e-9 * scale.max(1.0) {

@@ -1,14 +1,13 @@
 //! Algorithm 1, lines 4–21: the guidance step.
 
 use crate::behaviours::{AvoidanceTask, DestinationTask};
-use crate::error::GuidanceError;
-use crate::mode::{ModeInputs, ModeLogic, ModeReason, lambda_rad, next_mode};
-use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput};
+use crate::error::{GuidanceError, param};
+use crate::mode::{ModeInputs, ModeLogic, ModeReason, enters, lambda_rad, next_mode};
+use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose};
 use glam::{DQuat, DVec3};
-use quatvo_dynamics::AircraftState;
 use quatvo_geometry::{
-    AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, PlaneSource, SFrame, VoCone,
-    select_avoidance, solve_plane,
+    AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, PlaneSolution, PlaneSource, SFrame,
+    VoCone, select_avoidance, solve_plane,
 };
 use quatvo_math::shortest_arc_from_x;
 
@@ -53,57 +52,67 @@ pub struct GuidanceConfig {
 }
 
 impl GuidanceConfig {
-    /// Checks every field.
+    /// Checks every field: each against its own range, then d_safe > r_ps.
     pub fn validate(&self) -> Result<(), GuidanceError> {
-        let bad = |name: &'static str, problem: &str| {
-            Err(GuidanceError::InvalidParameter {
-                name,
-                problem: problem.into(),
-            })
-        };
-        if !self.goal_n.is_finite() {
-            return bad("goal.position", "must be finite");
-        }
-        for (name, v) in [
-            ("avoidance.protected_radius", self.protected_radius_m),
-            ("avoidance.safe_distance", self.safe_distance_m),
-            ("time.guidance_period", self.period_s),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return bad(name, "must be positive and finite");
-            }
-        }
-        if !(self.lambda_star_rad >= 0.0 && self.lambda_star_rad <= core::f64::consts::PI) {
-            return bad("avoidance.lambda_star_deg", "must lie in [0, 180] degrees");
-        }
-        if !(self.alpha_max_rad > 0.0 && self.alpha_max_rad < core::f64::consts::PI) {
-            return bad(
-                "avoidance.alpha_max_deg",
-                "must lie strictly between 0 and 180 degrees",
-            );
-        }
+        use quatvo_math::require::{bounded, in_open_range, in_range, positive};
+        param("goal_n", bounded(&self.goal_n.to_array(), MAX_POSITION_M))?;
+        param("protected_radius_m", positive(self.protected_radius_m))?;
+        param("safe_distance_m", positive(self.safe_distance_m))?;
+        param("period_s", positive(self.period_s))?;
+        let pi = core::f64::consts::PI;
+        param("lambda_star_rad", in_range(self.lambda_star_rad, 0.0, pi))?;
+        param("alpha_max_rad", in_open_range(self.alpha_max_rad, 0.0, pi))?;
         match &self.plane_policy {
             PlanePolicy::Updated { planes_rad } => {
                 if planes_rad.is_empty() {
-                    return bad("avoidance.planes_deg", "must list at least one plane");
+                    return Err(GuidanceError::Inconsistent {
+                        name: "planes_rad",
+                        problem: "must list at least one plane",
+                    });
                 }
-                if planes_rad.iter().any(|d| !d.is_finite()) {
-                    return bad("avoidance.planes_deg", "must be finite");
-                }
+                param("planes_rad", bounded(planes_rad, 2.0 * pi))?;
             }
             PlanePolicy::Fixed { delta_rad } => {
-                if !delta_rad.is_finite() {
-                    return bad("avoidance.fixed_plane_deg", "must be finite");
-                }
+                param("delta_rad", bounded(&[*delta_rad], 2.0 * pi))?;
             }
+        }
+        if self.safe_distance_m <= self.protected_radius_m {
+            return Err(GuidanceError::Inconsistent {
+                name: "safe_distance_m",
+                problem: "must be larger than the protected radius r_ps",
+            });
         }
         Ok(())
     }
 }
 
-/// A measured obstacle (Assumption 3: exact by default).
+/// The largest position coordinate the guidance accepts, m (10,000 km).
+pub const MAX_POSITION_M: f64 = 1e7;
+
+/// What the guidance may know of the UAV: kinematics only, never the plant
+/// (n-frame, NED).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObstacleTrack {
+pub struct KinematicState {
+    /// Position p^n, m.
+    pub p_n: DVec3,
+    /// Velocity v^n, m/s.
+    pub v_n: DVec3,
+    /// Attitude q_nb (body FRD to n).
+    pub q_nb: DQuat,
+}
+
+impl KinematicState {
+    /// The velocity in the body frame, v^b = q_nb⁻¹ v^n, m/s.
+    #[must_use]
+    pub fn v_b(&self) -> DVec3 {
+        self.q_nb.inverse() * self.v_n
+    }
+}
+
+/// An obstacle as the guidance sees it at one instant (Assumption 3: exact
+/// by default), n-frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleState {
     /// Position p_OBS^n, m.
     pub p_n: DVec3,
     /// Velocity v_OBS^n, m/s.
@@ -191,6 +200,16 @@ struct Assessment {
     hit_time_s: f64,
 }
 
+impl Assessment {
+    fn inputs(&self) -> ModeInputs {
+        ModeInputs {
+            distance_m: self.distance_m,
+            in_vo: self.in_vo,
+            lambda_rad: self.lambda_rad,
+        }
+    }
+}
+
 impl Guidance {
     /// A guidance with the paper's two behaviours.
     pub fn new(config: GuidanceConfig) -> Result<Self, GuidanceError> {
@@ -215,6 +234,11 @@ impl Guidance {
         self
     }
 
+    /// Appends a subtask in place (see [`Self::with_subtask`]).
+    pub fn push_subtask(&mut self, task: Box<dyn Subtask + Send>) {
+        self.extra.push(task);
+    }
+
     /// The configuration.
     #[must_use]
     pub fn config(&self) -> &GuidanceConfig {
@@ -229,28 +253,30 @@ impl Guidance {
 
     /// The desired frame at `t_s` for `state`, with the latest decisions
     /// (mode, v_avo) held: eqs. 25–39 re-evaluated between guidance steps.
+    /// Returns q_nd with ω_nd^d, and the outputs of tasks 1 and 2.
     pub fn desired(
         &mut self,
         t_s: f64,
-        state: &AircraftState,
+        state: &KinematicState,
     ) -> (TaskFrame, TaskOutput, TaskOutput) {
         let ctx = TaskContext {
             t_s,
             p_n: state.p_n,
-            v_n: state.v_n(),
+            v_n: state.v_n,
         };
-        let d = self.destination.evaluate(&ctx, &TaskFrame::INERTIAL);
-        let mut frame = TaskFrame::INERTIAL.then(&d);
-        let a = self.avoidance.evaluate(&ctx, &frame);
-        frame = frame.then(&a);
-        for task in &mut self.extra {
-            let out = task.evaluate(&ctx, &frame);
-            frame = frame.then(&out);
-        }
-        (frame, d, a)
+        let mut outputs = [TaskOutput::IDENTITY; 2];
+        let frame = if self.extra.is_empty() {
+            let tasks: &mut [&mut dyn Subtask] = &mut [&mut self.destination, &mut self.avoidance];
+            compose(&ctx, tasks, Some(&mut outputs))
+        } else {
+            let mut tasks: Vec<&mut dyn Subtask> = vec![&mut self.destination, &mut self.avoidance];
+            tasks.extend(self.extra.iter_mut().map(|t| &mut **t as &mut dyn Subtask));
+            compose(&ctx, &mut tasks, Some(&mut outputs))
+        };
+        (frame, outputs[0], outputs[1])
     }
 
-    fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleTrack) -> Assessment {
+    fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {
         let distance_m = (o.p_n - p).length();
         let cone = VoCone::new(p, o.p_n, o.v_n, self.config.protected_radius_m).ok();
         Assessment {
@@ -264,6 +290,103 @@ impl Guidance {
         }
     }
 
+    /// The obstacle to act on: the latched one while avoiding; otherwise
+    /// one for which eq. 15 holds, soonest hit first, else the nearest.
+    fn choose(&self, p: DVec3, v: DVec3, obstacles: &[ObstacleState]) -> Option<Assessment> {
+        let cfg = &self.config;
+        if !cfg.avoidance_enabled || obstacles.is_empty() {
+            return None;
+        }
+        let latched = self
+            .obstacle
+            .filter(|i| self.avoidance.active && *i < obstacles.len());
+        if let Some(i) = latched {
+            return Some(self.assess(p, v, i, &obstacles[i]));
+        }
+        let urgent = |x: &Assessment| enters(&x.inputs(), cfg.safe_distance_m, cfg.lambda_star_rad);
+        obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| self.assess(p, v, i, o))
+            .min_by(|a, b| {
+                urgent(b)
+                    .cmp(&urgent(a))
+                    .then(a.hit_time_s.total_cmp(&b.hit_time_s))
+                    .then(a.distance_m.total_cmp(&b.distance_m))
+            })
+    }
+
+    /// Eqs. 22–23 over the plane policy for `cone`.
+    fn solve(
+        &self,
+        state: &KinematicState,
+        cone: &VoCone,
+    ) -> Result<(PlaneSolution, Option<PlaneSource>), GeometryError> {
+        let cfg = &self.config;
+        let q_ns = state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(DQuat::IDENTITY);
+        let frame = SFrame::from_quat(q_ns);
+        let v = state.v_n;
+        match &cfg.plane_policy {
+            PlanePolicy::Updated { planes_rad } => {
+                select_avoidance(cone, &frame, v, planes_rad, cfg.alpha_max_rad)
+                    .map(|s| (s.solution, Some(s.source)))
+            }
+            PlanePolicy::Fixed { delta_rad } => solve_plane(
+                cone,
+                &AvoidancePlane::new(&frame, *delta_rad),
+                v,
+                cfg.alpha_max_rad,
+            )
+            .map(|s| (s, None)),
+        }
+    }
+
+    /// Avoidance is on for obstacle `o`: a new v_avo (or the last one kept
+    /// when no cone exists). Returns the plane used and whether the UAV is
+    /// inside the protected sphere.
+    fn avoid(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        o: &ObstacleState,
+        was: bool,
+    ) -> (Option<PlaneChoice>, bool) {
+        let (p, v) = (state.p_n, state.v_n);
+        let cone = match VoCone::new(p, o.p_n, o.v_n, self.config.protected_radius_m) {
+            Ok(cone) => cone,
+            Err(e) => {
+                if !was {
+                    self.start_avoidance(t_s, p, v);
+                }
+                return (None, matches!(e, GeometryError::InConflict { .. }));
+            }
+        };
+        match self.solve(state, &cone) {
+            Ok((s, source)) => {
+                if was && self.config.mode_logic == ModeLogic::Latched {
+                    self.avoidance.update_velocity(t_s, s.velocity_n);
+                } else {
+                    self.start_avoidance(t_s, p, s.velocity_n);
+                }
+                let choice = PlaneChoice {
+                    delta_rad: s.delta_rad,
+                    alpha_rad: s.alpha_rad,
+                    case: s.case,
+                    shape: s.section.shape,
+                    source,
+                };
+                (Some(choice), false)
+            }
+            // Zero speed: nothing to rotate; keep what we had.
+            Err(_) => {
+                if !was {
+                    self.start_avoidance(t_s, p, v);
+                }
+                (None, false)
+            }
+        }
+    }
+
     /// One guidance step (Algorithm 1, lines 4–21) at time `t_s`.
     ///
     /// Picks the obstacle to act on (the latched one while avoiding;
@@ -274,109 +397,31 @@ impl Guidance {
     pub fn step(
         &mut self,
         t_s: f64,
-        state: &AircraftState,
-        obstacles: &[ObstacleTrack],
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
     ) -> GuidanceCommand {
-        let p = state.p_n;
-        let v = state.v_n();
         let cfg = &self.config;
-        let mut reason = ModeReason::Far;
-        let mut plane = None;
-        let mut in_conflict = false;
-        let mut chosen: Option<Assessment> = None;
-        if cfg.avoidance_enabled && !obstacles.is_empty() {
-            let latched = self
-                .obstacle
-                .filter(|i| self.avoidance.active && *i < obstacles.len());
-            chosen = match latched {
-                Some(i) => Some(self.assess(p, v, i, &obstacles[i])),
-                None => obstacles
-                    .iter()
-                    .enumerate()
-                    .map(|(i, o)| self.assess(p, v, i, o))
-                    .min_by(|a, b| {
-                        let urgent = |x: &Assessment| {
-                            x.distance_m <= cfg.safe_distance_m
-                                && x.in_vo
-                                && x.lambda_rad > cfg.lambda_star_rad
-                        };
-                        urgent(b)
-                            .cmp(&urgent(a))
-                            .then(a.hit_time_s.total_cmp(&b.hit_time_s))
-                            .then(a.distance_m.total_cmp(&b.distance_m))
-                    }),
-            };
-        }
-        if let Some(a) = &chosen {
-            let inputs = ModeInputs {
-                distance_m: a.distance_m,
-                in_vo: a.in_vo,
-                lambda_rad: a.lambda_rad,
-            };
-            let was = self.avoidance.active;
-            let (on, why) = next_mode(
-                cfg.mode_logic,
-                was,
-                &inputs,
-                cfg.safe_distance_m,
-                cfg.lambda_star_rad,
-            );
-            reason = why;
-            if on {
-                let o = obstacles[a.index];
-                match VoCone::new(p, o.p_n, o.v_n, cfg.protected_radius_m) {
-                    Ok(cone) => {
-                        let q_ns =
-                            state.q_nb * shortest_arc_from_x(state.v_b).unwrap_or(DQuat::IDENTITY);
-                        let frame = SFrame::from_quat(q_ns);
-                        let solved = match &cfg.plane_policy {
-                            PlanePolicy::Updated { planes_rad } => {
-                                select_avoidance(&cone, &frame, v, planes_rad, cfg.alpha_max_rad)
-                                    .map(|s| (s.solution, Some(s.source)))
-                            }
-                            PlanePolicy::Fixed { delta_rad } => solve_plane(
-                                &cone,
-                                &AvoidancePlane::new(&frame, *delta_rad),
-                                v,
-                                cfg.alpha_max_rad,
-                            )
-                            .map(|s| (s, None)),
-                        };
-                        match solved {
-                            Ok((s, source)) => {
-                                plane = Some(PlaneChoice {
-                                    delta_rad: s.delta_rad,
-                                    alpha_rad: s.alpha_rad,
-                                    case: s.case,
-                                    shape: s.section.shape,
-                                    source,
-                                });
-                                if was && cfg.mode_logic == ModeLogic::Latched {
-                                    self.avoidance.update_velocity(t_s, s.velocity_n);
-                                } else {
-                                    self.start_avoidance(t_s, p, s.velocity_n);
-                                }
-                            }
-                            // Zero speed: nothing to rotate; keep what we had.
-                            Err(_) if was => {}
-                            Err(_) => self.start_avoidance(t_s, p, v),
-                        }
-                    }
-                    Err(GeometryError::InConflict { .. }) => {
-                        in_conflict = true;
-                        if !was {
-                            self.start_avoidance(t_s, p, v);
-                        }
-                    }
-                    Err(_) if was => {}
-                    Err(_) => self.start_avoidance(t_s, p, v),
+        let chosen = self.choose(state.p_n, state.v_n, obstacles);
+        let (mut reason, mut plane, mut in_conflict) = (ModeReason::Far, None, false);
+        match &chosen {
+            Some(a) => {
+                let was = self.avoidance.active;
+                let (on, why) = next_mode(
+                    cfg.mode_logic,
+                    was,
+                    &a.inputs(),
+                    cfg.safe_distance_m,
+                    cfg.lambda_star_rad,
+                );
+                reason = why;
+                if on {
+                    (plane, in_conflict) = self.avoid(t_s, state, &obstacles[a.index], was);
+                    self.obstacle = Some(a.index);
+                } else {
+                    self.stop_avoidance();
                 }
-                self.obstacle = Some(a.index);
-            } else {
-                self.stop_avoidance();
             }
-        } else {
-            self.stop_avoidance();
+            None => self.stop_avoidance(),
         }
         let (desired, destination, avoidance) = self.desired(t_s, state);
         let active = self.avoidance.active;

@@ -7,7 +7,8 @@
 //! guidance step of Algorithm 1, lines 4–21 ([`Guidance::step`]).
 //!
 //! **Knows nothing about:** control laws (it never depends on
-//! `quatvo-control`), time stepping, files.
+//! `quatvo-control`), the aircraft plant (it sees a [`KinematicState`], never
+//! `quatvo-dynamics`), time stepping, files.
 //!
 //! **Invariants:**
 //! - Frames: n is NED; e, a and d are the paper's; a quaternion `q_xy` takes
@@ -28,7 +29,8 @@ mod task;
 pub use behaviours::{AvoidanceTask, DestinationTask};
 pub use error::GuidanceError;
 pub use guidance::{
-    Guidance, GuidanceCommand, GuidanceConfig, ObstacleTrack, PlaneChoice, PlanePolicy,
+    Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M, ObstacleState,
+    PlaneChoice, PlanePolicy,
 };
-pub use mode::{ModeLogic, ModeReason, lambda_rad};
+pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
 pub use task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose, point_task};

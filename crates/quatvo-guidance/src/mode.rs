@@ -63,6 +63,13 @@ pub enum ModeReason {
     ExitedFar,
 }
 
+/// Eq. 15's entry condition: near (d ≤ d_safe), inside the VO, and closing
+/// (λ > λ*).
+#[must_use]
+pub fn enters(m: &ModeInputs, safe_distance_m: f64, lambda_star_rad: f64) -> bool {
+    m.distance_m <= safe_distance_m && m.in_vo && m.lambda_rad > lambda_star_rad
+}
+
 /// One step of the mode logic: the new mode and the reason.
 #[must_use]
 pub fn next_mode(
@@ -74,7 +81,7 @@ pub fn next_mode(
 ) -> (bool, ModeReason) {
     let near = m.distance_m <= safe_distance_m;
     let closing = m.lambda_rad > lambda_star_rad;
-    let enter = near && m.in_vo && closing;
+    let enter = enters(m, safe_distance_m, lambda_star_rad);
     match (logic, active) {
         (ModeLogic::Latched, true) => {
             if !near {

@@ -4,7 +4,9 @@
 //! and 38), the rotation matrix of eq. 1, the paper's product matrix M(q)
 //! (§2.1), shortest-arc quaternions (eqs. 27–28 and 35–36), quaternion
 //! kinematics, the attitude-error matrix D_q (eqs. 47–52), the Rz·Ry cone
-//! rotation of eq. 13, aerodynamic angles (α, β) and Euler angles for reports.
+//! rotation of eq. 13, aerodynamic angles (α, β), Euler angles for reports,
+//! and the range checks every layer validates its parameters with
+//! ([`require`]).
 //!
 //! **Knows nothing about:** aircraft, obstacles, time stepping, files.
 //!
@@ -23,6 +25,7 @@
 mod aero_angles;
 mod arc;
 mod error_kinematics;
+pub mod require;
 mod rotation;
 mod skew;
 

@@ -6,14 +6,14 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quatvo_dynamics::{Controls, Plant};
-use quatvo_sim::{Scenario, run};
+use quatvo_sim::{SimConfig, run};
 use std::hint::black_box;
 use std::path::Path;
 
 fn closed_loop(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/sim1.toml");
-    let s = Scenario::from_path(&path).unwrap();
-    let steps = (run(&s).unwrap().summary.sim_time_s / s.raw.time.plant_step).round() as usize;
+    let s = SimConfig::from_path(&path).unwrap();
+    let steps = (run(&s).unwrap().summary.sim_time_s / s.time().spec.plant_step_s).round() as usize;
     eprintln!("closed_loop: {steps} plant steps per run");
     let mut group = c.benchmark_group("closed_loop");
     group.sample_size(20);
@@ -26,7 +26,7 @@ fn closed_loop(c: &mut Criterion) {
     };
     group.bench_function("bare_plant_same_steps", |b| {
         b.iter(|| {
-            let mut p = Plant::new(s.model.clone(), s.initial);
+            let mut p = Plant::new(s.ownship().model().clone(), s.ownship().spec().initial);
             for _ in 0..steps {
                 p.step(black_box(held), 1e-3).unwrap();
             }

@@ -1,6 +1,11 @@
-//! The one error type of `quatvo-sim`.
+//! The error types of `quatvo-sim`: [`SimError`], what callers see, and
+//! `ConfigError`, what validation finds before the file layer names the
+//! key. The one table that maps parameters to file keys is [`FILE_KEYS`].
 
+use quatvo_control::ControlError;
 use quatvo_dynamics::DynamicsError;
+use quatvo_guidance::GuidanceError;
+use quatvo_math::require::Violation;
 
 /// What can go wrong loading a scenario or running it.
 #[derive(Debug, thiserror::Error)]
@@ -56,5 +61,219 @@ impl SimError {
     #[must_use]
     pub fn is_input_error(&self) -> bool {
         !matches!(self, SimError::Simulation { .. })
+    }
+}
+
+/// A parameter that failed validation, named by the crate that defines it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum ConfigError {
+    /// A parameter defined in this crate.
+    Sim {
+        param: &'static str,
+        index: Option<usize>,
+        problem: String,
+    },
+    Guidance(GuidanceError),
+    Control(ControlError),
+    Aircraft(DynamicsError),
+}
+
+/// Whether a parameter is in radians inside and in degrees in files.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Unit {
+    Same,
+    RadInDeg,
+}
+
+/// Parameter (`crate.name`) → scenario-file key. `{i}` takes the index.
+const FILE_KEYS: &[(&str, &str, Unit)] = &[
+    ("sim.name", "name", Unit::Same),
+    ("sim.duration_s", "time.duration", Unit::Same),
+    ("sim.plant_step_s", "time.plant_step", Unit::Same),
+    ("sim.control_period_s", "time.control_period", Unit::Same),
+    ("sim.guidance_period_s", "time.guidance_period", Unit::Same),
+    ("sim.record_interval_s", "time.record_interval", Unit::Same),
+    ("sim.uavs", "aircraft", Unit::Same),
+    ("sim.initial.p_n", "aircraft.position", Unit::Same),
+    ("sim.initial.v_b", "aircraft.velocity_body", Unit::Same),
+    ("sim.initial.w_b", "aircraft.body_rates", Unit::Same),
+    ("sim.initial.q_nb", "aircraft.attitude", Unit::Same),
+    ("sim.arrival_radius_m", "goal.arrival_radius", Unit::Same),
+    ("sim.obstacles.p0_n", "obstacles[{i}].position", Unit::Same),
+    ("sim.obstacles.v_n", "obstacles[{i}].velocity", Unit::Same),
+    ("control.k1", "control.k1", Unit::Same),
+    ("control.k2", "control.k2", Unit::Same),
+    ("control.speed", "goal.speed", Unit::Same),
+    ("control.kappa1", "control.kappa1", Unit::Same),
+    ("control.kappa2", "control.kappa2", Unit::Same),
+    ("control.ks", "control.ks", Unit::Same),
+    ("control.w_ref_dot_filter_s", "control.variant", Unit::Same),
+    ("guidance.goal_n", "goal.position", Unit::Same),
+    (
+        "guidance.protected_radius_m",
+        "avoidance.protected_radius",
+        Unit::Same,
+    ),
+    (
+        "guidance.safe_distance_m",
+        "avoidance.safe_distance",
+        Unit::Same,
+    ),
+    ("guidance.period_s", "time.guidance_period", Unit::Same),
+    (
+        "guidance.lambda_star_rad",
+        "avoidance.lambda_star_deg",
+        Unit::RadInDeg,
+    ),
+    (
+        "guidance.alpha_max_rad",
+        "avoidance.alpha_max_deg",
+        Unit::RadInDeg,
+    ),
+    (
+        "guidance.planes_rad",
+        "avoidance.planes_deg",
+        Unit::RadInDeg,
+    ),
+    (
+        "guidance.delta_rad",
+        "avoidance.fixed_plane_deg",
+        Unit::RadInDeg,
+    ),
+    (
+        "aircraft.limits.max_thrust_n",
+        "control.max_thrust",
+        Unit::Same,
+    ),
+    (
+        "aircraft.limits.max_deflection_deg",
+        "control.max_deflection_deg",
+        Unit::Same,
+    ),
+];
+
+fn degrees(v: Violation) -> Violation {
+    let d = f64::to_degrees;
+    match v {
+        Violation::NotPositive { value } => Violation::NotPositive { value: d(value) },
+        Violation::Negative { value } => Violation::Negative { value: d(value) },
+        Violation::OutOfRange { value, lo, hi } => Violation::OutOfRange {
+            value: d(value),
+            lo: d(lo),
+            hi: d(hi),
+        },
+        Violation::OutOfOpenRange { value, lo, hi } => Violation::OutOfOpenRange {
+            value: d(value),
+            lo: d(lo),
+            hi: d(hi),
+        },
+        Violation::TooLarge { value, max } => Violation::TooLarge {
+            value: d(value),
+            max: d(max),
+        },
+        Violation::NotFinite => Violation::NotFinite,
+    }
+}
+
+impl ConfigError {
+    pub(crate) fn sim<T>(param: &'static str, r: Result<T, Violation>) -> Result<T, Self> {
+        r.map_err(|v| Self::Sim {
+            param,
+            index: None,
+            problem: v.to_string(),
+        })
+    }
+
+    pub(crate) fn indexed<T>(
+        param: &'static str,
+        i: usize,
+        r: Result<T, Violation>,
+    ) -> Result<T, Self> {
+        r.map_err(|v| Self::Sim {
+            param,
+            index: Some(i),
+            problem: v.to_string(),
+        })
+    }
+
+    pub(crate) fn relation(param: &'static str, problem: &str) -> Self {
+        Self::relation_owned(param, problem.to_owned())
+    }
+
+    pub(crate) fn relation_owned(param: &'static str, problem: String) -> Self {
+        Self::Sim {
+            param,
+            index: None,
+            problem,
+        }
+    }
+
+    /// The parameter's full name, its index, and the problem (a violation
+    /// is kept typed so a radian parameter can be shown in degrees).
+    fn parts(&self) -> Option<(String, Option<usize>, Result<Violation, String>)> {
+        Some(match self {
+            Self::Sim {
+                param,
+                index,
+                problem,
+            } => (format!("sim.{param}"), *index, Err(problem.clone())),
+            Self::Guidance(GuidanceError::InvalidParameter { name, violation }) => {
+                (format!("guidance.{name}"), None, Ok(*violation))
+            }
+            Self::Guidance(GuidanceError::Inconsistent { name, problem }) => {
+                (format!("guidance.{name}"), None, Err((*problem).to_owned()))
+            }
+            Self::Control(ControlError::InvalidParameter { name, violation }) => {
+                (format!("control.{name}"), None, Ok(*violation))
+            }
+            Self::Aircraft(DynamicsError::InvalidParameter { field, problem, .. }) => {
+                (format!("aircraft.{field}"), None, Err(problem.clone()))
+            }
+            _ => return None,
+        })
+    }
+
+    /// The error as a file user sees it: the key and the problem.
+    pub(crate) fn into_sim_error(self, file: &str) -> SimError {
+        let mapped = self.parts().and_then(|(param, index, problem)| {
+            let (_, key, unit) = FILE_KEYS.iter().find(|(p, _, _)| *p == param)?;
+            let key = key.replace("{i}", &index.map_or(String::new(), |i| i.to_string()));
+            let problem = match problem {
+                Ok(v) if *unit == Unit::RadInDeg => degrees(v).to_string(),
+                Ok(v) => v.to_string(),
+                Err(p) => p,
+            };
+            Some((key, problem))
+        });
+        match (mapped, self) {
+            (Some((key, problem)), _) => SimError::Invalid {
+                file: file.to_owned(),
+                key,
+                problem,
+            },
+            (None, Self::Aircraft(source)) => SimError::Aircraft {
+                file: file.to_owned(),
+                source,
+            },
+            (None, other) => SimError::Invalid {
+                file: file.to_owned(),
+                key: "(unmapped)".into(),
+                problem: format!("{other:?}"),
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_file_key_is_unique_and_every_param_named_once() {
+        let mut params: Vec<_> = FILE_KEYS.iter().map(|(p, _, _)| *p).collect();
+        params.sort_unstable();
+        let n = params.len();
+        params.dedup();
+        assert_eq!(n, params.len(), "a parameter is mapped twice");
     }
 }

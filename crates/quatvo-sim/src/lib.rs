@@ -1,9 +1,12 @@
 //! `quatvo-sim`: the closed loop and its edges.
 //!
-//! **Owns:** the scenario-file schema and its validation ([`scenario`]), the
-//! closed loop at three rates (plant RK4 step, control period, guidance
-//! period τ; [`run`]), constant-velocity obstacles, the recorder
-//! ([`record`]), the metrics ([`Summary`]) and atomic output files
+//! **Owns:** the validated configuration ([`SimConfig`], built only by
+//! [`SimConfigBuilder::build`]), the scenario-file schema and the one table
+//! that maps parameters to file keys ([`scenario`]), the closed loop as a
+//! stepper ([`Simulation`]) for any number of UAVs with any number of
+//! [`Observer`]s, the obstacles' true motion ([`ObstacleTrack::at`]), the
+//! recorder and CSV streams ([`observe`], [`record`]), the metrics
+//! ([`Metrics`], [`Summary`]), output folders written as one set
 //! ([`output`]), and, with the default `plots` feature, SVG plots of runs
 //! laid out like the paper's figures (`plot`).
 //!
@@ -12,23 +15,43 @@
 //! **Invariants:**
 //! - Time is `k · plant_step` (no accumulated rounding); control runs every
 //!   whole number of plant steps and guidance every whole number of control
-//!   periods, both from t = 0.
-//! - Measurements are exact (Assumption 3).
+//!   periods, both from t = 0. A run has at most [`MAX_PLANT_STEPS`] steps.
+//! - Each parameter is validated once, by the crate that defines it; only
+//!   this crate names file keys.
+//! - Measurements are exact (Assumption 3); the guidance sees only
+//!   kinematics.
 //! - A run ends on arrival (‖p − p_d‖ ≤ Λ, checked every plant step), at the
-//!   time limit, or with an error that names the time and the variable when
-//!   the state stops being finite. Output files never hold NaN and are
-//!   written atomically.
+//!   duration, or with an error that names the time and the variable when
+//!   the state stops being finite. Outputs never hold NaN; an output folder
+//!   is replaced as one set.
+//!
+//! ```
+//! use quatvo_sim::{SimConfig, run};
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/head-on.toml");
+//! let config = SimConfig::from_path(std::path::Path::new(path)).unwrap();
+//! let result = run(&config).unwrap();
+//! assert!(result.summary.min_separation_m.unwrap() > result.summary.protected_radius_m);
+//! ```
 
-pub mod closed_loop;
+pub mod config;
 mod error;
 pub mod metrics;
+pub mod observe;
+pub mod obstacle;
 pub mod output;
 #[cfg(feature = "plots")]
 pub mod plot;
 pub mod record;
 pub mod scenario;
+pub mod stepper;
 
-pub use closed_loop::{RECONVERGED_RAD, RunResult, obstacles_at, run, run_with};
+pub use config::{
+    CommandHold, Gains, MAX_PLANT_STEPS, MAX_SPEED_M_S, SimConfig, SimConfigBuilder, TimeConfig,
+    TimeSpec, UavConfig, UavSpec,
+};
 pub use error::SimError;
-pub use metrics::{Outcome, Summary};
-pub use scenario::{CommandHold, Scenario, ScenarioFile};
+pub use metrics::{Metrics, Outcome, RECONVERGED_RAD, Summary};
+pub use observe::{RunResult, run, run_with};
+pub use obstacle::ObstacleTrack;
+pub use scenario::ScenarioFile;
+pub use stepper::{Observer, Simulation, StepView, Stop};

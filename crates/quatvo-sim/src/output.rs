@@ -1,41 +1,178 @@
-//! Writing run outputs: atomically (a temporary file in the same folder,
-//! then a rename), so a reader never sees half a file.
+//! Writing outputs so that a reader never sees half of them: a single file
+//! through a uniquely named temporary sibling and a rename
+//! ([`write_atomic`]), and a run's whole folder through a temporary folder
+//! beside it that replaces the old one as one set ([`OutputSet`],
+//! [`fly_to_dir`]).
 
-use crate::closed_loop::RunResult;
+use crate::config::SimConfig;
 use crate::error::SimError;
-use crate::record::to_csv;
+use crate::metrics::{Metrics, Summary};
+use crate::observe::{CsvGuidance, CsvTrajectory, Recorder};
+use crate::stepper::{Observer, Simulation};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` through a temporary sibling and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
-    let io = |e: std::io::Error| SimError::Io {
+fn io_at(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
+    move |e| SimError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    };
-    if let Some(dir) = path.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir).map_err(io)?;
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
 }
 
-/// Writes `trajectory.csv` and `summary.json` into `dir`.
-pub fn write_run(dir: &Path, result: &RunResult, n_obstacles: usize) -> Result<(), SimError> {
-    write_atomic(
-        &dir.join("trajectory.csv"),
-        to_csv(&result.records, n_obstacles).as_bytes(),
-    )?;
-    let json = serde_json::to_string_pretty(&result.summary).map_err(|e| SimError::Io {
-        path: dir.join("summary.json").display().to_string(),
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Writes `bytes` to `path` through a uniquely named temporary sibling and
+/// a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
+    let io = io_at(path);
+    let dir = parent_of(path);
+    std::fs::create_dir_all(dir).map_err(&io)?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".quatvo-")
+        .tempfile_in(dir)
+        .map_err(&io)?;
+    tmp.write_all(bytes).map_err(&io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+/// An output folder being written: files go into a temporary folder beside
+/// the target, and [`OutputSet::commit`] puts it in the target's place. If
+/// it is dropped uncommitted, the temporary folder is removed and the
+/// target is untouched.
+pub struct OutputSet {
+    target: PathBuf,
+    tmp: tempfile::TempDir,
+}
+
+impl OutputSet {
+    /// Starts a set for `target`, which must be a folder or not exist.
+    pub fn begin(target: &Path) -> Result<Self, SimError> {
+        check_target(target)?;
+        let parent = parent_of(target);
+        std::fs::create_dir_all(parent).map_err(io_at(parent))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(".quatvo-out-")
+            .tempdir_in(parent)
+            .map_err(io_at(parent))?;
+        Ok(Self {
+            target: target.to_owned(),
+            tmp,
+        })
+    }
+
+    /// Where to write the files.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    /// Replaces the target by the new set.
+    pub fn commit(self) -> Result<(), SimError> {
+        let io = io_at(&self.target);
+        let parent = parent_of(&self.target);
+        let old = tempfile::Builder::new()
+            .prefix(".quatvo-old-")
+            .tempdir_in(parent)
+            .map_err(&io)?;
+        if self.target.exists() {
+            std::fs::rename(&self.target, old.path().join("previous")).map_err(&io)?;
+        }
+        let new = self.tmp.keep();
+        std::fs::rename(&new, &self.target).map_err(|e| {
+            let _ = std::fs::remove_dir_all(&new);
+            io(e)
+        })?;
+        drop(old);
+        Ok(())
+    }
+}
+
+/// Fails if `target` exists and is not a folder (checked before a run, so
+/// the run is not wasted).
+pub fn check_target(target: &Path) -> Result<(), SimError> {
+    if target.as_os_str().is_empty() {
+        return Err(SimError::Io {
+            path: "\"\"".into(),
+            message: "the output folder name is empty".into(),
+        });
+    }
+    if target.exists() && !target.is_dir() {
+        return Err(SimError::Io {
+            path: target.display().to_string(),
+            message: "exists and is not a folder".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The most samples kept in memory for the plots of one run.
+pub const PLOT_SAMPLES: usize = 20_000;
+
+/// Flies `config` and writes its folder `dir` as one set:
+/// `trajectory.csv` and `guidance.csv` streamed as the run goes,
+/// `summary.json`, and with `plots` the SVG plots (with the no-avoidance
+/// twin drawn dashed). Memory does not grow with the duration.
+pub fn fly_to_dir(config: &SimConfig, dir: &Path, plots: bool) -> Result<Summary, SimError> {
+    let set = OutputSet::begin(dir)?;
+    let file = |name: &str| -> Result<BufWriter<std::fs::File>, SimError> {
+        let p = set.path().join(name);
+        Ok(BufWriter::new(
+            std::fs::File::create(&p).map_err(io_at(&p))?,
+        ))
+    };
+    let mut sim = Simulation::new(config)?;
+    let mut metrics = Metrics::new(config, 0);
+    let mut traj = CsvTrajectory::new(config, 0, file("trajectory.csv")?)?;
+    let mut guid = CsvGuidance::new(0, file("guidance.csv")?)?;
+    let mut rec = Recorder::bounded(config, 0, PLOT_SAMPLES);
+    {
+        let mut obs: Vec<&mut dyn Observer> = vec![&mut metrics, &mut traj, &mut guid];
+        if plots {
+            obs.push(&mut rec);
+        }
+        sim.run_until(f64::INFINITY, &mut obs)?;
+    }
+    for w in [traj.finish()?, guid.finish()?] {
+        w.into_inner()
+            .map_err(|e| io_at(set.path())(e.into_error()))?;
+    }
+    let summary = metrics.summary();
+    write_summary(&set.path().join("summary.json"), &summary)?;
+    #[cfg(feature = "plots")]
+    if plots {
+        crate::plot::write_run_plots_with_twin(set.path(), config, &rec.records)?;
+    }
+    #[cfg(not(feature = "plots"))]
+    let _ = (plots, &rec);
+    set.commit()?;
+    Ok(summary)
+}
+
+/// Writes `summary.json`.
+pub fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
+    let json = serde_json::to_string_pretty(summary).map_err(|e| SimError::Io {
+        path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    write_atomic(&dir.join("summary.json"), json.as_bytes())
+    write_atomic(path, json.as_bytes())
+}
+
+/// Writes an in-memory run's `trajectory.csv` and `summary.json` into `dir`
+/// (each atomically).
+pub fn write_run(
+    dir: &Path,
+    result: &crate::RunResult,
+    n_obstacles: usize,
+) -> Result<(), SimError> {
+    write_atomic(
+        &dir.join("trajectory.csv"),
+        crate::record::to_csv(&result.records, n_obstacles).as_bytes(),
+    )?;
+    write_summary(&dir.join("summary.json"), &result.summary)
 }

@@ -9,12 +9,12 @@
 //!   (Fig. 11a–b): `comparison_trajectory.svg`, `comparison_distance.svg`.
 
 use crate::error::SimError;
+use crate::obstacle::ObstacleTrack;
 use crate::output::write_atomic;
 use crate::record::Record;
 use glam::DVec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use quatvo_guidance::ObstacleTrack;
 use std::ops::Range;
 use std::path::Path;
 
@@ -95,7 +95,7 @@ fn range(vals: impl Iterator<Item = f64>, extra: &[f64]) -> Range<f64> {
 
 /// Obstacle `o`'s track over `[0, t_end]`, n-frame.
 fn track(o: &ObstacleTrack, t_end: f64) -> [DVec3; 2] {
-    [o.p_n, o.p_n + o.v_n * t_end]
+    [o.at(0.0).p_n, o.at(t_end).p_n]
 }
 
 /// Top view (east → right, north → up) or side view (north → right,
@@ -335,6 +335,43 @@ fn time_panel(
             .draw()?;
     }
     Ok(())
+}
+
+impl<'a> PlotContext<'a> {
+    /// The context of `config`'s ownship.
+    #[must_use]
+    pub fn of(config: &'a crate::SimConfig) -> Self {
+        let g = config.ownship().guidance();
+        Self {
+            title: config.name(),
+            obstacles: config.obstacles(),
+            protected_radius_m: g.protected_radius_m,
+            goal_n: g.goal_n,
+        }
+    }
+}
+
+/// The ownship's records of `config` flown without avoidance, when there is
+/// something to avoid (at most [`crate::output::PLOT_SAMPLES`] samples).
+pub fn no_avoidance_twin(config: &crate::SimConfig) -> Result<Option<Vec<Record>>, SimError> {
+    if !config.avoids_anything() {
+        return Ok(None);
+    }
+    let off = config.without_avoidance()?;
+    let mut rec = crate::observe::Recorder::bounded(&off, 0, crate::output::PLOT_SAMPLES);
+    crate::Simulation::new(&off)?.run_until(f64::INFINITY, &mut [&mut rec])?;
+    Ok(Some(rec.records))
+}
+
+/// [`write_run_plots`] for `config`'s run `records`, with its
+/// no-avoidance twin flown here.
+pub fn write_run_plots_with_twin(
+    dir: &Path,
+    config: &crate::SimConfig,
+    records: &[Record],
+) -> Result<(), SimError> {
+    let twin = no_avoidance_twin(config)?;
+    write_run_plots(dir, &PlotContext::of(config), records, twin.as_deref())
 }
 
 /// `trajectory.svg`, `distance.svg` and `states.svg` for one run, with the

@@ -65,23 +65,21 @@ rate_err_p_rad_s,rate_err_q_rad_s,rate_err_r_rad_s,mode_y,v_avo_x_m_s,v_avo_y_m_
     h
 }
 
-/// `v` as a CSV field: finite numbers in full precision, anything else empty.
-fn field(out: &mut String, v: f64) {
-    out.push(',');
-    if v.is_finite() {
-        let _ = write!(out, "{v}");
-    }
+/// A finite number, or nothing (an empty CSV field, never NaN).
+fn fin(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
-impl Record {
-    /// This sample as one CSV row matching [`csv_header`].
-    #[must_use]
-    pub fn csv_row(&self) -> String {
-        let mut s = String::with_capacity(512);
-        let _ = write!(s, "{}", if self.t_s.is_finite() { self.t_s } else { 0.0 });
+impl serde::Serialize for Record {
+    /// One CSV row matching [`csv_header`]: numbers in full precision,
+    /// angles in degrees as the header says, flags as 0/1, and an empty
+    /// field where a value does not apply or is not finite.
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
         let deg = f64::to_degrees;
         let q = self.q_nb;
-        let vals = [
+        let numbers = [
+            self.t_s,
             self.p_n.x,
             self.p_n.y,
             self.p_n.z,
@@ -109,43 +107,73 @@ impl Record {
             deg(self.surfaces_rad.y),
             deg(self.surfaces_rad.z),
         ];
-        for v in vals {
-            field(&mut s, v);
+        let tail = [
+            self.q_star.x,
+            self.q_star.y,
+            self.q_star.z,
+            self.q_star.w,
+            deg(self.error_angle_rad),
+            self.rate_error_b.x,
+            self.rate_error_b.y,
+            self.rate_error_b.z,
+        ];
+        let len = numbers.len() + 4 + tail.len() + 5 + self.obstacle_distances_m.len();
+        let mut t = ser.serialize_tuple(len)?;
+        for v in numbers {
+            t.serialize_element(&fin(v))?;
         }
         for b in self.saturated {
-            s.push_str(if b { ",1" } else { ",0" });
+            t.serialize_element(&u8::from(b))?;
         }
-        for v in self.q_star.to_array() {
-            field(&mut s, v);
+        for v in tail {
+            t.serialize_element(&fin(v))?;
         }
-        field(&mut s, deg(self.error_angle_rad));
-        for v in self.rate_error_b.to_array() {
-            field(&mut s, v);
+        t.serialize_element(&u8::from(self.avoiding))?;
+        let v_avo = self.v_avo_n.map(|v| v.to_array());
+        for i in 0..3 {
+            t.serialize_element(&v_avo.and_then(|v| fin(v[i])))?;
         }
-        s.push_str(if self.avoiding { ",1" } else { ",0" });
-        match self.v_avo_n {
-            Some(v) => v.to_array().iter().for_each(|x| field(&mut s, *x)),
-            None => s.push_str(",,,"),
-        }
-        match self.plane_delta_rad {
-            Some(d) => field(&mut s, deg(d)),
-            None => s.push(','),
-        }
+        t.serialize_element(&self.plane_delta_rad.and_then(|d| fin(deg(d))))?;
         for d in &self.obstacle_distances_m {
-            field(&mut s, *d);
+            t.serialize_element(&fin(*d))?;
         }
-        s
+        t.end()
+    }
+}
+
+/// A CSV writer of records: the header with units, then one row per
+/// record, streamed.
+pub struct CsvRecords<W: std::io::Write> {
+    out: csv::Writer<W>,
+}
+
+impl<W: std::io::Write> CsvRecords<W> {
+    /// Writes the header for `n_obstacles` obstacles.
+    pub fn new(out: W, n_obstacles: usize) -> std::io::Result<Self> {
+        let mut out = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(out);
+        out.write_record(csv_header(n_obstacles).split(','))?;
+        Ok(Self { out })
+    }
+
+    /// Appends one row.
+    pub fn write(&mut self, r: &Record) -> std::io::Result<()> {
+        self.out.serialize(r).map_err(std::io::Error::other)
+    }
+
+    /// Flushes and returns the inner writer.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.out.into_inner().map_err(|e| e.into_error())
     }
 }
 
 /// The whole recording as CSV text.
 #[must_use]
 pub fn to_csv(records: &[Record], n_obstacles: usize) -> String {
-    let mut out = csv_header(n_obstacles);
-    out.push('\n');
+    let mut w = CsvRecords::new(Vec::new(), n_obstacles).expect("writing to memory");
     for r in records {
-        out.push_str(&r.csv_row());
-        out.push('\n');
+        w.write(r).expect("writing to memory");
     }
-    out
+    String::from_utf8(w.finish().expect("writing to memory")).expect("CSV is UTF-8")
 }

@@ -5,17 +5,20 @@
 //! degrees have `_deg` keys. Unknown keys are an error, and every error names
 //! the file, the key and the problem.
 
+use crate::config::{
+    CommandHold, Gains, SimConfig, SimConfigBuilder, TimeSpec, UavSpec, law_options,
+};
 use crate::error::SimError;
-use glam::{DQuat, DVec3};
-use quatvo_control::LawOptions;
-use quatvo_dynamics::{AircraftModel, AircraftParams, AircraftState};
-use quatvo_guidance::{GuidanceConfig, ModeLogic, ObstacleTrack, PlanePolicy};
+use crate::obstacle::ObstacleTrack;
+use glam::DVec3;
+use quatvo_dynamics::{AircraftParams, AircraftState};
+use quatvo_guidance::{GuidanceConfig, ModeLogic, PlanePolicy};
 use quatvo_math::quat_from_scalar_first;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// `[time]`, seconds.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
     /// Longest simulated time, s.
@@ -39,7 +42,7 @@ fn default_record_interval() -> f64 {
 }
 
 /// `[aircraft]`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AircraftSection {
     /// A built-in aircraft name (`paper-uav`, `aerosonde`) or a path to an
@@ -56,7 +59,7 @@ pub struct AircraftSection {
 }
 
 /// `[goal]`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalSection {
     /// Destination p_d^n, NED, m.
@@ -68,7 +71,7 @@ pub struct GoalSection {
 }
 
 /// `[avoidance]`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AvoidanceSection {
     /// Avoid obstacles at all.
@@ -84,21 +87,49 @@ pub struct AvoidanceSection {
     /// The plane set 𝒜𝒢, degrees (used by `plane_mode = "updated"`).
     pub planes_deg: Vec<f64>,
     /// `"updated"` (Simulation 1) or `"fixed"` (Simulation 2).
-    pub plane_mode: String,
+    pub plane_mode: PlaneMode,
     /// The plane δ for `plane_mode = "fixed"`, degrees.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixed_plane_deg: Option<f64>,
     /// `"latched"` (default) or `"as-printed"`: how eq. 15 is evaluated.
-    #[serde(default = "default_mode_logic")]
-    pub mode_logic: String,
+    #[serde(default)]
+    pub mode_logic: ModeLogicKey,
 }
 
-fn default_mode_logic() -> String {
-    "latched".into()
+/// `avoidance.plane_mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlaneMode {
+    /// Simulation 1: the smallest |α| over `planes_deg`, every τ.
+    Updated,
+    /// Simulation 2: always `fixed_plane_deg`.
+    Fixed,
+}
+
+/// `avoidance.mode_logic`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModeLogicKey {
+    /// quatvo's latch (the default).
+    #[default]
+    Latched,
+    /// Eq. 15 re-evaluated every τ.
+    AsPrinted,
+}
+
+/// `control.variant`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawVariant {
+    /// quatvo's well-posed laws (the default).
+    #[default]
+    Quatvo,
+    /// The laws as printed.
+    AsPrinted,
 }
 
 /// `[control]`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSection {
     /// k₁ of the speed law.
@@ -117,24 +148,21 @@ pub struct ControlSection {
     pub max_deflection_deg: f64,
     /// `"quatvo"` (default) or `"as-printed"`: the law variant (see
     /// `quatvo_control::LawOptions` and docs/deviations.md).
-    #[serde(default = "default_variant")]
-    pub variant: String,
+    #[serde(default)]
+    pub variant: LawVariant,
     /// `"continuous"` (default: the task quaternions are re-evaluated every
     /// control period with the latest guidance decisions) or `"zero-order"`
     /// (q_nd and ω_nd held for the whole guidance period, as printed).
     #[serde(default = "default_command_hold")]
-    pub command_hold: String,
+    pub command_hold: CommandHold,
 }
 
-fn default_variant() -> String {
-    "quatvo".into()
-}
-fn default_command_hold() -> String {
-    "continuous".into()
+fn default_command_hold() -> CommandHold {
+    CommandHold::Continuous
 }
 
 /// One `[[obstacles]]` entry: constant velocity (Assumption 2).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSection {
     /// Initial position p_OBS^n, NED, m.
@@ -144,13 +172,13 @@ pub struct ObstacleSection {
 }
 
 /// A whole scenario file.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// Short name (used for output folders).
     pub name: String,
     /// What the scenario is.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
     /// Rates and duration.
     pub time: TimeSection,
@@ -167,43 +195,115 @@ pub struct ScenarioFile {
     pub obstacles: Vec<ObstacleSection>,
 }
 
-/// How the guidance command reaches the attitude loop.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CommandHold {
-    /// Re-evaluate the task quaternions every control period (quatvo).
-    Continuous,
-    /// Hold q_nd and ω_nd over each guidance period (as printed).
-    ZeroOrder,
+impl ScenarioFile {
+    /// Parses scenario text (`file` names it in errors).
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, SimError> {
+        toml::from_str(text).map_err(|e| SimError::Parse {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })
+    }
+
+    /// The file as TOML text (a generated scenario can be written back).
+    pub fn to_toml_string(&self) -> Result<String, SimError> {
+        toml::to_string(self).map_err(|e| SimError::Parse {
+            file: self.name.clone(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Converts to the builder of the lower layers' types; `dir` resolves a
+    /// relative aircraft path. Nothing is validated here but the aircraft
+    /// file itself: [`SimConfigBuilder::build`] validates the rest.
+    pub fn to_builder(&self, file: &str, dir: Option<&Path>) -> Result<SimConfigBuilder, SimError> {
+        let a = &self.aircraft;
+        let mut params = resolve_aircraft(&a.model, dir).map_err(|source| SimError::Aircraft {
+            file: file.to_owned(),
+            source,
+        })?;
+        let c = &self.control;
+        params.limits.max_thrust_n = c.max_thrust;
+        params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
+        let t = &self.time;
+        let uav = UavSpec {
+            params,
+            initial: AircraftState {
+                p_n: DVec3::from_array(a.position),
+                v_b: DVec3::from_array(a.velocity_body),
+                q_nb: quat_from_scalar_first(a.attitude),
+                w_b: DVec3::from_array(a.body_rates),
+            },
+            speed_m_s: self.goal.speed,
+            arrival_radius_m: self.goal.arrival_radius,
+            gains: Gains {
+                k1: c.k1,
+                k2: c.k2,
+                kappa1: c.kappa1,
+                kappa2: c.kappa2,
+                ks: DVec3::from_array(c.ks),
+            },
+            law_options: law_options(c.variant == LawVariant::AsPrinted),
+            command_hold: c.command_hold,
+            guidance: self.guidance_config()?,
+        };
+        Ok(SimConfigBuilder {
+            origin: file.to_owned(),
+            name: self.name.clone(),
+            description: self.description.clone(),
+            time: TimeSpec {
+                duration_s: t.duration,
+                plant_step_s: t.plant_step,
+                control_period_s: t.control_period,
+                guidance_period_s: t.guidance_period,
+                record_interval_s: t.record_interval,
+            },
+            uavs: vec![uav],
+            obstacles: self
+                .obstacles
+                .iter()
+                .map(|o| ObstacleTrack {
+                    p0_n: DVec3::from_array(o.position),
+                    v_n: DVec3::from_array(o.velocity),
+                })
+                .collect(),
+        })
+    }
+
+    fn guidance_config(&self) -> Result<GuidanceConfig, SimError> {
+        let av = &self.avoidance;
+        let plane_policy = match av.plane_mode {
+            PlaneMode::Updated => PlanePolicy::Updated {
+                planes_rad: av.planes_deg.iter().map(|d| d.to_radians()).collect(),
+            },
+            PlaneMode::Fixed => PlanePolicy::Fixed {
+                delta_rad: av
+                    .fixed_plane_deg
+                    .ok_or_else(|| SimError::Invalid {
+                        file: self.name.clone(),
+                        key: "avoidance.fixed_plane_deg".into(),
+                        problem: "is required when plane_mode = \"fixed\"".into(),
+                    })?
+                    .to_radians(),
+            },
+        };
+        Ok(GuidanceConfig {
+            goal_n: DVec3::from_array(self.goal.position),
+            avoidance_enabled: av.enabled,
+            protected_radius_m: av.protected_radius,
+            safe_distance_m: av.safe_distance,
+            lambda_star_rad: av.lambda_star_deg.to_radians(),
+            alpha_max_rad: av.alpha_max_deg.to_radians(),
+            plane_policy,
+            mode_logic: match av.mode_logic {
+                ModeLogicKey::Latched => ModeLogic::Latched,
+                ModeLogicKey::AsPrinted => ModeLogic::AsPrinted,
+            },
+            period_s: self.time.guidance_period,
+        })
+    }
 }
 
-/// A validated scenario, in the lower layers' types.
-#[derive(Clone, Debug)]
-pub struct Scenario {
-    /// The file it came from (for messages), or `<memory>`.
-    pub file: String,
-    /// The file as parsed.
-    pub raw: ScenarioFile,
-    /// The aircraft, with the scenario's limits.
-    pub model: AircraftModel,
-    /// Initial state.
-    pub initial: AircraftState,
-    /// Guidance configuration.
-    pub guidance: GuidanceConfig,
-    /// Control-law options.
-    pub law_options: LawOptions,
-    /// Command hold.
-    pub command_hold: CommandHold,
-    /// Obstacles at t = 0.
-    pub obstacles: Vec<ObstacleTrack>,
-    /// Plant steps per control period.
-    pub steps_per_control: u64,
-    /// Control periods per guidance period.
-    pub controls_per_guidance: u64,
-    /// Plant steps per recorded sample.
-    pub steps_per_record: u64,
-}
-
-impl Scenario {
+impl SimConfig {
     /// Reads and validates a scenario file.
     pub fn from_path(path: &Path) -> Result<Self, SimError> {
         let file = path.display().to_string();
@@ -217,230 +317,20 @@ impl Scenario {
     /// Parses and validates scenario text; `file` names it in errors and
     /// `dir` resolves relative aircraft paths.
     pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
-        let raw: ScenarioFile = toml::from_str(text).map_err(|e| SimError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
-        Self::from_file(raw, file, dir)
+        Self::from_file(&ScenarioFile::from_toml_str(text, file)?, file, dir)
     }
 
     /// Validates a parsed scenario.
-    pub fn from_file(raw: ScenarioFile, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
-        let bad = |key: &str, problem: &str| SimError::Invalid {
-            file: file.to_owned(),
-            key: key.to_owned(),
-            problem: problem.to_owned(),
+    pub fn from_file(raw: &ScenarioFile, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
+        let fix_file = |e: SimError| match e {
+            SimError::Invalid { key, problem, .. } => SimError::Invalid {
+                file: file.to_owned(),
+                key,
+                problem,
+            },
+            other => other,
         };
-        let finite = |key: &str, v: &[f64]| -> Result<(), SimError> {
-            if v.iter().all(|x| x.is_finite()) {
-                Ok(())
-            } else {
-                Err(bad(key, "must be finite"))
-            }
-        };
-        let positive = |key: &str, v: f64| -> Result<f64, SimError> {
-            if v > 0.0 && v.is_finite() {
-                Ok(v)
-            } else {
-                Err(bad(key, &format!("must be positive and finite, got {v}")))
-            }
-        };
-        let t = &raw.time;
-        positive("time.duration", t.duration)?;
-        positive("time.plant_step", t.plant_step)?;
-        positive("time.control_period", t.control_period)?;
-        positive("time.guidance_period", t.guidance_period)?;
-        positive("time.record_interval", t.record_interval)?;
-        let ratio = |key: &str, num: f64, den: f64, what: &str| -> Result<u64, SimError> {
-            let r = num / den;
-            let n = r.round();
-            if n >= 1.0 && (r - n).abs() <= 1e-6 * n {
-                Ok(n as u64)
-            } else {
-                Err(bad(
-                    key,
-                    &format!("must be a whole number (at least 1) of {what}, got {r:.6} of them"),
-                ))
-            }
-        };
-        let steps_per_control = ratio(
-            "time.control_period",
-            t.control_period,
-            t.plant_step,
-            "plant steps",
-        )?;
-        let controls_per_guidance = ratio(
-            "time.guidance_period",
-            t.guidance_period,
-            t.control_period,
-            "control periods",
-        )?;
-        let steps_per_record = ratio(
-            "time.record_interval",
-            t.record_interval,
-            t.plant_step,
-            "plant steps",
-        )?;
-
-        let a = &raw.aircraft;
-        finite("aircraft.position", &a.position)?;
-        finite("aircraft.velocity_body", &a.velocity_body)?;
-        finite("aircraft.attitude", &a.attitude)?;
-        finite("aircraft.body_rates", &a.body_rates)?;
-        let q = quat_from_scalar_first(a.attitude);
-        let qn = q.length();
-        if !(qn > 1e-9) {
-            return Err(bad(
-                "aircraft.attitude",
-                "must be a non-zero quaternion [q0, q1, q2, q3]",
-            ));
-        }
-        let params = resolve_aircraft(&a.model, dir).map_err(|source| SimError::Aircraft {
-            file: file.to_owned(),
-            source,
-        })?;
-
-        let g = &raw.goal;
-        finite("goal.position", &g.position)?;
-        positive("goal.arrival_radius", g.arrival_radius)?;
-        positive("goal.speed", g.speed)?;
-
-        let c = &raw.control;
-        for (key, v) in [
-            ("control.k1", c.k1),
-            ("control.k2", c.k2),
-            ("control.kappa1", c.kappa1),
-            ("control.kappa2", c.kappa2),
-        ] {
-            positive(key, v)?;
-        }
-        for k in c.ks {
-            positive("control.ks", k)?;
-        }
-        positive("control.max_thrust", c.max_thrust)?;
-        positive("control.max_deflection_deg", c.max_deflection_deg)?;
-        if c.max_deflection_deg >= 90.0 {
-            return Err(bad(
-                "control.max_deflection_deg",
-                "must be below 90 degrees",
-            ));
-        }
-        let law_options = match c.variant.as_str() {
-            "quatvo" => LawOptions::QUATVO,
-            "as-printed" => LawOptions::AS_PRINTED,
-            other => {
-                return Err(bad(
-                    "control.variant",
-                    &format!("must be \"quatvo\" or \"as-printed\", got \"{other}\""),
-                ));
-            }
-        };
-        let command_hold = match c.command_hold.as_str() {
-            "continuous" => CommandHold::Continuous,
-            "zero-order" => CommandHold::ZeroOrder,
-            other => {
-                return Err(bad(
-                    "control.command_hold",
-                    &format!("must be \"continuous\" or \"zero-order\", got \"{other}\""),
-                ));
-            }
-        };
-        let mut params = params;
-        params.limits.max_thrust_n = c.max_thrust;
-        params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
-
-        let av = &raw.avoidance;
-        positive("avoidance.protected_radius", av.protected_radius)?;
-        positive("avoidance.safe_distance", av.safe_distance)?;
-        finite("avoidance.lambda_star_deg", &[av.lambda_star_deg])?;
-        finite("avoidance.alpha_max_deg", &[av.alpha_max_deg])?;
-        finite("avoidance.planes_deg", &av.planes_deg)?;
-        let plane_policy = match av.plane_mode.as_str() {
-            "updated" => {
-                if av.planes_deg.is_empty() {
-                    return Err(bad("avoidance.planes_deg", "must list at least one plane"));
-                }
-                PlanePolicy::Updated {
-                    planes_rad: av.planes_deg.iter().map(|d| d.to_radians()).collect(),
-                }
-            }
-            "fixed" => {
-                let d = av.fixed_plane_deg.ok_or_else(|| {
-                    bad(
-                        "avoidance.fixed_plane_deg",
-                        "is required when plane_mode = \"fixed\"",
-                    )
-                })?;
-                finite("avoidance.fixed_plane_deg", &[d])?;
-                PlanePolicy::Fixed {
-                    delta_rad: d.to_radians(),
-                }
-            }
-            other => {
-                return Err(bad(
-                    "avoidance.plane_mode",
-                    &format!("must be \"updated\" or \"fixed\", got \"{other}\""),
-                ));
-            }
-        };
-        let mode_logic = match av.mode_logic.as_str() {
-            "latched" => ModeLogic::Latched,
-            "as-printed" => ModeLogic::AsPrinted,
-            other => {
-                return Err(bad(
-                    "avoidance.mode_logic",
-                    &format!("must be \"latched\" or \"as-printed\", got \"{other}\""),
-                ));
-            }
-        };
-        let guidance = GuidanceConfig {
-            goal_n: DVec3::from_array(g.position),
-            avoidance_enabled: av.enabled,
-            protected_radius_m: av.protected_radius,
-            safe_distance_m: av.safe_distance,
-            lambda_star_rad: av.lambda_star_deg.to_radians(),
-            alpha_max_rad: av.alpha_max_deg.to_radians(),
-            plane_policy,
-            mode_logic,
-            period_s: t.guidance_period,
-        };
-        guidance.validate().map_err(|e| match e {
-            quatvo_guidance::GuidanceError::InvalidParameter { name, problem } => {
-                bad(name, &problem)
-            }
-        })?;
-        let mut obstacles = Vec::with_capacity(raw.obstacles.len());
-        for (i, o) in raw.obstacles.iter().enumerate() {
-            finite(&format!("obstacles[{i}].position"), &o.position)?;
-            finite(&format!("obstacles[{i}].velocity"), &o.velocity)?;
-            obstacles.push(ObstacleTrack {
-                p_n: DVec3::from_array(o.position),
-                v_n: DVec3::from_array(o.velocity),
-            });
-        }
-        params.validate(file).map_err(|source| SimError::Aircraft {
-            file: file.to_owned(),
-            source,
-        })?;
-        let initial = AircraftState {
-            p_n: DVec3::from_array(a.position),
-            v_b: DVec3::from_array(a.velocity_body),
-            q_nb: DQuat::from_xyzw(q.x / qn, q.y / qn, q.z / qn, q.w / qn),
-            w_b: DVec3::from_array(a.body_rates),
-        };
-        Ok(Self {
-            file: file.to_owned(),
-            model: AircraftModel::new(params),
-            initial,
-            guidance,
-            law_options,
-            command_hold,
-            obstacles,
-            steps_per_control,
-            controls_per_guidance,
-            steps_per_record,
-            raw,
-        })
+        raw.to_builder(file, dir).map_err(fix_file)?.build()
     }
 }
 

@@ -1,0 +1,392 @@
+//! [`SimConfig`]: one immutable, validated configuration of a simulation,
+//! built only through [`SimConfigBuilder::build`], which validates every
+//! parameter with the error type of the crate that defines it. Overrides (a
+//! no-avoidance twin, an ablation variant) go through the same builder.
+
+use crate::error::ConfigError;
+use crate::obstacle::ObstacleTrack;
+use glam::DVec3;
+use quatvo_control::{AttitudeLaw, LawOptions, SpeedLaw};
+use quatvo_dynamics::{AircraftModel, AircraftParams, AircraftState};
+use quatvo_guidance::{GuidanceConfig, MAX_POSITION_M};
+use quatvo_math::require::{bounded, positive};
+
+/// The most plant steps one run may take (10⁹, about 6 minutes of one core
+/// at today's 0.36 µs per closed-loop step). A longer run is rejected at
+/// load, so no run allocates or loops without bound.
+pub const MAX_PLANT_STEPS: u64 = 1_000_000_000;
+
+/// The largest speed of an obstacle or of the UAV's initial velocity, m/s.
+pub const MAX_SPEED_M_S: f64 = 3000.0;
+
+/// How the guidance command reaches the attitude loop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CommandHold {
+    /// Re-evaluate the task quaternions every control period (quatvo).
+    Continuous,
+    /// Hold q_nd and ω_nd over each guidance period (as printed).
+    ZeroOrder,
+}
+
+/// The rates and the duration, s, as given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeSpec {
+    /// Longest simulated time, s.
+    pub duration_s: f64,
+    /// RK4 step, s.
+    pub plant_step_s: f64,
+    /// Control period, s: a whole number of plant steps.
+    pub control_period_s: f64,
+    /// Guidance period τ, s: a whole number of control periods.
+    pub guidance_period_s: f64,
+    /// Record interval, s: a whole number of plant steps.
+    pub record_interval_s: f64,
+}
+
+/// The validated clock: every rate as a whole number of plant steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeConfig {
+    /// The spec it came from.
+    pub spec: TimeSpec,
+    /// Plant steps per control period.
+    pub steps_per_control: u64,
+    /// Control periods per guidance period.
+    pub controls_per_guidance: u64,
+    /// Plant steps per recorded sample.
+    pub steps_per_record: u64,
+    /// Plant steps in the whole duration (at most [`MAX_PLANT_STEPS`]).
+    pub max_steps: u64,
+}
+
+impl TimeConfig {
+    /// Plant steps per guidance period.
+    #[must_use]
+    pub fn steps_per_guidance(&self) -> u64 {
+        self.steps_per_control * self.controls_per_guidance
+    }
+
+    fn new(spec: TimeSpec) -> Result<Self, ConfigError> {
+        let p = |name, v| ConfigError::sim(name, positive(v));
+        p("duration_s", spec.duration_s)?;
+        p("plant_step_s", spec.plant_step_s)?;
+        p("control_period_s", spec.control_period_s)?;
+        p("guidance_period_s", spec.guidance_period_s)?;
+        p("record_interval_s", spec.record_interval_s)?;
+        let steps = spec.duration_s / spec.plant_step_s;
+        if steps < 1.0 {
+            return Err(ConfigError::relation(
+                "plant_step_s",
+                "must not exceed the duration",
+            ));
+        }
+        if steps.round() > MAX_PLANT_STEPS as f64 {
+            return Err(ConfigError::relation_owned(
+                "duration_s",
+                format!(
+                    "needs {steps:.3e} plant steps; at most {MAX_PLANT_STEPS:.0e} are allowed \
+                     (shorten the duration or lengthen the plant step)"
+                ),
+            ));
+        }
+        let max_steps = steps.round() as u64;
+        let ratio = |name, num: f64, den: f64, what: &str| -> Result<u64, ConfigError> {
+            let r = num / den;
+            let n = r.round();
+            if n >= 1.0 && n <= max_steps as f64 && (r - n).abs() <= 1e-6 * n {
+                Ok(n as u64)
+            } else {
+                Err(ConfigError::relation_owned(
+                    name,
+                    format!(
+                        "must be a whole number (at least 1) of {what} and not longer than \
+                         the duration, got {r:.6} of them"
+                    ),
+                ))
+            }
+        };
+        let (pl, c, g) = (
+            spec.plant_step_s,
+            spec.control_period_s,
+            spec.guidance_period_s,
+        );
+        let steps_per_control = ratio("control_period_s", c, pl, "plant steps")?;
+        let controls_per_guidance = ratio("guidance_period_s", g, c, "control periods")?;
+        if steps_per_control.saturating_mul(controls_per_guidance) > max_steps {
+            return Err(ConfigError::relation(
+                "guidance_period_s",
+                "must not be longer than the duration",
+            ));
+        }
+        let steps_per_record = ratio(
+            "record_interval_s",
+            spec.record_interval_s,
+            pl,
+            "plant steps",
+        )?;
+        Ok(Self {
+            spec,
+            steps_per_control,
+            controls_per_guidance,
+            steps_per_record,
+            max_steps,
+        })
+    }
+}
+
+/// The gains of the two control laws (Table 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains {
+    /// k₁ of the speed law.
+    pub k1: f64,
+    /// k₂ of the speed law.
+    pub k2: f64,
+    /// κ₁ of the attitude law, 1/s.
+    pub kappa1: f64,
+    /// κ₂ of the attitude law.
+    pub kappa2: f64,
+    /// Diagonal of K_s.
+    pub ks: DVec3,
+}
+
+/// One UAV as given: its aircraft, start, goal, laws and guidance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UavSpec {
+    /// The aircraft, with the scenario's limits.
+    pub params: AircraftParams,
+    /// Initial state (q_nb normalised by the builder).
+    pub initial: AircraftState,
+    /// Desired speed v_d, m/s.
+    pub speed_m_s: f64,
+    /// Arrival radius Λ, m.
+    pub arrival_radius_m: f64,
+    /// Control gains.
+    pub gains: Gains,
+    /// Law options (quatvo's or as printed).
+    pub law_options: LawOptions,
+    /// Command hold.
+    pub command_hold: CommandHold,
+    /// Guidance (goal, avoidance, plane policy).
+    pub guidance: GuidanceConfig,
+}
+
+/// One UAV, validated: the laws are built, ready to be cloned into a run.
+#[derive(Clone, Debug)]
+pub struct UavConfig {
+    spec: UavSpec,
+    model: AircraftModel,
+    speed_law: SpeedLaw,
+    attitude_law: AttitudeLaw,
+}
+
+impl UavConfig {
+    /// The spec it was built from.
+    #[must_use]
+    pub fn spec(&self) -> &UavSpec {
+        &self.spec
+    }
+    /// The aircraft model.
+    #[must_use]
+    pub fn model(&self) -> &AircraftModel {
+        &self.model
+    }
+    /// The speed law in its initial state.
+    #[must_use]
+    pub fn speed_law(&self) -> &SpeedLaw {
+        &self.speed_law
+    }
+    /// The attitude law in its initial state.
+    #[must_use]
+    pub fn attitude_law(&self) -> &AttitudeLaw {
+        &self.attitude_law
+    }
+    /// The guidance configuration.
+    #[must_use]
+    pub fn guidance(&self) -> &GuidanceConfig {
+        &self.spec.guidance
+    }
+
+    fn new(mut spec: UavSpec) -> Result<Self, ConfigError> {
+        let s = &mut spec.initial;
+        ConfigError::sim("initial.p_n", bounded(&s.p_n.to_array(), MAX_POSITION_M))?;
+        ConfigError::sim("initial.v_b", bounded(&s.v_b.to_array(), MAX_SPEED_M_S))?;
+        ConfigError::sim("initial.w_b", bounded(&s.w_b.to_array(), 100.0))?;
+        let q = s.q_nb;
+        ConfigError::sim("initial.q_nb", bounded(&q.to_array(), 1e6))?;
+        let n = q.length();
+        if !(n > 1e-9) {
+            return Err(ConfigError::relation(
+                "initial.q_nb",
+                "must be a non-zero quaternion [q0, q1, q2, q3]",
+            ));
+        }
+        s.q_nb = q / n;
+        ConfigError::sim("arrival_radius_m", positive(spec.arrival_radius_m))?;
+        spec.params
+            .validate("the scenario")
+            .map_err(ConfigError::Aircraft)?;
+        let g = &spec.gains;
+        let speed_law = SpeedLaw::new(g.k1, g.k2, spec.speed_m_s, spec.law_options)
+            .map_err(ConfigError::Control)?;
+        let attitude_law = AttitudeLaw::new(g.kappa1, g.kappa2, g.ks, spec.law_options)
+            .map_err(ConfigError::Control)?;
+        spec.guidance.validate().map_err(ConfigError::Guidance)?;
+        Ok(Self {
+            model: AircraftModel::new(spec.params.clone()),
+            spec,
+            speed_law,
+            attitude_law,
+        })
+    }
+}
+
+/// Everything a [`SimConfig`] is built from. Change any field, then
+/// [`SimConfigBuilder::build`] validates the whole again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimConfigBuilder {
+    /// Where it came from (a file name, for messages), or `<memory>`.
+    pub origin: String,
+    /// Short name: a plain file-name component (used for output folders).
+    pub name: String,
+    /// What the scenario is.
+    pub description: String,
+    /// Rates and duration.
+    pub time: TimeSpec,
+    /// The UAVs (the scenario files give one).
+    pub uavs: Vec<UavSpec>,
+    /// The obstacles' true motion.
+    pub obstacles: Vec<ObstacleTrack>,
+}
+
+/// A validated simulation configuration. Immutable: change it through
+/// [`SimConfig::to_builder`].
+#[derive(Clone, Debug)]
+pub struct SimConfig {
+    builder: SimConfigBuilder,
+    time: TimeConfig,
+    uavs: Vec<UavConfig>,
+}
+
+fn check_name(name: &str) -> Result<(), ConfigError> {
+    let bad = name.is_empty()
+        || name == "."
+        || name == ".."
+        || name
+            .chars()
+            .any(|c| matches!(c, '/' | '\\' | '\0') || c.is_control());
+    if bad {
+        return Err(ConfigError::relation(
+            "name",
+            "must be a plain, non-empty file name (no `/`, `\\`, `.` or `..`)",
+        ));
+    }
+    Ok(())
+}
+
+impl SimConfigBuilder {
+    /// Validates everything and builds the configuration.
+    pub fn build(self) -> Result<SimConfig, crate::SimError> {
+        self.build_inner()
+            .map_err(|e| e.into_sim_error(&self.origin))
+    }
+
+    fn build_inner(&self) -> Result<SimConfig, ConfigError> {
+        check_name(&self.name)?;
+        let time = TimeConfig::new(self.time)?;
+        if self.uavs.is_empty() {
+            return Err(ConfigError::relation("uavs", "must hold at least one UAV"));
+        }
+        let mut uavs = Vec::with_capacity(self.uavs.len());
+        for u in &self.uavs {
+            if u.guidance.period_s != self.time.guidance_period_s {
+                return Err(ConfigError::relation(
+                    "guidance_period_s",
+                    "must equal the guidance's own period",
+                ));
+            }
+            uavs.push(UavConfig::new(u.clone())?);
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            ConfigError::indexed(
+                "obstacles.p0_n",
+                i,
+                bounded(&o.p0_n.to_array(), MAX_POSITION_M),
+            )?;
+            ConfigError::indexed(
+                "obstacles.v_n",
+                i,
+                bounded(&o.v_n.to_array(), MAX_SPEED_M_S),
+            )?;
+        }
+        let mut builder = self.clone();
+        for (b, u) in builder.uavs.iter_mut().zip(&uavs) {
+            b.initial = u.spec.initial;
+        }
+        Ok(SimConfig {
+            builder,
+            time,
+            uavs,
+        })
+    }
+}
+
+impl SimConfig {
+    /// Everything it was built from, to change and build again.
+    #[must_use]
+    pub fn to_builder(&self) -> SimConfigBuilder {
+        self.builder.clone()
+    }
+    /// Where it came from (for messages).
+    #[must_use]
+    pub fn origin(&self) -> &str {
+        &self.builder.origin
+    }
+    /// Its name (a plain file-name component).
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.builder.name
+    }
+    /// The clock.
+    #[must_use]
+    pub fn time(&self) -> &TimeConfig {
+        &self.time
+    }
+    /// The UAVs.
+    #[must_use]
+    pub fn uavs(&self) -> &[UavConfig] {
+        &self.uavs
+    }
+    /// The first UAV (the ownship).
+    #[must_use]
+    pub fn ownship(&self) -> &UavConfig {
+        &self.uavs[0]
+    }
+    /// The obstacles.
+    #[must_use]
+    pub fn obstacles(&self) -> &[ObstacleTrack] {
+        &self.builder.obstacles
+    }
+    /// Whether any UAV avoids and there is something to avoid.
+    #[must_use]
+    pub fn avoids_anything(&self) -> bool {
+        !self.obstacles().is_empty() && self.uavs.iter().any(|u| u.guidance().avoidance_enabled)
+    }
+    /// The same encounter with avoidance off for every UAV (the
+    /// no-avoidance twin).
+    pub fn without_avoidance(&self) -> Result<Self, crate::SimError> {
+        let mut b = self.to_builder();
+        for u in &mut b.uavs {
+            u.guidance.avoidance_enabled = false;
+        }
+        b.build()
+    }
+}
+
+/// The law options by name, for the file layer.
+pub(crate) fn law_options(as_printed: bool) -> LawOptions {
+    if as_printed {
+        LawOptions::AS_PRINTED
+    } else {
+        LawOptions::QUATVO
+    }
+}

@@ -1,0 +1,346 @@
+//! The standard observers of a run: [`Recorder`] (samples in memory, with an
+//! optional bound on how many are kept), [`CsvTrajectory`] and
+//! [`CsvGuidance`] (rows streamed to a writer as the run goes), and
+//! [`GuidanceLog`]; plus [`run`], which flies a configuration with the
+//! metrics, a recorder and a guidance log.
+
+use crate::config::SimConfig;
+use crate::error::SimError;
+use crate::metrics::{Metrics, Summary};
+use crate::record::{CsvRecords, Record};
+use crate::stepper::{Observer, Simulation, StepView};
+use glam::{DVec3, DVec4};
+use quatvo_guidance::{GuidanceCommand, Subtask};
+use quatvo_math::{aero_angles, euler_zyx};
+use std::io::Write;
+
+/// The sample of one UAV at one step.
+#[must_use]
+pub fn sample(v: &StepView<'_>) -> Record {
+    let s = v.state;
+    let ang = aero_angles(s.v_b);
+    let e = euler_zyx(s.q_nb);
+    let att = v.attitude;
+    let cmd = v.command;
+    Record {
+        t_s: v.t_s,
+        p_n: s.p_n,
+        v_b: s.v_b,
+        v_n: s.v_n(),
+        q_nb: s.q_nb,
+        w_b: s.w_b,
+        euler_rad: DVec3::new(e.roll_rad, e.pitch_rad, e.yaw_rad),
+        alpha_rad: ang.alpha_rad,
+        beta_rad: ang.beta_rad,
+        speed_m_s: ang.airspeed_m_s,
+        thrust_n: v.applied.applied.thrust_n,
+        surfaces_rad: v.applied.applied.surfaces_rad,
+        saturated: [
+            v.applied.saturation.thrust,
+            v.applied.saturation.surfaces[0],
+            v.applied.saturation.surfaces[1],
+            v.applied.saturation.surfaces[2],
+        ],
+        q_star: att.map_or(DVec4::ZERO, |a| a.q_star),
+        error_angle_rad: att.map_or(0.0, |a| a.error_angle_rad),
+        rate_error_b: att.map_or(DVec3::ZERO, |a| a.s_b),
+        avoiding: cmd.is_some_and(|c| c.avoiding),
+        v_avo_n: cmd.and_then(|c| c.v_avo_n),
+        plane_delta_rad: cmd.and_then(|c| c.plane.map(|p| p.delta_rad)),
+        obstacle_distances_m: v
+            .obstacles
+            .iter()
+            .map(|o| (s.p_n - o.at(v.t_s).p_n).length())
+            .collect(),
+    }
+}
+
+/// Whether step `t_s` is a record step: every `steps_per_record` plant
+/// steps, and the last.
+fn due(config: &SimConfig, v: &StepView<'_>) -> bool {
+    let t = config.time();
+    let k = (v.t_s / t.spec.plant_step_s).round() as u64;
+    v.last || k % t.steps_per_record == 0
+}
+
+/// Keeps one UAV's samples at the record interval (and the last state).
+/// With a capacity, it keeps at most that many: when full it drops every
+/// other sample and doubles its interval, so memory stays bounded whatever
+/// the duration (deterministic; the last sample is always kept).
+#[derive(Clone, Debug)]
+pub struct Recorder {
+    config: SimConfig,
+    uav: usize,
+    capacity: Option<usize>,
+    stride: u64,
+    seen: u64,
+    /// The samples.
+    pub records: Vec<Record>,
+}
+
+impl Recorder {
+    /// Every sample of UAV `uav`.
+    #[must_use]
+    pub fn new(config: &SimConfig, uav: usize) -> Self {
+        Self {
+            config: config.clone(),
+            uav,
+            capacity: None,
+            stride: 1,
+            seen: 0,
+            records: Vec::new(),
+        }
+    }
+
+    /// At most `capacity` (≥ 4) samples, thinned evenly.
+    #[must_use]
+    pub fn bounded(config: &SimConfig, uav: usize, capacity: usize) -> Self {
+        Self {
+            capacity: Some(capacity.max(4)),
+            ..Self::new(config, uav)
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
+        if v.uav != self.uav || !due(&self.config, v) {
+            return Ok(());
+        }
+        let n = self.seen;
+        self.seen += 1;
+        if n % self.stride != 0 && !v.last {
+            return Ok(());
+        }
+        self.records.push(sample(v));
+        if let Some(cap) = self.capacity
+            && self.records.len() >= cap
+        {
+            let mut i = 0;
+            self.records.retain(|_| {
+                i += 1;
+                (i - 1) % 2 == 0
+            });
+            self.stride *= 2;
+        }
+        Ok(())
+    }
+}
+
+/// Streams one UAV's samples to `trajectory.csv` form as the run goes.
+pub struct CsvTrajectory<W: Write> {
+    config: SimConfig,
+    uav: usize,
+    out: CsvRecords<W>,
+}
+
+impl<W: Write> CsvTrajectory<W> {
+    /// Writes the header to `out`.
+    pub fn new(config: &SimConfig, uav: usize, out: W) -> Result<Self, SimError> {
+        Ok(Self {
+            config: config.clone(),
+            uav,
+            out: CsvRecords::new(out, config.obstacles().len()).map_err(io("trajectory.csv"))?,
+        })
+    }
+
+    /// Flushes and returns the writer.
+    pub fn finish(self) -> Result<W, SimError> {
+        self.out.finish().map_err(io("trajectory.csv"))
+    }
+}
+
+fn io(path: &'static str) -> impl Fn(std::io::Error) -> SimError {
+    move |e| SimError::Io {
+        path: path.into(),
+        message: e.to_string(),
+    }
+}
+
+impl<W: Write> Observer for CsvTrajectory<W> {
+    fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
+        if v.uav != self.uav || !due(&self.config, v) {
+            return Ok(());
+        }
+        self.out.write(&sample(v)).map_err(io("trajectory.csv"))
+    }
+}
+
+/// The `guidance.csv` header, with units.
+pub const GUIDANCE_CSV_HEADER: &str = "t_s,mode_y,reason,obstacle,distance_m,lambda_deg,\
+in_conflict,plane_delta_deg,plane_alpha_deg,fig5_case,section_shape,selection_source,\
+v_avo_x_m_s,v_avo_y_m_s,v_avo_z_m_s";
+
+#[derive(serde::Serialize)]
+struct GuidanceRow {
+    t_s: f64,
+    mode_y: u8,
+    reason: String,
+    obstacle: Option<usize>,
+    distance_m: Option<f64>,
+    lambda_deg: Option<f64>,
+    in_conflict: u8,
+    plane_delta_deg: Option<f64>,
+    plane_alpha_deg: Option<f64>,
+    fig5_case: Option<String>,
+    section_shape: Option<String>,
+    selection_source: Option<String>,
+    v_avo_x_m_s: Option<f64>,
+    v_avo_y_m_s: Option<f64>,
+    v_avo_z_m_s: Option<f64>,
+}
+
+fn name_of(x: impl std::fmt::Debug) -> String {
+    format!("{x:?}")
+}
+
+impl GuidanceRow {
+    fn new(g: &GuidanceCommand) -> Self {
+        let fin = |v: f64| v.is_finite().then_some(v);
+        let p = g.plane;
+        let v = g.v_avo_n;
+        Self {
+            t_s: g.t_s,
+            mode_y: u8::from(g.avoiding),
+            reason: name_of(g.reason),
+            obstacle: g.obstacle,
+            distance_m: g.distance_m.and_then(fin),
+            lambda_deg: g.lambda_rad.map(f64::to_degrees).and_then(fin),
+            in_conflict: u8::from(g.in_conflict),
+            plane_delta_deg: p.map(|p| p.delta_rad.to_degrees()).and_then(fin),
+            plane_alpha_deg: p.map(|p| p.alpha_rad.to_degrees()).and_then(fin),
+            fig5_case: p.map(|p| name_of(p.case)),
+            section_shape: p.map(|p| name_of(p.shape)),
+            selection_source: p.and_then(|p| p.source).map(name_of),
+            v_avo_x_m_s: v.map(|v| v.x).and_then(fin),
+            v_avo_y_m_s: v.map(|v| v.y).and_then(fin),
+            v_avo_z_m_s: v.map(|v| v.z).and_then(fin),
+        }
+    }
+}
+
+/// Streams one UAV's guidance decisions to `guidance.csv` form: the mode,
+/// its reason, λ, the plane chosen, the Fig. 5 case, the selection source
+/// and v_avo, one row per guidance step.
+pub struct CsvGuidance<W: Write> {
+    uav: usize,
+    out: csv::Writer<W>,
+    error: Option<String>,
+}
+
+impl<W: Write> CsvGuidance<W> {
+    /// Writes the header to `out`.
+    pub fn new(uav: usize, out: W) -> Result<Self, SimError> {
+        let mut out = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(out);
+        out.write_record(GUIDANCE_CSV_HEADER.split(','))
+            .map_err(|e| io("guidance.csv")(e.into()))?;
+        Ok(Self {
+            uav,
+            out,
+            error: None,
+        })
+    }
+
+    /// Flushes and returns the writer (or the first write error).
+    pub fn finish(self) -> Result<W, SimError> {
+        if let Some(message) = self.error {
+            return Err(SimError::Io {
+                path: "guidance.csv".into(),
+                message,
+            });
+        }
+        self.out
+            .into_inner()
+            .map_err(|e| io("guidance.csv")(e.into_error()))
+    }
+}
+
+impl<W: Write> Observer for CsvGuidance<W> {
+    fn on_guidance(&mut self, uav: usize, g: &GuidanceCommand) {
+        if uav == self.uav
+            && self.error.is_none()
+            && let Err(e) = self.out.serialize(GuidanceRow::new(g))
+        {
+            self.error = Some(e.to_string());
+        }
+    }
+
+    fn on_step(&mut self, _: &StepView<'_>) -> Result<(), SimError> {
+        match &self.error {
+            Some(m) => Err(SimError::Io {
+                path: "guidance.csv".into(),
+                message: m.clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Keeps one UAV's guidance decisions in memory.
+#[derive(Clone, Debug, Default)]
+pub struct GuidanceLog {
+    uav: usize,
+    /// The decisions, one per guidance step.
+    pub commands: Vec<GuidanceCommand>,
+}
+
+impl GuidanceLog {
+    /// The log of UAV `uav`.
+    #[must_use]
+    pub fn new(uav: usize) -> Self {
+        Self {
+            uav,
+            commands: Vec::new(),
+        }
+    }
+}
+
+impl Observer for GuidanceLog {
+    fn on_guidance(&mut self, uav: usize, g: &GuidanceCommand) {
+        if uav == self.uav {
+            self.commands.push(*g);
+        }
+    }
+    fn on_step(&mut self, _: &StepView<'_>) -> Result<(), SimError> {
+        Ok(())
+    }
+}
+
+/// Everything an in-memory run produced (for the ownship).
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// The metrics.
+    pub summary: Summary,
+    /// Samples at the record interval (and the last state).
+    pub records: Vec<Record>,
+    /// Every guidance step's decision.
+    pub guidance: Vec<GuidanceCommand>,
+}
+
+/// Flies `config` to arrival or its duration, keeping everything in memory.
+pub fn run(config: &SimConfig) -> Result<RunResult, SimError> {
+    run_with(config, Vec::new())
+}
+
+/// Like [`run`], with extra guidance subtasks above the paper's two for the
+/// ownship.
+pub fn run_with(
+    config: &SimConfig,
+    extra: Vec<Box<dyn Subtask + Send>>,
+) -> Result<RunResult, SimError> {
+    let mut sim = Simulation::new(config)?;
+    for t in extra {
+        sim = sim.with_subtask(0, t);
+    }
+    let mut metrics = Metrics::new(config, 0);
+    let mut rec = Recorder::new(config, 0);
+    let mut log = GuidanceLog::new(0);
+    sim.run_until(f64::INFINITY, &mut [&mut metrics, &mut rec, &mut log])?;
+    Ok(RunResult {
+        summary: metrics.summary(),
+        records: rec.records,
+        guidance: log.commands,
+    })
+}

@@ -1,0 +1,295 @@
+//! The closed loop as a stepper: [`Simulation::new`], [`Simulation::step`],
+//! [`Simulation::run_until`]. Each UAV has its plant, laws and guidance;
+//! every plant step is shown to the observers ([`Observer`]), which keep
+//! the records and the metrics. Nothing here allocates per step.
+
+use crate::config::{CommandHold, SimConfig, UavConfig};
+use crate::error::SimError;
+use crate::obstacle::ObstacleTrack;
+use quatvo_control::{AttitudeLaw, AttitudeOutput, AttitudeTarget, SpeedLaw};
+use quatvo_dynamics::{AircraftState, Controls, Plant, StepReport, saturate};
+use quatvo_guidance::{Guidance, GuidanceCommand, KinematicState, ObstacleState, Subtask};
+
+/// What the observers see of one UAV at one plant step: the state at
+/// `t_s`, and the inputs applied from `t_s` to `t_s + dt` (at the last
+/// step, the inputs that would be applied).
+#[derive(Clone, Copy, Debug)]
+pub struct StepView<'a> {
+    /// Time, s.
+    pub t_s: f64,
+    /// Which UAV.
+    pub uav: usize,
+    /// Its state at `t_s`.
+    pub state: &'a AircraftState,
+    /// What the plant applied, and which inputs it clipped.
+    pub applied: &'a StepReport,
+    /// The latest attitude-law output (none before the first control step).
+    pub attitude: Option<&'a AttitudeOutput>,
+    /// The latest guidance decision.
+    pub command: Option<&'a GuidanceCommand>,
+    /// The obstacles' true motion.
+    pub obstacles: &'a [ObstacleTrack],
+    /// Whether this UAV is within Λ of its destination.
+    pub arrived: bool,
+    /// Whether this is the run's last step.
+    pub last: bool,
+}
+
+/// Watches a run. Records, metrics and streams are observers; add any
+/// number of them.
+pub trait Observer {
+    /// A guidance decision, at a guidance step.
+    fn on_guidance(&mut self, _uav: usize, _command: &GuidanceCommand) {}
+    /// One plant step of one UAV. An error stops the run.
+    fn on_step(&mut self, view: &StepView<'_>) -> Result<(), SimError>;
+}
+
+struct UavLoop {
+    plant: Plant,
+    speed: SpeedLaw,
+    attitude: AttitudeLaw,
+    guidance: Guidance,
+    command_hold: CommandHold,
+    arrival_radius_m: f64,
+    command: Option<GuidanceCommand>,
+    attitude_out: Option<AttitudeOutput>,
+    controls: Controls,
+    applied: Controls,
+    arrived: bool,
+}
+
+impl UavLoop {
+    fn new(u: &UavConfig) -> Result<Self, SimError> {
+        let spec = u.spec();
+        let guidance = Guidance::new(u.guidance().clone()).map_err(|e| fail(0.0, &e))?;
+        Ok(Self {
+            plant: Plant::new(u.model().clone(), spec.initial),
+            speed: u.speed_law().clone(),
+            attitude: u.attitude_law().clone(),
+            guidance,
+            command_hold: spec.command_hold,
+            arrival_radius_m: spec.arrival_radius_m,
+            command: None,
+            attitude_out: None,
+            controls: Controls::default(),
+            applied: Controls::default(),
+            arrived: false,
+        })
+    }
+
+    fn kinematics(&self) -> KinematicState {
+        let s = &self.plant.state;
+        KinematicState {
+            p_n: s.p_n,
+            v_n: s.v_n(),
+            q_nb: s.q_nb,
+        }
+    }
+
+    /// Both laws at `t_s`; the command goes to the plant unclipped, and the
+    /// plant clips it.
+    fn control(&mut self, t_s: f64, dt_s: f64) -> Result<(), SimError> {
+        let state = self.plant.state;
+        let target = match (self.command_hold, &self.command) {
+            (CommandHold::ZeroOrder, Some(g)) => g.desired,
+            _ => self.guidance.desired(t_s, &self.kinematics()).0,
+        };
+        let model = &self.plant.model;
+        let s = self
+            .speed
+            .update(model, &state, dt_s)
+            .map_err(|e| fail(t_s, &e))?;
+        let target = AttitudeTarget {
+            q_nd: target.q_n,
+            w_nd_d: target.w,
+        };
+        let a = self
+            .attitude
+            .update(
+                model,
+                &state,
+                s.thrust_n,
+                self.applied.surfaces_rad,
+                &target,
+                dt_s,
+            )
+            .map_err(|e| fail(t_s, &e))?;
+        self.controls = Controls {
+            thrust_n: s.thrust_unclipped_n,
+            surfaces_rad: a.surfaces_unclipped_rad,
+        };
+        self.attitude_out = Some(a);
+        Ok(())
+    }
+}
+
+fn fail(t_s: f64, e: &dyn std::fmt::Display) -> SimError {
+    SimError::Simulation {
+        t_s,
+        message: e.to_string(),
+    }
+}
+
+/// Why [`Simulation::run_until`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// Every UAV arrived.
+    Arrived,
+    /// The scenario's duration ran out.
+    Duration,
+    /// The caller's time limit was reached.
+    Limit,
+}
+
+/// A closed-loop simulation of every UAV of a [`SimConfig`] among its
+/// obstacles, at three rates: plant RK4 step, control period and guidance
+/// period τ, all whole numbers of plant steps from t = 0 (t = k·dt, no
+/// accumulated rounding).
+pub struct Simulation {
+    config: SimConfig,
+    uavs: Vec<UavLoop>,
+    obstacle_buf: Vec<ObstacleState>,
+    k: u64,
+    finished: bool,
+}
+
+impl Simulation {
+    /// A simulation at t = 0.
+    pub fn new(config: &SimConfig) -> Result<Self, SimError> {
+        let uavs = config
+            .uavs()
+            .iter()
+            .map(UavLoop::new)
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            obstacle_buf: Vec::with_capacity(config.obstacles().len()),
+            config: config.clone(),
+            uavs,
+            k: 0,
+            finished: false,
+        })
+    }
+
+    /// Adds a guidance subtask above the paper's two for UAV `uav`.
+    #[must_use]
+    pub fn with_subtask(mut self, uav: usize, task: Box<dyn Subtask + Send>) -> Self {
+        if let Some(u) = self.uavs.get_mut(uav) {
+            u.guidance.push_subtask(task);
+        }
+        self
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The current time, s.
+    #[must_use]
+    pub fn time_s(&self) -> f64 {
+        self.k as f64 * self.config.time().spec.plant_step_s
+    }
+
+    /// Whether the run has ended (every UAV arrived, or the duration ran out).
+    #[must_use]
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The state of UAV `uav`.
+    #[must_use]
+    pub fn state(&self, uav: usize) -> Option<&AircraftState> {
+        self.uavs.get(uav).map(|u| &u.plant.state)
+    }
+
+    /// One plant step: guidance and control when due, the observers, then
+    /// RK4. Returns whether the run has ended.
+    pub fn step(&mut self, observers: &mut [&mut dyn Observer]) -> Result<bool, SimError> {
+        if self.finished {
+            return Ok(true);
+        }
+        let time = *self.config.time();
+        let dt = time.spec.plant_step_s;
+        let t = self.k as f64 * dt;
+        if self.k % time.steps_per_guidance() == 0 {
+            self.guide(t, observers);
+        }
+        if self.k % time.steps_per_control == 0 {
+            let ctrl_dt = dt * time.steps_per_control as f64;
+            for u in &mut self.uavs {
+                u.control(t, ctrl_dt)?;
+            }
+        }
+        let mut all_arrived = true;
+        for u in &mut self.uavs {
+            let goal = u.guidance.config().goal_n;
+            u.arrived = u.arrived || (u.plant.state.p_n - goal).length() <= u.arrival_radius_m;
+            all_arrived &= u.arrived;
+        }
+        let last = all_arrived || self.k >= time.max_steps;
+        for (i, u) in self.uavs.iter_mut().enumerate() {
+            let state = u.plant.state;
+            let report = if last {
+                let (applied, saturation) =
+                    saturate(&u.plant.model, u.controls).map_err(|e| fail(t, &e))?;
+                StepReport {
+                    applied,
+                    saturation,
+                }
+            } else {
+                u.plant.step(u.controls, dt).map_err(|e| fail(t, &e))?
+            };
+            u.applied = report.applied;
+            let view = StepView {
+                t_s: t,
+                uav: i,
+                state: &state,
+                applied: &report,
+                attitude: u.attitude_out.as_ref(),
+                command: u.command.as_ref(),
+                obstacles: self.config.obstacles(),
+                arrived: u.arrived,
+                last,
+            };
+            for o in observers.iter_mut() {
+                o.on_step(&view)?;
+            }
+        }
+        self.finished = last;
+        if !last {
+            self.k += 1;
+        }
+        Ok(last)
+    }
+
+    fn guide(&mut self, t: f64, observers: &mut [&mut dyn Observer]) {
+        self.obstacle_buf.clear();
+        self.obstacle_buf
+            .extend(self.config.obstacles().iter().map(|o| o.at(t)));
+        for (i, u) in self.uavs.iter_mut().enumerate() {
+            let g = u.guidance.step(t, &u.kinematics(), &self.obstacle_buf);
+            for o in observers.iter_mut() {
+                o.on_guidance(i, &g);
+            }
+            u.command = Some(g);
+        }
+    }
+
+    /// Steps until the run ends or the time reaches `limit_s`.
+    pub fn run_until(
+        &mut self,
+        limit_s: f64,
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<Stop, SimError> {
+        loop {
+            if self.step(observers)? {
+                let all = self.uavs.iter().all(|u| u.arrived);
+                return Ok(if all { Stop::Arrived } else { Stop::Duration });
+            }
+            if self.time_s() >= limit_s {
+                return Ok(Stop::Limit);
+            }
+        }
+    }
+}
