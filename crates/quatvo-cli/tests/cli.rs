@@ -249,3 +249,240 @@ fn validate_accepts_every_shipped_scenario() {
         }
     }
 }
+
+/// Each input below was accepted by `validate` and crashed, hung or escaped
+/// in `run` (issue 8 §3); each must now be exit 1 naming its key.
+#[test]
+fn absurd_durations_and_steps_are_exit_1_and_named() {
+    let steps = "plant_step = 0.001\ncontrol_period = 0.01\nguidance_period = 0.5";
+    for (tag, from, to, key) in [
+        (
+            "dur7",
+            "duration = 150.0",
+            "duration = 1e7",
+            "time.duration",
+        ),
+        (
+            "dur16",
+            "duration = 150.0",
+            "duration = 1e16",
+            "time.duration",
+        ),
+        (
+            "dur308",
+            "duration = 150.0",
+            "duration = 1e308",
+            "time.duration",
+        ),
+        (
+            "tiny",
+            "plant_step = 0.001",
+            "plant_step = 1e-300",
+            "time.duration",
+        ),
+        (
+            "rem0",
+            steps,
+            "duration = 1.0\nplant_step = 2.3283064365386963e-10\ncontrol_period = 1.0\n\
+             guidance_period = 4294967296.0\nrecord_interval = 1.0",
+            "time.",
+        ),
+        (
+            "step>dur",
+            "plant_step = 0.001",
+            "plant_step = 200.0",
+            "time.plant_step",
+        ),
+    ] {
+        let text = std::fs::read_to_string(example("head-on.toml")).unwrap();
+        // The remainder-by-zero case sets its own duration.
+        let t = if tag == "rem0" {
+            text.replacen("duration = 150.0\n", "", 1)
+        } else {
+            text
+        };
+        let dir = temp_dir(tag);
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, t.replacen(from, to, 1)).unwrap();
+        for cmd in ["validate", "run"] {
+            let out = quatvo(
+                &[
+                    cmd,
+                    path.to_str().unwrap(),
+                    "--out",
+                    dir.join("o").to_str().unwrap(),
+                ][..if cmd == "run" { 4 } else { 2 }],
+            );
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(1), "{tag} {cmd}: {err}");
+            assert!(
+                err.contains(key) && err.contains("bad.toml"),
+                "{tag} {cmd}: {err}"
+            );
+        }
+    }
+}
+
+#[test]
+fn absurd_obstacles_are_exit_1_and_named() {
+    bad(
+        "far",
+        "position = [1800.0, 0.0, -100.0]",
+        "position = [1e308, 1e308, -100.0]",
+        1,
+        "obstacles[0].position",
+    );
+    bad(
+        "fast",
+        "velocity = [-20.0, 0.0, 0.0]",
+        "velocity = [-1e300, 0.0, 0.0]",
+        1,
+        "obstacles[0].velocity",
+    );
+}
+
+#[test]
+fn names_that_are_not_a_plain_file_name_are_exit_1() {
+    for (tag, name) in [
+        ("abs", "/abs/path"),
+        ("up", "../../x"),
+        ("empty", ""),
+        ("dot", ".."),
+    ] {
+        bad(
+            tag,
+            "name = \"head-on\"",
+            &format!("name = \"{name}\""),
+            1,
+            "`name`",
+        );
+    }
+}
+
+#[test]
+fn safe_distance_below_protected_radius_is_exit_1() {
+    bad(
+        "dsafe",
+        "safe_distance = 500.0",
+        "safe_distance = 50.0",
+        1,
+        "avoidance.safe_distance",
+    );
+}
+
+#[test]
+fn degree_keys_report_degrees() {
+    bad(
+        "alpha",
+        "alpha_max_deg = 90.0",
+        "alpha_max_deg = 200.0",
+        1,
+        "strictly between 0 and 180",
+    );
+}
+
+#[test]
+fn usage_errors_are_exit_64_and_version_and_help_are_exit_0() {
+    for args in [
+        &["fly"][..],
+        &["run"][..],
+        &["run", "x.toml", "--out", ""][..],
+        &[][..],
+    ] {
+        let out = quatvo(args);
+        assert_eq!(out.status.code(), Some(64), "{args:?}");
+    }
+    let v = quatvo(&["--version"]);
+    assert_eq!(v.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&v.stdout).starts_with("quatvo 0."));
+    let h = quatvo(&["run", "--help"]);
+    assert_eq!(h.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&h.stdout);
+    for needle in [
+        "trajectory.csv",
+        "guidance.csv",
+        "summary.json",
+        "64",
+        "bad input",
+    ] {
+        assert!(text.contains(needle), "run --help lacks {needle}: {text}");
+    }
+}
+
+#[test]
+fn out_pointing_at_a_file_is_reported_before_the_run() {
+    let dir = temp_dir("outfile");
+    let file = dir.join("plain-file");
+    std::fs::write(&file, "keep me").unwrap();
+    let out = quatvo(&[
+        "run",
+        example("head-on.toml").to_str().unwrap(),
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("not a folder"), "{err}");
+    assert!(out.stdout.is_empty(), "the run went ahead");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
+}
+
+#[test]
+fn an_output_folder_is_replaced_as_one_set() {
+    let dir = temp_dir("set").join("run");
+    let ex = example("head-on.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", ex.to_str().unwrap(), "--out", dir.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = quatvo(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&[]);
+    assert!(dir.join("trajectory.svg").exists());
+    std::fs::write(dir.join("stale.txt"), "old").unwrap();
+    run(&["--no-plots"]);
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut names = names;
+    names.sort();
+    assert_eq!(names, ["guidance.csv", "summary.json", "trajectory.csv"]);
+    let leftovers: Vec<_> = std::fs::read_dir(dir.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "run")
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn two_runs_of_one_file_give_byte_identical_outputs() {
+    let base = temp_dir("twice");
+    let ex = example("crossing.toml");
+    for d in ["a", "b"] {
+        let out = quatvo(&[
+            "run",
+            ex.to_str().unwrap(),
+            "--out",
+            base.join(d).to_str().unwrap(),
+        ]);
+        assert!(out.status.success());
+    }
+    for f in [
+        "trajectory.csv",
+        "guidance.csv",
+        "summary.json",
+        "trajectory.svg",
+    ] {
+        assert_eq!(
+            std::fs::read(base.join("a").join(f)).unwrap(),
+            std::fs::read(base.join("b").join(f)).unwrap(),
+            "{f} differs between two runs"
+        );
+    }
+}
