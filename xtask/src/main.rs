@@ -5,9 +5,13 @@
 //!   printed laws (docs/deviations.md).
 //! - `cargo xtask calibrate`: the C_D0 for which Simulation 1 takes the
 //!   paper's 41.35 s (docs/reproduction.md).
+//! - `cargo xtask fuzz`: 10⁶ seeded cases over the geometry and the
+//!   scenario loader; panics, non-finite outputs and contract violations
+//!   must all be 0.
 
 mod ablation;
 mod calibrate;
+mod fuzz;
 mod reproduce;
 
 use std::path::{Path, PathBuf};
@@ -26,8 +30,11 @@ fn main() -> ExitCode {
         Some("reproduce") => reproduce::reproduce(&root(), args.iter().any(|a| a == "--check")),
         Some("ablation") => ablation::ablation(&root()),
         Some("calibrate") => calibrate::calibrate(&root()),
+        Some("fuzz") => fuzz::fuzz(&root(), &args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask reproduce [--check] | ablation | calibrate");
+            eprintln!(
+                "usage: cargo xtask reproduce [--check] | ablation | calibrate | fuzz [--cases N] [--seed S]"
+            );
             return ExitCode::from(2);
         }
     };

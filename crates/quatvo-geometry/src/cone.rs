@@ -64,7 +64,7 @@ impl VoCone {
         check_vec("p_uav_n", p_uav_n)?;
         check_vec("p_obs_n", p_obs_n)?;
         check_vec("v_obs_n", v_obs_n)?;
-        if !(protected_radius_m > 0.0 && protected_radius_m.is_finite()) {
+        if !(protected_radius_m > 0.0 && protected_radius_m <= crate::error::MAX_COORDINATE) {
             return Err(GeometryError::InvalidArgument {
                 name: "protected_radius_m",
                 problem: "must be positive and finite",

@@ -30,13 +30,23 @@ pub enum GeometryError {
     },
 }
 
+/// The largest coordinate the geometry accepts, in m or m/s (10¹²): far
+/// beyond any encounter, and small enough that every product the quartic
+/// forms stays finite (near 1.3·10¹⁵⁴ m a squared distance overflows).
+pub const MAX_COORDINATE: f64 = 1e12;
+
 pub(crate) fn check_vec(name: &'static str, v: glam::DVec3) -> Result<(), GeometryError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(GeometryError::InvalidArgument {
+    if !v.is_finite() {
+        return Err(GeometryError::InvalidArgument {
             name,
             problem: "must be finite",
-        })
+        });
     }
+    if v.abs().max_element() > MAX_COORDINATE {
+        return Err(GeometryError::InvalidArgument {
+            name,
+            problem: "must not exceed 1e12 (m or m/s) in any coordinate",
+        });
+    }
+    Ok(())
 }

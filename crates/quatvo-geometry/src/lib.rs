@@ -16,7 +16,8 @@
 //! - Plain `Copy` data in and out; nothing allocates per call (parry3d-f64
 //!   is used only for allocation-free ray casts).
 //! - Degenerate input (UAV inside the sphere, zero speed, non-finite
-//!   numbers) gets a typed [`GeometryError`]; no result is ever NaN.
+//!   numbers, coordinates beyond [`MAX_COORDINATE`]) gets a typed
+//!   [`GeometryError`]; no result is ever NaN.
 //! - The plane convention is eq. 16's (see [`plane`]); eq. 19 uses the
 //!   absolute cosine, so the normal's sign never matters.
 
@@ -33,7 +34,7 @@ mod velocity;
 pub use arcs::{ARC_CAPACITY, ArcSet};
 pub use bound::{SafeDistanceBound, safe_distance_bound};
 pub use cone::VoCone;
-pub use error::GeometryError;
+pub use error::{GeometryError, MAX_COORDINATE};
 pub use plane::{AvoidancePlane, SFrame};
 pub use section::{ConicSection, ConicShape, classify, section_point};
 pub use select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD, Selection, select_avoidance};

@@ -147,6 +147,50 @@ fn polish_t(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64) -> f64 {
     }
 }
 
+/// Guarantees that a polished root `t` is outside the VO on the exact
+/// boundary function: if it still lies inside (the quartic loses the digits
+/// that matter when the relative speed is tiny against the UAV's speed),
+/// step away from α = 0 (`dir` = ±1) in doubling steps until outside, then
+/// bisect back to the boundary, keeping the outside end. `None` when the
+/// cone is not left before `t_max`.
+fn leave_cone(
+    cone: &VoCone,
+    plane: &AvoidancePlane,
+    speed: f64,
+    t: f64,
+    dir: f64,
+    t_max: f64,
+) -> Option<f64> {
+    let inside = |t: f64| cone.margin(direction_t(plane, t).0 * speed) > 0.0;
+    if !inside(t) {
+        return Some(t);
+    }
+    let (mut a, mut h) = (t, 1e-12 * (1.0 + t.abs()));
+    let mut b = loop {
+        let c = t + dir * h;
+        if c.abs() >= t_max {
+            return None;
+        }
+        if !inside(c) {
+            break c;
+        }
+        a = c;
+        h *= 2.0;
+    };
+    for _ in 0..64 {
+        let m = 0.5 * (a + b);
+        if m == a || m == b {
+            break;
+        }
+        if inside(m) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(b)
+}
+
 /// α of a quartic root, polished (for [`blocked_arcs`]).
 fn polish(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64, alpha_max_rad: f64) -> f64 {
     (2.0 * polish_t(cone, plane, speed, t).atan()).clamp(-alpha_max_rad, alpha_max_rad)
@@ -274,9 +318,11 @@ pub(crate) fn solve_inside(
     let inside = |t: &f64| t.abs() < t_max;
     let lo = below
         .map(|t| polish_t(cone, plane, speed, t))
+        .and_then(|t| leave_cone(cone, plane, speed, t, -1.0, t_max))
         .filter(inside);
     let hi = above
         .map(|t| polish_t(cone, plane, speed, t))
+        .and_then(|t| leave_cone(cone, plane, speed, t, 1.0, t_max))
         .filter(inside);
     let (case, t) = match (lo, hi) {
         (Some(l), Some(h)) => (AvoidanceCase::TwoIntersections, if -l < h { l } else { h }),

@@ -110,3 +110,51 @@ fn refined_planes_are_used_when_no_configured_plane_is_feasible() {
     }
     assert!(refined > 0, "no encounter needed the refined set");
 }
+
+/// Issue 8's fuzz repro: near-zero relative speed (1.9e-2 m/s), where a
+/// One/TwoIntersections answer used to lie inside the VO by up to
+/// 0.085 rad. The oracle is parry3d's ray cast (eq. 10 computed literally):
+/// the chosen velocity's relative ray must miss the protected sphere.
+#[test]
+fn regress_near_zero_relative_speed_answer_leaves_the_vo() {
+    let p_uav = DVec3::ZERO;
+    let p_obs = DVec3::new(73.97284483225357, -494.87260602830906, -907.0095563752794);
+    let v_obs = DVec3::new(-83.23916406631427, -5.512644339513224, -18.655228046313443);
+    let r_ps = 40.284228090745415;
+    let v_uav = DVec3::new(-83.23737768430658, -5.522009563364187, -18.6723383213829);
+    let cone = VoCone::new(p_uav, p_obs, v_obs, r_ps).unwrap();
+    let frame = SFrame::from_velocity(v_uav).unwrap();
+    let sel = select_avoidance(&cone, &frame, v_uav, &PAPER_PLANES_RAD, 2.937372008973571).unwrap();
+    let s = sel.solution;
+    if matches!(
+        s.case,
+        AvoidanceCase::OneIntersection | AvoidanceCase::TwoIntersections
+    ) {
+        // A ball 1e-9 smaller than r_ps: tangency counts as outside.
+        use parry3d_f64::query::{Ray, RayCast};
+        let ball = parry3d_f64::shape::Ball::new(r_ps * (1.0 - 1e-9));
+        let ray = Ray::new(p_uav - p_obs, s.velocity_n - v_obs);
+        let hit = ball.cast_ray(&parry3d_f64::math::Pose::IDENTITY, &ray, f64::MAX, true);
+        assert!(
+            hit.is_none(),
+            "{:?} at alpha {} is inside the VO (margin {})",
+            s.case,
+            s.alpha_rad,
+            cone.angular_margin(s.velocity_n)
+        );
+    }
+}
+
+#[test]
+fn coordinates_beyond_the_domain_are_typed_errors_not_nan() {
+    // 1.3e154 m: the squared distance overflows; 1e153 m/s likewise.
+    let far = VoCone::new(DVec3::ZERO, DVec3::splat(1.3e154), DVec3::ZERO, 100.0);
+    assert!(matches!(
+        far,
+        Err(quatvo_geometry::GeometryError::InvalidArgument { .. })
+    ));
+    let cone = VoCone::new(DVec3::ZERO, DVec3::new(500.0, 0.0, 0.0), DVec3::ZERO, 100.0).unwrap();
+    let fast = DVec3::new(1e153, 0.0, 0.0);
+    let frame = SFrame::from_velocity(DVec3::X).unwrap();
+    assert!(select_avoidance(&cone, &frame, fast, &PAPER_PLANES_RAD, 1.5).is_err());
+}

@@ -1,0 +1,230 @@
+//! `cargo xtask fuzz [--cases N] [--seed S]`: a seeded random search over
+//! the geometry (VO cone, plane selection) and the scenario loader. It
+//! counts panics, non-finite outputs and contract violations; all three
+//! must be 0. The tests run a short version of the same code.
+//!
+//! Contracts checked on every geometry case:
+//! - every number returned is finite, and `|α| ≤ α_max`;
+//! - a `One/TwoIntersections` answer lies outside the VO (parry3d's ray
+//!   cast against a ball 1e-9 smaller than r_ps: tangency counts as outside);
+//! - a `Clear` answer means v_UAV is outside the VO by the same oracle.
+//!
+//! Scenario cases replace one number of a shipped scenario with an absurd
+//! value (or drop a line); loading must return `Ok` or an error, never
+//! panic, and what loads must have finite, bounded derived values.
+
+use glam::DVec3;
+use parry3d_f64::math::Pose;
+use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::shape::Ball;
+use quatvo_geometry::{AvoidanceCase, PAPER_PLANES_RAD, SFrame, VoCone, select_avoidance};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// What a fuzz run found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Findings {
+    /// Cases run.
+    pub cases: u64,
+    /// Panics caught.
+    pub panics: u64,
+    /// Non-finite outputs.
+    pub non_finite: u64,
+    /// Contract violations.
+    pub violations: u64,
+}
+
+/// A magnitude spread over many decades, with a sign.
+fn wide(rng: &mut StdRng, lo_exp: f64, hi_exp: f64) -> f64 {
+    let m = 10f64.powf(rng.random_range(lo_exp..hi_exp));
+    if rng.random_bool(0.5) { m } else { -m }
+}
+
+fn vec_wide(rng: &mut StdRng, lo: f64, hi: f64) -> DVec3 {
+    DVec3::new(wide(rng, lo, hi), wide(rng, lo, hi), wide(rng, lo, hi))
+}
+
+/// Whether the relative velocity ray from the UAV enters the protected
+/// sphere shrunk by 1e-9 (parry3d: an oracle independent of the cone code).
+fn enters(p_uav: DVec3, p_obs: DVec3, v_obs: DVec3, r: f64, v: DVec3) -> bool {
+    let rel = v - v_obs;
+    if rel == DVec3::ZERO {
+        return false;
+    }
+    let ray = Ray::new(p_uav - p_obs, rel);
+    Ball::new(r * (1.0 - 1e-9))
+        .cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
+        .is_some()
+}
+
+/// One geometry case: `Some(non_finite, violation)` unless it panicked.
+fn geometry_case(rng: &mut StdRng) -> (bool, bool) {
+    let p_uav = vec_wide(rng, -1.0, 4.0);
+    let far = if rng.random_bool(0.01) { 160.0 } else { 4.0 };
+    let p_obs = p_uav + vec_wide(rng, 0.0, far);
+    let v_obs = vec_wide(rng, -2.0, 2.5);
+    // A third of the cases at near-zero relative speed.
+    let fast = if rng.random_bool(0.01) { 155.0 } else { 2.5 };
+    let v_uav = if rng.random_bool(0.33) {
+        v_obs + vec_wide(rng, -4.0, 0.0)
+    } else {
+        vec_wide(rng, -1.0, fast)
+    };
+    let r = 10f64.powf(rng.random_range(0.0..3.0));
+    let alpha_max = rng.random_range(0.01..3.1);
+    let Ok(cone) = VoCone::new(p_uav, p_obs, v_obs, r) else {
+        return (false, false);
+    };
+    let cone_finite = cone.axis.is_finite()
+        && cone.half_angle_rad.is_finite()
+        && cone.distance_m.is_finite()
+        && cone.d_ai_m.is_finite()
+        && cone.r_vo_m.is_finite();
+    let Ok(frame) = SFrame::from_velocity(v_uav) else {
+        return (!cone_finite, false);
+    };
+    let Ok(sel) = select_avoidance(&cone, &frame, v_uav, &PAPER_PLANES_RAD, alpha_max) else {
+        return (!cone_finite, false);
+    };
+    let s = sel.solution;
+    let finite = cone_finite && s.velocity_n.is_finite() && s.alpha_rad.is_finite();
+    let violation = match s.case {
+        AvoidanceCase::Clear => enters(p_uav, p_obs, v_obs, r * (1.0 - 1e-6), v_uav),
+        AvoidanceCase::OneIntersection | AvoidanceCase::TwoIntersections => {
+            enters(p_uav, p_obs, v_obs, r, s.velocity_n)
+        }
+        AvoidanceCase::NoIntersection => false,
+    } || s.alpha_rad.abs() > alpha_max + 1e-12;
+    (!finite, violation)
+}
+
+const ABSURD: [&str; 12] = [
+    "0.0",
+    "-1.0",
+    "1e-300",
+    "1e300",
+    "1e16",
+    "nan",
+    "inf",
+    "-inf",
+    "4294967296.0",
+    "1e308",
+    "-1e308",
+    "2.3283064365386963e-10",
+];
+
+/// One scenario case: a shipped scenario with one number replaced.
+fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
+    let text = &texts[rng.random_range(0..texts.len())];
+    let lines: Vec<&str> = text.lines().collect();
+    let i = rng.random_range(0..lines.len());
+    let mut out = String::with_capacity(text.len() + 32);
+    for (j, l) in lines.iter().enumerate() {
+        if j == i {
+            if let Some((k, _)) = l.split_once(" = ") {
+                let v = ABSURD[rng.random_range(0..ABSURD.len())];
+                let v = if l.contains('[') {
+                    format!("[{v}, {v}, {v}]")
+                } else {
+                    v.to_owned()
+                };
+                out.push_str(&format!("{k} = {v}\n"));
+            }
+            continue;
+        }
+        out.push_str(l);
+        out.push('\n');
+    }
+    match quatvo_sim::SimConfig::from_toml_str(&out, "<fuzz>", None) {
+        Ok(c) => {
+            let t = c.time();
+            let bounded = t.max_steps <= quatvo_sim::MAX_PLANT_STEPS
+                && t.steps_per_guidance() <= t.max_steps
+                && c.obstacles()
+                    .iter()
+                    .all(|o| o.p0_n.is_finite() && o.v_n.is_finite());
+            (false, !bounded)
+        }
+        Err(e) => (false, e.to_string().is_empty()),
+    }
+}
+
+/// Runs `cases` cases (half geometry, half scenarios) from `seed`.
+pub fn fuzz_cases(cases: u64, seed: u64, scenario_texts: &[String]) -> Findings {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut f = Findings::default();
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    for n in 0..cases {
+        let r = catch_unwind(AssertUnwindSafe(|| {
+            if n % 2 == 0 || scenario_texts.is_empty() {
+                geometry_case(&mut rng)
+            } else {
+                scenario_case(&mut rng, scenario_texts)
+            }
+        }));
+        f.cases += 1;
+        match r {
+            Ok((nf, v)) => {
+                f.non_finite += u64::from(nf);
+                f.violations += u64::from(v);
+            }
+            Err(_) => f.panics += 1,
+        }
+    }
+    std::panic::set_hook(hook);
+    f
+}
+
+/// The shipped scenarios' texts (paper and examples).
+pub fn shipped_scenarios(root: &std::path::Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for sub in ["paper", "examples"] {
+        let Ok(rd) = std::fs::read_dir(root.join("scenarios").join(sub)) else {
+            continue;
+        };
+        let mut files: Vec<_> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+        files.sort();
+        for p in files
+            .iter()
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        {
+            if let Ok(t) = std::fs::read_to_string(p) {
+                out.push(t);
+            }
+        }
+    }
+    out
+}
+
+#[allow(dead_code)] // used by xtask's main, not by the test that includes this file
+/// `cargo xtask fuzz`.
+pub fn fuzz(root: &std::path::Path, args: &[String]) -> Result<(), String> {
+    let arg = |name: &str, default: u64| -> Result<u64, String> {
+        match args.iter().position(|a| a == name) {
+            Some(i) => args
+                .get(i + 1)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| format!("{name} takes a whole number")),
+            None => Ok(default),
+        }
+    };
+    let (cases, seed) = (arg("--cases", 1_000_000)?, arg("--seed", 1)?);
+    let texts = shipped_scenarios(root);
+    let start = std::time::Instant::now();
+    let f = fuzz_cases(cases, seed, &texts);
+    println!(
+        "fuzz: {} cases (seed {seed}; half geometry, half scenario loader) in {:.1} s: \
+         {} panics, {} non-finite, {} contract violations",
+        f.cases,
+        start.elapsed().as_secs_f64(),
+        f.panics,
+        f.non_finite,
+        f.violations
+    );
+    if f.panics + f.non_finite + f.violations > 0 {
+        return Err("fuzz found problems".into());
+    }
+    Ok(())
+}
