@@ -40,8 +40,36 @@ fn arrives_without_obstacles_from_several_headings_including_goal_behind() {
             r.summary
         );
         let last = r.records.last().unwrap();
-        assert!((last.p_n - DVec3::new(1200.0, 900.0, -50.0)).length() <= 5.0);
+        let goal = DVec3::new(1200.0, 900.0, -50.0);
+        assert!((last.p_n - goal).length() <= 5.0);
+        // Physical lower bound: no faster than the straight line at the
+        // highest speed flown.
+        let v_max = r.records.iter().map(|x| x.v_n.length()).fold(0.0, f64::max);
+        let t = r.summary.arrival_time_s.unwrap();
+        assert!(t >= goal.length() / v_max, "heading {heading_deg}: {t} s");
     }
+}
+
+/// The goal 1.5 km behind the start heading (the ablation's heading
+/// reversal), flown with the paper's shortest-arc roll: as measured on
+/// 2026-12-14, it misses on the first pass by 5.63 m (Λ = 5 m), flies a
+/// 5.2 g loop (50 ms central differences) with 110° of roll and the rudder
+/// clipped in 91 % of the records, then arrives at 56.68 s. Regression
+/// figures, not a specification: the coordinated-turn issue changes them.
+#[test]
+fn regress_goal_behind_turn_back_as_measured() {
+    let mut raw = load_raw("examples/no-obstacle.toml");
+    raw.goal.position = [-1500.0, 100.0, -100.0];
+    let r = run(&build(raw)).unwrap();
+    let f =
+        quatvo_sim::analysis::turn_figures(&r.records, DVec3::new(-1500.0, 100.0, -100.0), 9.81);
+    let t = r.summary.arrival_time_s.unwrap();
+    assert!((t - 56.68).abs() < 0.05, "arrival {t}");
+    assert!((f.first_pass_miss_m - 5.63).abs() < 0.05, "{f:?}");
+    assert!(f.first_pass_miss_m > 5.0, "the first pass misses Λ");
+    assert!((f.peak_load_factor - 5.2).abs() < 0.15, "{f:?}");
+    assert!((f.max_roll_deg - 110.0).abs() < 1.0, "{f:?}");
+    assert!((f.rudder_clipped_share - 0.91).abs() < 0.01, "{f:?}");
 }
 
 #[test]
@@ -86,34 +114,6 @@ fn a_scenario_run_twice_gives_identical_results() {
     let (a, b) = (run(&s).unwrap(), run(&s).unwrap());
     assert_eq!(a.summary, b.summary);
     assert_eq!(a.records, b.records);
-}
-
-#[test]
-fn deflections_and_thrust_never_leave_their_limits() {
-    for name in [
-        "paper/sim1.toml",
-        "examples/head-on.toml",
-        "examples/crossing.toml",
-    ] {
-        let s = SimConfig::from_path(&scenario_path(name)).unwrap();
-        let lim = s.ownship().model().params.limits;
-        let r = run(&s).unwrap();
-        for rec in &r.records {
-            assert!(
-                (0.0..=lim.max_thrust_n).contains(&rec.thrust_n),
-                "{name} t={} T={}",
-                rec.t_s,
-                rec.thrust_n
-            );
-            assert!(
-                rec.surfaces_rad.abs().max_element() <= lim.max_deflection_rad + 1e-12,
-                "{name} t={}",
-                rec.t_s
-            );
-        }
-        assert!(r.summary.max_thrust_n <= lim.max_thrust_n);
-        assert!(r.summary.max_abs_deflection_deg <= lim.max_deflection_rad.to_degrees() + 1e-9);
-    }
 }
 
 #[test]

@@ -88,8 +88,18 @@ proptest! {
         prop_assert!((got - want).length() <= 1e-9 * (1.0 + b.length()));
     }
 
+    /// Theorem 1 (the composite angle does not depend on the order) holds
+    /// for any Hamilton product, so it cannot test our code; what it needs
+    /// from us is a correct `rotation_angle`. Oracle: the trace of glam's
+    /// rotation matrix, θ = acos((tr R − 1)/2), for both orders.
     #[test]
-    fn theorem_1_composite_angle_is_order_free(q in unit_quat(), p in unit_quat()) {
-        prop_assert!((rotation_angle(q * p) - rotation_angle(p * q)).abs() < 1e-12);
+    fn rotation_angle_matches_the_trace_of_the_rotation_matrix(q in unit_quat(), p in unit_quat()) {
+        for c in [q * p, p * q] {
+            let r = glam::DMat3::from_quat(c);
+            let trace = r.x_axis.x + r.y_axis.y + r.z_axis.z;
+            let want = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
+            // acos loses digits near 0 and π; compare through cos.
+            prop_assert!((rotation_angle(c).cos() - want.cos()).abs() < 1e-12);
+        }
     }
 }

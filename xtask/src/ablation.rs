@@ -115,8 +115,11 @@ pub fn ablation(root: &Path) -> Result<(), String> {
         "## Heading reversal (goal 1.5 km behind, scenarios/examples/no-obstacle.toml turned)"
     );
     println!();
-    println!("| variant | outcome | arrival (s) | attitude error below 5° from (s) |");
-    println!("|---|---|---|---|");
+    println!(
+        "| variant | outcome | arrival (s) | attitude error below 5° from (s) | first-pass miss (m) | \
+         peak load factor (g) | max roll (deg) | rudder clipped (% of records) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for v in VARIANTS.iter().filter(|v| {
         matches!(
             v.name,
@@ -133,17 +136,23 @@ pub fn ablation(root: &Path) -> Result<(), String> {
                     .iter()
                     .find(|x| x.t_s > 0.5 && x.error_angle_rad < 5f64.to_radians())
                     .map(|x| x.t_s);
+                let goal = quatvo_math::DVec3::new(-1500.0, 100.0, -100.0);
+                let tb = quatvo_sim::analysis::turn_figures(&r.records, goal, 9.81);
                 println!(
-                    "| {} | {:?} | {} | {} |",
+                    "| {} | {:?} | {} | {} | {:.2} | {:.1} | {:.0} | {:.0} |",
                     v.name,
                     r.summary.outcome,
                     r.summary
                         .arrival_time_s
                         .map_or("—".into(), |t| format!("{t:.2}")),
-                    settled.map_or("never".into(), |t| format!("{t:.2}"))
+                    settled.map_or("never".into(), |t| format!("{t:.2}")),
+                    tb.first_pass_miss_m,
+                    tb.peak_load_factor,
+                    tb.max_roll_deg,
+                    100.0 * tb.rudder_clipped_share
                 );
             }
-            Err(e) => println!("| {} | failed: {e} | | |", v.name),
+            Err(e) => println!("| {} | failed: {e} | | | | | | |", v.name),
         }
     }
     Ok(())

@@ -3,6 +3,11 @@
 //! 41.35 s, by bisection (the flight time falls as C_D0 falls). This is the
 //! one figure the aircraft is calibrated on (docs/reproduction.md); it
 //! prints the value, and `scenarios/aircraft/paper-uav.toml` records it.
+//!
+//! `cargo xtask calibrate --sweep` flies every paper scenario with C_D0 from
+//! 0.02 to 0.08 and lists the claims each value reproduces, so the choice
+//! is shown rather than asserted; it rewrites the sweep table of
+//! docs/reproduction.md (between its `sweep:begin` and `sweep:end` marks).
 
 use quatvo_dynamics::AircraftParams;
 use quatvo_sim::{SimConfig, run};
@@ -60,5 +65,64 @@ pub fn calibrate(root: &Path) -> Result<(), String> {
         "calibrated C_D0 = {c:.5} (Simulation 1 arrives at {:.3} s; paper {PAPER_SIM1_FLIGHT_TIME_S} s)",
         at(c)?
     );
+    Ok(())
+}
+
+/// The sweep's C_D0 values: 0.02 to 0.08 in steps of 0.005, plus the
+/// calibrated value and the set's own.
+fn sweep_values() -> Vec<f64> {
+    let mut v: Vec<f64> = (0..=12).map(|i| 0.02 + 0.005 * f64::from(i)).collect();
+    v.extend([CALIBRATED_CD0, UNCALIBRATED_CD0]);
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// The C_D0 of `scenarios/aircraft/paper-uav.toml`.
+pub const CALIBRATED_CD0: f64 = 0.03608;
+
+/// `cargo xtask calibrate --sweep`.
+pub fn sweep(root: &Path) -> Result<(), String> {
+    use crate::claims::{Verdict, evaluate};
+    use std::fmt::Write as _;
+    let mut table = String::from(
+        "| C_D0 | Sim. 1 flight time | claims reproduced | not reproduced |\n|---|---|---|---|\n",
+    );
+    for cd0 in sweep_values() {
+        let runs = crate::reproduce::fly_all(root, &["paper"], &|c| with_uncalibrated(&c, cd0))?;
+        let claims = evaluate(&runs)?;
+        let (ok, n) = crate::reproduce::tally(&claims);
+        let failed: Vec<String> = claims
+            .iter()
+            .filter(|c| c.verdict != Verdict::Reproduced)
+            .map(|c| format!("`{}`", c.id))
+            .collect();
+        let t = runs.get("paper-sim1")?.result.summary.arrival_time_s;
+        let mark = if cd0 == CALIBRATED_CD0 {
+            " (calibrated)"
+        } else if cd0 == UNCALIBRATED_CD0 {
+            " (the set's)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            table,
+            "| {cd0:.5}{mark} | {} | {ok} of {n} | {} |",
+            crate::claims::fmt_opt(t, "s"),
+            failed.join(", ")
+        );
+        println!("C_D0 = {cd0:.5}: {ok} of {n} claims reproduced");
+    }
+    let path = root.join("docs/reproduction.md");
+    let doc = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (begin, end) = ("<!-- sweep:begin -->\n", "<!-- sweep:end -->");
+    let (Some(a), Some(b)) = (doc.find(begin), doc.find(end)) else {
+        return Err(format!(
+            "{}: no sweep:begin/sweep:end marks",
+            path.display()
+        ));
+    };
+    let new = format!("{}{begin}{table}{}", &doc[..a], &doc[b..]);
+    quatvo_sim::output::write_atomic(&path, new.as_bytes()).map_err(|e| e.to_string())?;
+    println!("wrote the sweep table into {}", path.display());
     Ok(())
 }

@@ -11,6 +11,7 @@
 
 mod ablation;
 mod calibrate;
+mod claims;
 mod fuzz;
 mod reproduce;
 
@@ -29,11 +30,12 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("reproduce") => reproduce::reproduce(&root(), args.iter().any(|a| a == "--check")),
         Some("ablation") => ablation::ablation(&root()),
+        Some("calibrate") if args.iter().any(|a| a == "--sweep") => calibrate::sweep(&root()),
         Some("calibrate") => calibrate::calibrate(&root()),
         Some("fuzz") => fuzz::fuzz(&root(), &args[1..]),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce [--check] | ablation | calibrate | fuzz [--cases N] [--seed S]"
+                "usage: cargo xtask reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S]"
             );
             return ExitCode::from(2);
         }

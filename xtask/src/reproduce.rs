@@ -1,52 +1,24 @@
 //! `cargo xtask reproduce [--check]`: flies every scenario of
-//! `scenarios/paper/` (and `scenarios/examples/`), compares the paper's §6
-//! claims with what we measure, prints the table, and writes
-//! `target/reproduce/report.md`, `report.json` and the plots.
+//! `scenarios/paper/` (and `scenarios/examples/`), measures the paper's §6
+//! claims ([`crate::claims`]), prints a table that fits in 100 columns, and
+//! writes `target/reproduce/report.md` (with the long reasons),
+//! `report.json` and the plots.
 //!
-//! `--check` exits non-zero when a claim that docs/reproduction.md lists as
-//! reproduced is no longer reproduced.
+//! `--check` compares every claim's verdict with `xtask/claims.toml` and
+//! fails on any change, in either direction: a claim newly reproduced must
+//! be recorded too.
 
-use crate::calibrate::{
-    PAPER_SIM1_FLIGHT_TIME_S, UNCALIBRATED_CD0, sim1_arrival, with_uncalibrated,
+use crate::calibrate::{UNCALIBRATED_CD0, with_uncalibrated};
+use crate::claims::{
+    CheckResult, ClaimResult, Flown, Runs, Verdict, evaluate, evaluate_checks, fmt_opt,
 };
 use quatvo_geometry::safe_distance_bound;
 use quatvo_sim::plot::{PlotContext, PlotRun, write_comparison_plots, write_run_plots_with_twin};
-use quatvo_sim::{RunResult, SimConfig, output, run};
+use quatvo_sim::{SimConfig, output, run};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-enum Verdict {
-    #[serde(rename = "reproduced")]
-    Reproduced,
-    #[serde(rename = "not reproduced")]
-    NotReproduced,
-    #[serde(rename = "not comparable")]
-    NotComparable,
-}
-
-impl Verdict {
-    fn text(self) -> &'static str {
-        match self {
-            Verdict::Reproduced => "reproduced",
-            Verdict::NotReproduced => "not reproduced",
-            Verdict::NotComparable => "not comparable",
-        }
-    }
-}
-
-#[derive(Clone, Debug, Serialize)]
-struct Claim {
-    id: &'static str,
-    description: &'static str,
-    paper: String,
-    ours: String,
-    tolerance: String,
-    verdict: Verdict,
-    reason: String,
-}
 
 #[derive(Serialize)]
 struct RunLine {
@@ -64,7 +36,8 @@ struct RunLine {
 
 #[derive(Serialize)]
 struct Report {
-    claims: Vec<Claim>,
+    claims: Vec<ClaimResult>,
+    checks: Vec<CheckResult>,
     runs: Vec<RunLine>,
     eq24_d_min_m: f64,
     eq24_t_s: f64,
@@ -72,31 +45,15 @@ struct Report {
     uncalibrated_no_avoidance_cpa_time_s: Option<f64>,
 }
 
-fn verdict(ok: bool) -> Verdict {
-    if ok {
-        Verdict::Reproduced
-    } else {
-        Verdict::NotReproduced
-    }
-}
-
-fn within(ours: f64, paper: f64, tol: f64) -> bool {
-    (ours - paper).abs() <= tol
-}
-
-fn fmt_opt(v: Option<f64>, unit: &str) -> String {
-    v.map_or("—".into(), |x| format!("{x:.2} {unit}"))
-}
-
-struct Flown {
-    scenario: SimConfig,
-    result: RunResult,
-}
-
-pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
-    let out = root.join("target/reproduce");
-    let mut runs: BTreeMap<String, Flown> = BTreeMap::new();
-    for sub in ["paper", "examples"] {
+/// Flies the `.toml` files of `scenarios/<sub>/` for each `sub`, each
+/// configuration first passed through `adjust`.
+pub fn fly_all(
+    root: &Path,
+    subs: &[&str],
+    adjust: &dyn Fn(SimConfig) -> Result<SimConfig, String>,
+) -> Result<Runs, String> {
+    let mut runs = BTreeMap::new();
+    for sub in subs {
         let mut files: Vec<_> = std::fs::read_dir(root.join("scenarios").join(sub))
             .map_err(|e| e.to_string())?
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -104,295 +61,47 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
             .collect();
         files.sort();
         for f in files {
-            let scenario = SimConfig::from_path(&f).map_err(|e| e.to_string())?;
-            let result = run(&scenario).map_err(|e| format!("{}: {e}", f.display()))?;
-            let dir = out.join(scenario.name());
-            output::write_run(&dir, &result, scenario.obstacles().len())
-                .map_err(|e| e.to_string())?;
-            runs.insert(scenario.name().to_owned(), Flown { scenario, result });
+            let config = adjust(SimConfig::from_path(&f).map_err(|e| e.to_string())?)?;
+            let result = run(&config).map_err(|e| format!("{}: {e}", f.display()))?;
+            runs.insert(config.name().to_owned(), Flown { config, result });
         }
     }
-    let get = |name: &str| {
-        runs.get(name)
-            .ok_or_else(|| format!("scenario `{name}` is missing from scenarios/paper/"))
-    };
-    let sim1 = get("paper-sim1")?;
-    let noavo = get("paper-no-avoidance")?;
-    let fixed = [
-        ("0", get("paper-sim2-delta0")?, 42.4),
-        ("-45", get("paper-sim2-delta-45")?, 42.4),
-        ("45", get("paper-sim2-delta45")?, 44.9),
-        ("90", get("paper-sim2-delta90")?, 46.2),
-    ];
-    let printed_pd = get("paper-sim1-pd-as-printed")?;
-    let r_ps = sim1.scenario.ownship().guidance().protected_radius_m;
+    Ok(Runs(runs))
+}
 
-    // Plots: every run with its no-avoidance twin where one exists, and
-    // Fig. 11 (the fixed planes and the updated one together).
-    for f in runs.values() {
-        write_run_plots_with_twin(&out.join(f.scenario.name()), &f.scenario, &f.result.records)
+fn write_outputs(out: &Path, runs: &Runs) -> Result<(), String> {
+    for f in runs.0.values() {
+        let dir = out.join(f.config.name());
+        output::write_run(&dir, &f.result, f.config.obstacles().len())
             .map_err(|e| e.to_string())?;
+        write_run_plots_with_twin(&dir, &f.config, &f.result.records).map_err(|e| e.to_string())?;
     }
-    let labels = [
-        "updated planes (Sim. 1)",
-        "delta = 0 deg",
-        "delta = -45 deg",
-        "delta = 45 deg",
-        "delta = 90 deg",
-    ];
+    // Fig. 11: the fixed planes and the updated one together.
+    let sim1 = runs.get("paper-sim1")?;
     let mut fig11 = vec![PlotRun {
-        label: labels[0],
+        label: "updated planes (Sim. 1)",
         records: &sim1.result.records,
     }];
-    for (i, (_, f, _)) in fixed.iter().enumerate() {
+    for (label, name) in [
+        ("delta = 0 deg", "paper-sim2-delta0"),
+        ("delta = -45 deg", "paper-sim2-delta-45"),
+        ("delta = 45 deg", "paper-sim2-delta45"),
+        ("delta = 90 deg", "paper-sim2-delta90"),
+    ] {
         fig11.push(PlotRun {
-            label: labels[i + 1],
-            records: &f.result.records,
+            label,
+            records: &runs.get(name)?.result.records,
         });
     }
     let ctx = PlotContext {
         title: "Simulation 2",
-        ..PlotContext::of(&sim1.scenario)
+        ..PlotContext::of(&sim1.config)
     };
-    write_comparison_plots(&out.join("fig11"), &ctx, &fig11).map_err(|e| e.to_string())?;
+    write_comparison_plots(&out.join("fig11"), &ctx, &fig11).map_err(|e| e.to_string())
+}
 
-    // The claims.
-    let mut claims = Vec::new();
-    let na = &noavo.result.summary;
-    let cpa_t = na.min_separation_time_s.unwrap_or(f64::NAN);
-    claims.push(Claim {
-        id: "no-avoidance-collision-time",
-        description: "Without avoidance the UAV meets the obstacle at t = 23.8 s (Fig. 9a)",
-        paper: "23.8 s".into(),
-        ours: format!("{cpa_t:.2} s (closest approach {:.1} m)", na.min_separation_m.unwrap_or(f64::NAN)),
-        tolerance: "±1.5 s, and inside r_ps".into(),
-        verdict: verdict(within(cpa_t, 23.8, 1.5) && na.conflict),
-        reason: "closest approach of the no-avoidance run; a prediction (C_D0 was calibrated on the Sim. 1 flight time)".into(),
-    });
-    let s1 = &sim1.result.summary;
-    let s1_min = s1.min_separation_m.unwrap_or(0.0);
-    claims.push(Claim {
-        id: "sim1-min-separation",
-        description: "Simulation 1 keeps the separation above r_ps (Fig. 9b)",
-        paper: format!("> {r_ps} m"),
-        ours: format!(
-            "{s1_min:.2} m at {:.2} s",
-            s1.min_separation_time_s.unwrap_or(f64::NAN)
-        ),
-        tolerance: "> r_ps".into(),
-        verdict: verdict(s1_min > r_ps),
-        reason: "minimum over the run, checked every plant step".into(),
-    });
-    let unc_sim1 = sim1_arrival(root, UNCALIBRATED_CD0)?;
-    let t1 = s1.arrival_time_s;
-    claims.push(Claim {
-        id: "sim1-flight-time",
-        description: "Simulation 1 takes 41.35 s",
-        paper: format!("{PAPER_SIM1_FLIGHT_TIME_S} s"),
-        ours: fmt_opt(t1, "s"),
-        tolerance: "±10 %".into(),
-        // C_D0 was fitted to this figure, so matching it is no evidence.
-        verdict: if t1.is_some_and(|t| within(t, 41.35, 4.135)) { Verdict::NotComparable } else { Verdict::NotReproduced },
-        reason: format!(
-            "C_D0 was calibrated on this figure, so it cannot test the model; the uncalibrated set gives {}",
-            fmt_opt(unc_sim1, "s")
-        ),
-    });
-    let (start, end) = s1
-        .avoidance_intervals_s
-        .first()
-        .map_or((f64::NAN, f64::NAN), |iv| (iv[0], iv[1]));
-    claims.push(Claim {
-        id: "sim1-avoidance-start",
-        description: "Avoidance mode starts at t = 17.2 s (Fig. 10a)",
-        paper: "17.2 s".into(),
-        ours: format!(
-            "{start:.2} s ({} interval(s))",
-            s1.avoidance_intervals_s.len()
-        ),
-        tolerance: "±1.5 s".into(),
-        verdict: verdict(within(start, 17.2, 1.5) && s1.avoidance_intervals_s.len() == 1),
-        reason: "first guidance step with eq. 15 true (τ = 0.5 s steps)".into(),
-    });
-    claims.push(Claim {
-        id: "sim1-avoidance-end",
-        description: "Avoidance mode ends at t = 18.8 s (Fig. 10a)",
-        paper: "18.8 s".into(),
-        ours: format!("{end:.2} s"),
-        tolerance: "±1.5 s".into(),
-        verdict: verdict(within(end, 18.8, 1.5)),
-        reason: "our mode ends when λ < 90°, i.e. at the closest approach; the paper's λ is not defined and its mode ends earlier".into(),
-    });
-    let recs = &sim1.result.records;
-    let t_max_thrust = sim1.scenario.ownship().model().params.limits.max_thrust_n;
-    let starts_at_max = recs
-        .first()
-        .is_some_and(|r| r.thrust_n >= t_max_thrust - 1e-9);
-    let thrust_off = recs.iter().find(|r| r.thrust_n <= 1e-9).map(|r| r.t_s);
-    claims.push(Claim {
-        id: "sim1-thrust-initial",
-        description: "The engine pushes the UAV to speed first, t = 0–2.1 s (Fig. 10c)",
-        paper: "thrust on for 0–2.1 s".into(),
-        ours: format!(
-            "at the limit from t = 0 ({}), off from {}",
-            if starts_at_max { "yes" } else { "no" },
-            fmt_opt(thrust_off, "s")
-        ),
-        tolerance: "off within ±0.5 s of 2.1 s".into(),
-        verdict: verdict(starts_at_max && thrust_off.is_some_and(|t| within(t, 2.1, 0.5))),
-        reason: "first record with zero thrust (records every 50 ms)".into(),
-    });
-    let avo_thrust = recs
-        .iter()
-        .filter(|r| r.t_s >= start && r.t_s <= end)
-        .map(|r| r.thrust_n)
-        .fold(0.0, f64::max);
-    claims.push(Claim {
-        id: "sim1-thrust-zero-during-avoidance",
-        description: "The thrust stays at 0 during avoidance (Fig. 10c)",
-        paper: "0 N".into(),
-        ours: format!("max {avo_thrust:.2} N over {start:.1}–{end:.1} s"),
-        tolerance: "0 N".into(),
-        verdict: verdict(avo_thrust == 0.0),
-        reason:
-            "the dive keeps the speed above v_d, so eq. 44 asks for negative thrust, clipped to 0"
-                .into(),
-    });
-    let ids = [
-        "sim2-flight-time-delta0",
-        "sim2-flight-time-delta-45",
-        "sim2-flight-time-delta45",
-        "sim2-flight-time-delta90",
-    ];
-    let descs = [
-        "Simulation 2, δ = 0°: flight time 42.4 s",
-        "Simulation 2, δ = −45°: flight time 42.4 s",
-        "Simulation 2, δ = 45°: flight time 44.9 s",
-        "Simulation 2, δ = 90°: flight time 46.2 s",
-    ];
-    for (i, (d, f, paper_t)) in fixed.iter().enumerate() {
-        let t = f.result.summary.arrival_time_s;
-        claims.push(Claim {
-            id: ids[i],
-            description: descs[i],
-            paper: format!("{paper_t} s"),
-            ours: fmt_opt(t, "s"),
-            tolerance: "±10 %".into(),
-            verdict: verdict(t.is_some_and(|t| within(t, *paper_t, 0.1 * paper_t))),
-            reason: format!("plane fixed at δ = {d}°; a prediction"),
-        });
-    }
-    let ft = |f: &Flown| f.result.summary.arrival_time_s.unwrap_or(f64::INFINITY);
-    let (tu, t0, tm45, t45, t90) = (
-        ft(sim1),
-        ft(fixed[0].1),
-        ft(fixed[1].1),
-        ft(fixed[2].1),
-        ft(fixed[3].1),
-    );
-    let ordered = tu < t0.min(tm45) && t0.max(tm45) < t45 && t45 < t90;
-    claims.push(Claim {
-        id: "sim2-ordering",
-        description: "Flight times order as updated < {0°, −45°} < 45° < 90°",
-        paper: "41.35 < 42.4 = 42.4 < 44.9 < 46.2 s".into(),
-        ours: format!("updated {tu:.2}, 0° {t0:.2}, −45° {tm45:.2}, 45° {t45:.2}, 90° {t90:.2} s"),
-        tolerance: "order only".into(),
-        verdict: verdict(ordered),
-        reason: "in our model the 90° plane tilts the avoidance into a steeper dive, which is faster, not slower".into(),
-    });
-    let s45 = fixed[2]
-        .1
-        .result
-        .summary
-        .min_separation_m
-        .unwrap_or(f64::NAN);
-    claims.push(Claim {
-        id: "sim2-delta45-min-separation",
-        description: "Simulation 2, δ = 45°: minimum separation 113.84 m (Fig. 11b)",
-        paper: "113.84 m".into(),
-        ours: format!("{s45:.2} m"),
-        tolerance: "±15 %".into(),
-        verdict: verdict(within(s45, 113.84, 0.15 * 113.84)),
-        reason: "\"β/4\" in the text read as π/4".into(),
-    });
-    let mut usage: BTreeMap<i64, usize> = BTreeMap::new();
-    for g in sim1.result.guidance.iter().filter(|g| g.avoiding) {
-        if let Some(p) = g.plane {
-            *usage
-                .entry(p.delta_rad.to_degrees().round() as i64)
-                .or_default() += 1;
-        }
-    }
-    let usage_text: Vec<String> = usage.iter().map(|(d, n)| format!("{d}° × {n}")).collect();
-    let fixed_min: Vec<f64> = fixed
-        .iter()
-        .map(|(_, f, _)| f.result.summary.min_separation_m.unwrap_or(f64::NAN))
-        .collect();
-    let less = fixed_min.iter().all(|m| s1_min < *m) && s1_min > r_ps;
-    claims.push(Claim {
-        id: "sim1-less-conservative",
-        description: "Updated planes are less conservative than every fixed plane: smaller minimum separation, still > r_ps",
-        paper: "smaller than every fixed plane, > r_ps".into(),
-        ours: format!(
-            "updated {s1_min:.1} m; fixed 0° {:.1}, −45° {:.1}, 45° {:.1}, 90° {:.1} m",
-            fixed_min[0], fixed_min[1], fixed_min[2], fixed_min[3]
-        ),
-        tolerance: "order only".into(),
-        verdict: verdict(less),
-        reason: format!(
-            "the updated policy minimises the turn angle α per step, not the separation; planes used per guidance step: {}",
-            usage_text.join(", ")
-        ),
-    });
-    let paper_runs: Vec<&Flown> = runs
-        .values()
-        .filter(|f| f.scenario.name().starts_with("paper-"))
-        .collect();
-    let worst_defl = paper_runs
-        .iter()
-        .map(|f| f.result.summary.max_abs_deflection_deg)
-        .fold(0.0, f64::max);
-    let worst_thrust = paper_runs
-        .iter()
-        .map(|f| f.result.summary.max_thrust_n)
-        .fold(0.0, f64::max);
-    let min_thrust = paper_runs
-        .iter()
-        .flat_map(|f| f.result.records.iter().map(|r| r.thrust_n))
-        .fold(f64::INFINITY, f64::min);
-    let sat_share = s1.saturated_time_s / s1.sim_time_s.max(1e-9);
-    claims.push(Claim {
-        id: "limits-respected",
-        description: "Deflections stay within ±15° and thrust within [0, 250] N",
-        paper: "±15°, [0, 250] N".into(),
-        ours: format!("largest deflection {worst_defl:.2}°, thrust {min_thrust:.1}–{worst_thrust:.1} N over all paper runs"),
-        tolerance: "limits".into(),
-        verdict: verdict(worst_defl <= 15.0 + 1e-9 && worst_thrust <= 250.0 && min_thrust >= 0.0),
-        reason: format!(
-            "the laws clip their commands; Sim. 1 spends {:.0} % of its time with a limit reached (thrust {:.0} %, surfaces {:.1} %)",
-            100.0 * sat_share,
-            100.0 * s1.thrust_saturated_time_s / s1.sim_time_s,
-            100.0 * s1.surface_saturated_time_s / s1.sim_time_s
-        ),
-    });
-    let tp = printed_pd.result.summary.arrival_time_s;
-    claims.push(Claim {
-        id: "pd-as-printed",
-        description: "p_d = [20 10 10]ᵀ·10³ as printed gives a flight time far from 41.35 s",
-        paper: "41.35 s (if the printed p_d were meant)".into(),
-        ours: fmt_opt(tp, "s"),
-        tolerance: "differs by more than 50 %".into(),
-        verdict: verdict(tp.is_none_or(|t| (t - 41.35).abs() > 0.5 * 41.35)),
-        reason: "24.5 km at ~60 m/s; hence the reading p_d = [2000, 1000, 1000]".into(),
-    });
-
-    let bound = safe_distance_bound(40.0, r_ps, 0.5, core::f64::consts::FRAC_PI_2, 40.0)
-        .map_err(|e| e.to_string())?;
-    let unc_cpa = run(&with_uncalibrated(&noavo.scenario, UNCALIBRATED_CD0)?)
-        .map_err(|e| e.to_string())?
-        .summary
-        .min_separation_time_s;
-    let run_lines: Vec<RunLine> = runs
+fn run_lines(runs: &Runs) -> Vec<RunLine> {
+    runs.0
         .values()
         .map(|f| {
             let m = &f.result.summary;
@@ -410,52 +119,139 @@ pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
                 max_abs_deflection_deg: m.max_abs_deflection_deg,
             }
         })
-        .collect();
+        .collect()
+}
+
+pub fn reproduce(root: &Path, check: bool) -> Result<(), String> {
+    let out = root.join("target/reproduce");
+    let runs = fly_all(root, &["paper", "examples"], &Ok)?;
+    write_outputs(&out, &runs)?;
+    let bound = safe_distance_bound(40.0, 100.0, 0.5, core::f64::consts::FRAC_PI_2, 40.0)
+        .map_err(|e| e.to_string())?;
+    let unc = |name: &str| -> Result<quatvo_sim::Summary, String> {
+        let c = with_uncalibrated(&runs.get(name)?.config, UNCALIBRATED_CD0)?;
+        Ok(run(&c).map_err(|e| e.to_string())?.summary)
+    };
     let report = Report {
-        claims,
-        runs: run_lines,
+        claims: evaluate(&runs)?,
+        checks: evaluate_checks(&runs)?,
+        runs: run_lines(&runs),
         eq24_d_min_m: bound.d_min_m,
         eq24_t_s: bound.t_s,
-        uncalibrated_sim1_flight_time_s: unc_sim1,
-        uncalibrated_no_avoidance_cpa_time_s: unc_cpa,
+        uncalibrated_sim1_flight_time_s: unc("paper-sim1")?.arrival_time_s,
+        uncalibrated_no_avoidance_cpa_time_s: unc("paper-no-avoidance")?.min_separation_time_s,
     };
+    print!("{}", console(&report));
     let md = markdown(&report);
-    print!("{md}");
     output::write_atomic(&out.join("report.md"), md.as_bytes()).map_err(|e| e.to_string())?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     output::write_atomic(&out.join("report.json"), json.as_bytes()).map_err(|e| e.to_string())?;
     println!(
-        "\nWrote {} (report.md, report.json, plots per run, fig11/)",
+        "\nWrote {} (report.md with the reasons, report.json, plots)",
         out.display()
     );
-
     if check {
-        let listed = std::fs::read_to_string(root.join("docs/reproduction.md"))
-            .map_err(|e| e.to_string())?;
-        let mut lost = Vec::new();
-        for line in listed.lines().filter(|l| l.starts_with("| `")) {
-            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-            let (Some(id), Some(v)) = (cells.get(1), cells.get(6)) else {
-                continue;
-            };
-            let id = id.trim_matches('`');
-            if *v == "reproduced" {
-                match report.claims.iter().find(|c| c.id == id) {
-                    Some(c) if c.verdict == Verdict::Reproduced => {}
-                    Some(c) => lost.push(format!("{id}: now {} ({})", c.verdict.text(), c.ours)),
-                    None => lost.push(format!("{id}: no longer measured")),
-                }
-            }
-        }
-        if !lost.is_empty() {
-            return Err(format!(
-                "claims listed as reproduced in docs/reproduction.md are not:\n{}",
-                lost.join("\n")
-            ));
-        }
-        println!("check: every claim docs/reproduction.md lists as reproduced still is");
+        check_verdicts(root, &report.claims)?;
     }
     Ok(())
+}
+
+/// The verdicts recorded in `xtask/claims.toml` (`id = "reproduced"`).
+pub fn recorded_verdicts(root: &Path) -> Result<BTreeMap<String, Verdict>, String> {
+    let path = root.join("xtask/claims.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let table: BTreeMap<String, BTreeMap<String, String>> =
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let v = table
+        .get("verdicts")
+        .ok_or_else(|| format!("{}: no [verdicts] table", path.display()))?;
+    v.iter()
+        .map(|(id, s)| {
+            Verdict::parse(s)
+                .map(|v| (id.clone(), v))
+                .ok_or_else(|| format!("{}: `{id}` has unknown verdict \"{s}\"", path.display()))
+        })
+        .collect()
+}
+
+fn check_verdicts(root: &Path, claims: &[ClaimResult]) -> Result<(), String> {
+    let recorded = recorded_verdicts(root)?;
+    let mut changed = Vec::new();
+    for c in claims {
+        match recorded.get(c.id) {
+            Some(v) if *v == c.verdict => {}
+            Some(v) => changed.push(format!(
+                "{}: recorded {}, now {} ({})",
+                c.id,
+                v.text(),
+                c.verdict.text(),
+                c.ours
+            )),
+            None => changed.push(format!("{}: measured but not recorded", c.id)),
+        }
+    }
+    for id in recorded.keys() {
+        if !claims.iter().any(|c| c.id == id) {
+            changed.push(format!("{id}: recorded but no longer measured"));
+        }
+    }
+    if !changed.is_empty() {
+        return Err(format!(
+            "verdicts differ from xtask/claims.toml (update it, and docs/reproduction.md, if \
+             the change is meant):\n{}",
+            changed.join("\n")
+        ));
+    }
+    println!(
+        "check: all {} verdicts match xtask/claims.toml",
+        claims.len()
+    );
+    Ok(())
+}
+
+/// `s` cut to `n` characters, with an ellipsis.
+fn cut(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_owned()
+    } else {
+        let mut t: String = s.chars().take(n - 1).collect();
+        t.push('…');
+        t
+    }
+}
+
+/// `(reproduced, comparable)` claims.
+pub fn tally(claims: &[ClaimResult]) -> (usize, usize) {
+    let ok = claims
+        .iter()
+        .filter(|c| c.verdict == Verdict::Reproduced)
+        .count();
+    (ok, claims.len())
+}
+
+/// The printed table: 100 columns at most; the reasons are in report.md.
+fn console(r: &Report) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "quatvo reproduction: the paper's §6 claims\n");
+    let _ = writeln!(s, "{:<36} {:<20} {:<27} verdict", "claim", "paper", "ours");
+    for c in &r.claims {
+        let _ = writeln!(
+            s,
+            "{:<36} {:<20} {:<27} {}",
+            cut(c.id, 36),
+            cut(c.paper, 20),
+            cut(&c.ours, 27),
+            c.verdict.text()
+        );
+    }
+    let (ok, n) = tally(&r.claims);
+    let _ = writeln!(s, "\n{ok} of {n} claims reproduced.\n");
+    let _ = writeln!(s, "Checks (hold by construction, not counted):");
+    for c in &r.checks {
+        let mark = if c.holds { "holds" } else { "FAILS" };
+        let _ = writeln!(s, "  {:<24} {:<8} {}", c.id, mark, cut(&c.ours, 64));
+    }
+    s
 }
 
 fn markdown(r: &Report) -> String {
@@ -479,29 +275,51 @@ fn markdown(r: &Report) -> String {
             c.reason
         );
     }
-    let n_ok = r
-        .claims
-        .iter()
-        .filter(|c| c.verdict == Verdict::Reproduced)
-        .count();
-    let _ = writeln!(s, "\n{n_ok} of {} claims reproduced.\n", r.claims.len());
+    let (ok, n) = tally(&r.claims);
+    let _ = writeln!(s, "\n{ok} of {n} claims reproduced.\n");
     let _ = writeln!(
         s,
-        "Eq. 24 bound for Table 1 (v = 40 m/s, r_ps = 100 m, τ = 0.5 s, α_max = 90°, ‖v_OBS‖ = 40 m/s): d_min = {:.2} m, T = {:.3} s (d_safe = 500 m).\n",
+        "## Checks\n\nThese hold by construction; they are not claims.\n"
+    );
+    let _ = writeln!(s, "| id | check | ours | holds | why it is not a claim |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for c in &r.checks {
+        let _ = writeln!(
+            s,
+            "| `{}` | {} | {} | {} | {} |",
+            c.id,
+            c.description,
+            c.ours,
+            if c.holds { "yes" } else { "no" },
+            c.why_not_a_claim
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nEq. 24 bound for Table 1 (v = 40 m/s, r_ps = 100 m, τ = 0.5 s, α_max = 90°, \
+         ‖v_OBS‖ = 40 m/s): d_min = {:.2} m, T = {:.3} s (d_safe = 500 m).\n",
         r.eq24_d_min_m, r.eq24_t_s
     );
     let _ = writeln!(
         s,
-        "Uncalibrated aircraft (C_D0 = 0.0437): Simulation 1 flight time {}, no-avoidance closest approach at {}.\n",
+        "Uncalibrated aircraft (C_D0 = 0.0437): Simulation 1 flight time {}, no-avoidance \
+         closest approach at {}.\n",
         fmt_opt(r.uncalibrated_sim1_flight_time_s, "s"),
         fmt_opt(r.uncalibrated_no_avoidance_cpa_time_s, "s")
     );
+    s.push_str(&runs_table(&r.runs));
+    s
+}
+
+fn runs_table(runs: &[RunLine]) -> String {
+    let mut s = String::new();
     let _ = writeln!(
         s,
-        "| run | arrival (s) | min sep. (m) at (s) | avoidance (s) | limit reached (% of run: any / thrust / surfaces) | peak thrust (N) | peak defl. (deg) |"
+        "| run | arrival (s) | min sep. (m) at (s) | avoidance (s) | limit reached (% of run: \
+         any / thrust / surfaces) | peak thrust (N) | peak defl. (deg) |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
-    for l in &r.runs {
+    for l in runs {
         let iv: Vec<String> = l
             .avoidance_intervals_s
             .iter()

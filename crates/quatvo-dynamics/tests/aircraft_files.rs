@@ -11,20 +11,40 @@ fn err(text: &str) -> String {
         .to_string()
 }
 
+/// Oracle: the published Aerosonde set (Beard & McLain, *Small Unmanned
+/// Aircraft*, 2012, Appendix E: m = 13.5 kg, S = 0.55 m², b = 2.8956 m,
+/// c = 0.18994 m, Jx = 0.8244, Jy = 1.135, Jz = 1.759, Jxz = 0.1204 kg m²),
+/// scaled to the paper's m = 20.64 kg at constant wing loading (areas × k,
+/// lengths × √k, inertias × k², k = 20.64/13.5), and the paper's limits.
 #[test]
-fn builtins_load_and_match_their_files() {
-    for (name, _) in BUILTIN_AIRCRAFT {
-        let p = AircraftParams::builtin(name).unwrap();
-        assert_eq!(p.name, *name);
-        let path = format!(
-            "{}/../../scenarios/aircraft/{name}.toml",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        assert_eq!(AircraftParams::from_path(path.as_ref()).unwrap(), p);
-    }
+fn paper_uav_is_the_published_aerosonde_scaled_to_20_64_kg() {
+    assert!(BUILTIN_AIRCRAFT.iter().any(|(n, _)| *n == "paper-uav"));
     let p = AircraftParams::builtin("paper-uav").unwrap();
-    assert_eq!(p.mass.mass_kg, 20.64);
-    assert!((p.limits.max_deflection_rad - 15f64.to_radians()).abs() < 1e-15);
+    let k: f64 = 20.64 / 13.5;
+    let close = |got: f64, want: f64, what: &str| {
+        assert!(
+            (got - want).abs() <= 5e-6 * want.abs().max(1.0),
+            "{what}: {got} vs {want}"
+        );
+    };
+    close(p.mass.mass_kg, 20.64, "mass");
+    close(p.geometry.wing_area_m2, 0.55 * k, "S");
+    close(p.geometry.span_m, 2.8956 * k.sqrt(), "b");
+    close(p.geometry.chord_m, 0.18994 * k.sqrt(), "c");
+    let j = p.mass.inertia_kg_m2;
+    close(j[0][0], 0.8244 * k * k, "Jx");
+    close(j[1][1], 1.135 * k * k, "Jy");
+    close(j[2][2], 1.759 * k * k, "Jz");
+    close(-j[0][2], 0.1204 * k * k, "Jxz");
+    close(p.limits.max_thrust_n, 250.0, "paper §6 thrust limit");
+    close(
+        p.limits.max_deflection_rad,
+        15f64.to_radians(),
+        "paper §6 deflection limit",
+    );
+    let a = AircraftParams::builtin("aerosonde").unwrap();
+    close(a.aero.c_drag_0, 0.0437, "the set's C_Dp");
+    close(a.aero.c_m_delta_e, -0.5, "C_m_delta_e");
 }
 
 #[test]

@@ -339,19 +339,40 @@ mod tests {
         assert!(b.is_none() && a.is_none());
     }
 
+    /// Oracle: the `roots` crate's closed-form cubic solver (a dev-dependency
+    /// this crate does not use), for both of our cubic paths.
     #[test]
-    fn closed_form_cubic_matches_isolation() {
+    fn cubic_roots_match_an_independent_solver() {
         for p in [
             [0.3, -1.2, 0.1, 1.0],
             [-0.5, 0.0, 0.0, 2.0],
             [0.01, -0.6, 0.0, 1.0],
             [1.0, 1.0, 1.0, 1.0],
+            [-0.06, 0.11, -0.6, 1.0],
         ] {
-            let a = cubic_roots(&p, -3.0, 3.0);
-            let b = real_roots(&p, -3.0, 3.0);
-            assert_eq!(a.as_slice().len(), b.as_slice().len(), "{p:?}");
-            for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
-                assert!((x - y).abs() < 1e-12, "{p:?}: {x} vs {y}");
+            // roots takes a3 x^3 + a2 x^2 + a1 x + a0, highest first.
+            let want: Vec<f64> = match roots::find_roots_cubic(p[3], p[2], p[1], p[0]) {
+                roots::Roots::No(r) => r.to_vec(),
+                roots::Roots::One(r) => r.to_vec(),
+                roots::Roots::Two(r) => r.to_vec(),
+                roots::Roots::Three(r) => r.to_vec(),
+                roots::Roots::Four(r) => r.to_vec(),
+            };
+            let mut want: Vec<f64> = want
+                .into_iter()
+                .filter(|x| (-3.0..=3.0).contains(x))
+                .collect();
+            want.sort_by(f64::total_cmp);
+            for got in [cubic_roots(&p, -3.0, 3.0), real_roots(&p, -3.0, 3.0)] {
+                assert_eq!(
+                    got.as_slice().len(),
+                    want.len(),
+                    "{p:?}: {:?} vs {want:?}",
+                    got.as_slice()
+                );
+                for (x, y) in got.as_slice().iter().zip(&want) {
+                    assert!((x - y).abs() < 1e-9, "{p:?}: {x} vs {y}");
+                }
             }
         }
     }

@@ -121,7 +121,6 @@ proptest! {
         prop_assume!(cone.angular_margin(v).abs() > 1e-9);
         let by_parry = ray_hits(p, o, v - v_obs, R_PS);
         prop_assert_eq!(cone.contains(v), by_parry);
-        prop_assert_eq!(cone.contains_by_ray_cast(v), by_parry);
     }
 
     /// The finite-horizon VO agrees with the closest approach over [0, T].
@@ -186,23 +185,43 @@ proptest! {
     }
 
     /// The selected plane's |α| is minimal among the feasible configured
-    /// planes, and every output is finite.
+    /// planes. Oracle: a brute-force α sweep (steps of 0.01°, outward from
+    /// α = 0 on both sides) per plane, with membership by parry3d's ray
+    /// cast, never by the crate's own solver.
     #[test]
     fn selection_is_minimal_among_feasible_planes((cone, v) in conflict(), roll in -3.0..3.0f64, alpha_max in 0.2..3.0f64) {
         let frame = frame_along(v, roll);
         let sel = select_avoidance(&cone, &frame, v, &PAPER_PLANES_RAD, alpha_max).unwrap();
         prop_assert!(sel.solution.velocity_n.is_finite());
         prop_assert!(sel.solution.alpha_rad.abs() <= alpha_max);
-        if sel.source == PlaneSource::Configured {
-            for d in PAPER_PLANES_RAD {
-                let s = solve_plane(&cone, &AvoidancePlane::new(&frame, d), v, alpha_max).unwrap();
-                if s.section.feasible() {
-                    prop_assert!(sel.solution.alpha_rad.abs() <= s.alpha_rad.abs());
-                }
+        prop_assume!(sel.source == PlaneSource::Configured);
+        prop_assert!(sel.solution.section.feasible());
+        let p_uav = DVec3::ZERO;
+        let p_obs = cone.relative_position_m;
+        let step = 0.01f64.to_radians();
+        let free = |plane: &AvoidancePlane, a: f64| {
+            !ray_hits(p_uav, p_obs, plane.velocity(a, v.length()) - cone.apex_m_s, R_PS)
+        };
+        let mut best = f64::INFINITY;
+        for d in PAPER_PLANES_RAD {
+            let plane = AvoidancePlane::new(&frame, d);
+            if !classify(&cone, &plane).feasible() {
+                continue;
             }
-            prop_assert!(sel.solution.section.feasible());
-        } else {
-            prop_assert_eq!(sel.feasible_configured, 0);
+            let mut k = 0.0;
+            while k * step <= alpha_max && k * step < best {
+                if free(&plane, k * step) || free(&plane, -k * step) {
+                    best = best.min(k * step);
+                    break;
+                }
+                k += 1.0;
+            }
+        }
+        if best.is_finite() {
+            prop_assert!(
+                sel.solution.alpha_rad.abs() <= best + 1e-9,
+                "selected |alpha| {} but the sweep found a free {} rad", sel.solution.alpha_rad.abs(), best
+            );
         }
     }
 

@@ -33,6 +33,7 @@
 //! assert!(result.summary.min_separation_m.unwrap() > result.summary.protected_radius_m);
 //! ```
 
+pub mod analysis;
 pub mod config;
 mod error;
 pub mod metrics;
