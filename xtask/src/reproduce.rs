@@ -254,46 +254,56 @@ fn console(r: &Report) -> String {
     s
 }
 
-fn markdown(r: &Report) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "# quatvo reproduction report\n");
-    let _ = writeln!(
-        s,
-        "| id | claim | paper | ours | tolerance | verdict | reason |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
-    for c in &r.claims {
-        let _ = writeln!(
-            s,
-            "| `{}` | {} | {} | {} | {} | {} | {} |",
-            c.id,
-            c.description,
-            c.paper,
-            c.ours,
-            c.tolerance,
-            c.verdict.text(),
-            c.reason
-        );
+/// A Markdown table: the header row, the rule, then the rows.
+fn md_table(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> String {
+    let line = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
+    let mut s = line(&header.iter().map(|h| (*h).to_owned()).collect::<Vec<_>>());
+    s.push_str(&format!("|{}\n", "---|".repeat(header.len())));
+    for r in rows {
+        s.push_str(&line(&r));
     }
+    s
+}
+
+fn markdown(r: &Report) -> String {
+    let mut s = String::from("# quatvo reproduction report\n\n");
+    s.push_str(&md_table(
+        &[
+            "id",
+            "claim",
+            "paper",
+            "ours",
+            "tolerance",
+            "verdict",
+            "reason",
+        ],
+        r.claims.iter().map(|c| {
+            vec![
+                format!("`{}`", c.id),
+                c.description.to_owned(),
+                c.paper.to_owned(),
+                c.ours.clone(),
+                c.tolerance.to_owned(),
+                c.verdict.text().to_owned(),
+                c.reason.clone(),
+            ]
+        }),
+    ));
     let (ok, n) = tally(&r.claims);
     let _ = writeln!(s, "\n{ok} of {n} claims reproduced.\n");
-    let _ = writeln!(
-        s,
-        "## Checks\n\nThese hold by construction; they are not claims.\n"
-    );
-    let _ = writeln!(s, "| id | check | ours | holds | why it is not a claim |");
-    let _ = writeln!(s, "|---|---|---|---|---|");
-    for c in &r.checks {
-        let _ = writeln!(
-            s,
-            "| `{}` | {} | {} | {} | {} |",
-            c.id,
-            c.description,
-            c.ours,
-            if c.holds { "yes" } else { "no" },
-            c.why_not_a_claim
-        );
-    }
+    s.push_str("## Checks\n\nThese hold by construction; they are not claims.\n\n");
+    s.push_str(&md_table(
+        &["id", "check", "ours", "holds", "why it is not a claim"],
+        r.checks.iter().map(|c| {
+            vec![
+                format!("`{}`", c.id),
+                c.description.to_owned(),
+                c.ours.clone(),
+                (if c.holds { "yes" } else { "no" }).to_owned(),
+                c.why_not_a_claim.to_owned(),
+            ]
+        }),
+    ));
     let _ = writeln!(
         s,
         "\nEq. 24 bound for Table 1 (v = 40 m/s, r_ps = 100 m, τ = 0.5 s, α_max = 90°, \
@@ -312,39 +322,44 @@ fn markdown(r: &Report) -> String {
 }
 
 fn runs_table(runs: &[RunLine]) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "| run | arrival (s) | min sep. (m) at (s) | avoidance (s) | limit reached (% of run: \
-         any / thrust / surfaces) | peak thrust (N) | peak defl. (deg) |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
-    for l in runs {
-        let iv: Vec<String> = l
-            .avoidance_intervals_s
-            .iter()
-            .map(|[a, b]| format!("{a:.1}–{b:.1}"))
-            .collect();
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {:.1} / {:.1} / {:.1} | {:.1} | {:.2} |",
-            l.scenario,
-            l.arrival_time_s.map_or("—".into(), |t| format!("{t:.2}")),
-            match (l.min_separation_m, l.min_separation_time_s) {
-                (Some(d), Some(t)) => format!("{d:.1} at {t:.2}"),
-                _ => "—".into(),
-            },
-            if iv.is_empty() {
-                "—".into()
-            } else {
-                iv.join(", ")
-            },
-            100.0 * l.saturated_share,
-            100.0 * l.thrust_saturated_share,
-            100.0 * l.surface_saturated_share,
-            l.max_thrust_n,
-            l.max_abs_deflection_deg
-        );
-    }
-    s
+    let header = [
+        "run",
+        "arrival (s)",
+        "min sep. (m) at (s)",
+        "avoidance (s)",
+        "limit reached (% of run: any / thrust / surfaces)",
+        "peak thrust (N)",
+        "peak defl. (deg)",
+    ];
+    md_table(
+        &header,
+        runs.iter().map(|l| {
+            let iv: Vec<String> = l
+                .avoidance_intervals_s
+                .iter()
+                .map(|[a, b]| format!("{a:.1}–{b:.1}"))
+                .collect();
+            vec![
+                l.scenario.clone(),
+                l.arrival_time_s.map_or("—".into(), |t| format!("{t:.2}")),
+                match (l.min_separation_m, l.min_separation_time_s) {
+                    (Some(d), Some(t)) => format!("{d:.1} at {t:.2}"),
+                    _ => "—".into(),
+                },
+                if iv.is_empty() {
+                    "—".into()
+                } else {
+                    iv.join(", ")
+                },
+                format!(
+                    "{:.1} / {:.1} / {:.1}",
+                    100.0 * l.saturated_share,
+                    100.0 * l.thrust_saturated_share,
+                    100.0 * l.surface_saturated_share
+                ),
+                format!("{:.1}", l.max_thrust_n),
+                format!("{:.2}", l.max_abs_deflection_deg),
+            ]
+        }),
+    )
 }

@@ -186,6 +186,19 @@ fn run_writes_csv_and_summary_without_nan() {
         "summary.json must not depend on the machine"
     );
     assert_eq!(summary["outcome"], "arrived");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(dir.join("summary.json"))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_eq!(
+            mode & 0o044,
+            0o044,
+            "outputs must be readable like any file: {mode:o}"
+        );
+    }
     for plot in ["trajectory.svg", "distance.svg", "states.svg"] {
         let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
         assert!(

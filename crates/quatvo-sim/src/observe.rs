@@ -55,25 +55,16 @@ pub fn sample(v: &StepView<'_>) -> Record {
     }
 }
 
-/// Whether step `t_s` is a record step: every `steps_per_record` plant
-/// steps, and the last.
-fn due(config: &SimConfig, v: &StepView<'_>) -> bool {
-    let t = config.time();
-    let k = (v.t_s / t.spec.plant_step_s).round() as u64;
-    v.last || k % t.steps_per_record == 0
-}
-
 /// Keeps one UAV's samples at the record interval (and the last state).
 /// With a capacity, it keeps at most that many: when full it drops every
 /// other sample and doubles its interval, so memory stays bounded whatever
 /// the duration (deterministic; the last sample is always kept).
 #[derive(Clone, Debug)]
 pub struct Recorder {
-    config: SimConfig,
     uav: usize,
     capacity: Option<usize>,
     stride: u64,
-    seen: u64,
+    skip: u64,
     /// The samples.
     pub records: Vec<Record>,
 }
@@ -82,21 +73,21 @@ impl Recorder {
     /// Every sample of UAV `uav`.
     #[must_use]
     pub fn new(config: &SimConfig, uav: usize) -> Self {
+        let expected = config.time().max_steps / config.time().steps_per_record + 2;
         Self {
-            config: config.clone(),
             uav,
             capacity: None,
             stride: 1,
-            seen: 0,
-            records: Vec::new(),
+            skip: 0,
+            records: Vec::with_capacity(expected.min(1 << 16) as usize),
         }
     }
 
-    /// At most `capacity` (≥ 4) samples, thinned evenly.
+    /// At most `capacity` (≥ 4, rounded down to even) samples, thinned evenly.
     #[must_use]
     pub fn bounded(config: &SimConfig, uav: usize, capacity: usize) -> Self {
         Self {
-            capacity: Some(capacity.max(4)),
+            capacity: Some(capacity.max(4) / 2 * 2),
             ..Self::new(config, uav)
         }
     }
@@ -104,14 +95,14 @@ impl Recorder {
 
 impl Observer for Recorder {
     fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
-        if v.uav != self.uav || !due(&self.config, v) {
+        if v.uav != self.uav || !v.record_due {
             return Ok(());
         }
-        let n = self.seen;
-        self.seen += 1;
-        if n % self.stride != 0 && !v.last {
+        if self.skip > 0 && !v.last {
+            self.skip -= 1;
             return Ok(());
         }
+        self.skip = self.stride - 1;
         self.records.push(sample(v));
         if let Some(cap) = self.capacity
             && self.records.len() >= cap
@@ -129,7 +120,6 @@ impl Observer for Recorder {
 
 /// Streams one UAV's samples to `trajectory.csv` form as the run goes.
 pub struct CsvTrajectory<W: Write> {
-    config: SimConfig,
     uav: usize,
     out: CsvRecords<W>,
 }
@@ -138,7 +128,6 @@ impl<W: Write> CsvTrajectory<W> {
     /// Writes the header to `out`.
     pub fn new(config: &SimConfig, uav: usize, out: W) -> Result<Self, SimError> {
         Ok(Self {
-            config: config.clone(),
             uav,
             out: CsvRecords::new(out, config.obstacles().len()).map_err(io("trajectory.csv"))?,
         })
@@ -159,7 +148,7 @@ fn io(path: &'static str) -> impl Fn(std::io::Error) -> SimError {
 
 impl<W: Write> Observer for CsvTrajectory<W> {
     fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
-        if v.uav != self.uav || !due(&self.config, v) {
+        if v.uav != self.uav || !v.record_due {
             return Ok(());
         }
         self.out.write(&sample(v)).map_err(io("trajectory.csv"))
@@ -343,4 +332,39 @@ pub fn run_with(
         records: rec.records,
         guidance: log.commands,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bounded recorder keeps evenly spaced samples: the oracle is the
+    /// record interval times a power of two, and the last sample.
+    #[test]
+    fn a_bounded_recorder_thins_evenly_and_keeps_the_last_sample() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/examples/no-obstacle.toml"
+        );
+        let config = SimConfig::from_path(std::path::Path::new(path)).unwrap();
+        let mut full = Recorder::new(&config, 0);
+        let mut few = Recorder::bounded(&config, 0, 64);
+        Simulation::new(&config)
+            .unwrap()
+            .run_until(f64::INFINITY, &mut [&mut full, &mut few])
+            .unwrap();
+        assert!(few.records.len() <= 64 && few.records.len() >= 16);
+        let dt = few.records[1].t_s - few.records[0].t_s;
+        let base = config.time().spec.record_interval_s;
+        let ratio = dt / base;
+        assert!(
+            (ratio.log2() - ratio.log2().round()).abs() < 1e-9,
+            "{ratio}"
+        );
+        let n = few.records.len();
+        for w in few.records[..n - 1].windows(2) {
+            assert!((w[1].t_s - w[0].t_s - dt).abs() < 1e-9);
+        }
+        assert_eq!(few.records.last(), full.records.last());
+    }
 }

@@ -37,6 +37,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
         .tempfile_in(dir)
         .map_err(&io)?;
     tmp.write_all(bytes).map_err(&io)?;
+    // tempfile creates 0600; an output is as readable as any other file.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(&io)?;
+    }
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
 }

@@ -15,8 +15,12 @@ use quatvo_guidance::{Guidance, GuidanceCommand, KinematicState, ObstacleState, 
 /// step, the inputs that would be applied).
 #[derive(Clone, Copy, Debug)]
 pub struct StepView<'a> {
-    /// Time, s.
+    /// Time, s (`step · plant_step`).
     pub t_s: f64,
+    /// The plant step index k.
+    pub step: u64,
+    /// Whether a sample is due: every record interval, and the last step.
+    pub record_due: bool,
     /// Which UAV.
     pub uav: usize,
     /// Its state at `t_s`.
@@ -150,6 +154,8 @@ pub struct Simulation {
     uavs: Vec<UavLoop>,
     obstacle_buf: Vec<ObstacleState>,
     k: u64,
+    /// The next steps at which guidance, control and a record are due.
+    next: [u64; 3],
     finished: bool,
 }
 
@@ -166,6 +172,7 @@ impl Simulation {
             config: config.clone(),
             uavs,
             k: 0,
+            next: [0; 3],
             finished: false,
         })
     }
@@ -212,10 +219,22 @@ impl Simulation {
         let time = *self.config.time();
         let dt = time.spec.plant_step_s;
         let t = self.k as f64 * dt;
-        if self.k % time.steps_per_guidance() == 0 {
+        let periods = [
+            time.steps_per_guidance(),
+            time.steps_per_control,
+            time.steps_per_record,
+        ];
+        let mut due = [false; 3];
+        for ((d, next), period) in due.iter_mut().zip(&mut self.next).zip(periods) {
+            if self.k == *next {
+                *d = true;
+                *next += period;
+            }
+        }
+        if due[0] {
             self.guide(t, observers);
         }
-        if self.k % time.steps_per_control == 0 {
+        if due[1] {
             let ctrl_dt = dt * time.steps_per_control as f64;
             for u in &mut self.uavs {
                 u.control(t, ctrl_dt)?;
@@ -228,6 +247,7 @@ impl Simulation {
             all_arrived &= u.arrived;
         }
         let last = all_arrived || self.k >= time.max_steps;
+        let record_due = last || due[2];
         for (i, u) in self.uavs.iter_mut().enumerate() {
             let state = u.plant.state;
             let report = if last {
@@ -243,6 +263,8 @@ impl Simulation {
             u.applied = report.applied;
             let view = StepView {
                 t_s: t,
+                step: self.k,
+                record_due,
                 uav: i,
                 state: &state,
                 applied: &report,
