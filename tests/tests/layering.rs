@@ -16,7 +16,7 @@ fn layer(name: &str) -> Option<u32> {
         "quatvo-control" | "quatvo-guidance" => 4,
         "quatvo-sim" => 5,
         "quatvo-cli" | "xtask" => 6,
-        "quatvo-tests" => 7,
+        "quatvo-tests" | "quatvo-benches" => 7,
         _ => return None,
     })
 }
@@ -105,8 +105,8 @@ fn crates_depend_only_on_lower_layers() {
 
 #[test]
 fn one_glam_in_the_normal_dependency_tree() {
-    // glam 0.33, the version parry3d-f64 0.31 uses; dev-only crates (such as
-    // dodgy_3d in the geometry bench) may bring others.
+    // glam 0.33, the version parry3d-f64 0.31 uses; bench-only crates (dodgy_3d in
+    // quatvo-benches) may bring others.
     let stdout = cargo(&[
         "tree",
         "-e",

@@ -24,7 +24,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 fn every_rust_file_opens_with_a_module_doc() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let mut files = Vec::new();
-    for sub in ["crates", "xtask", "tests"] {
+    for sub in ["crates", "xtask", "tests", "benches"] {
         rust_files(&root.join(sub), &mut files);
     }
     assert!(files.len() > 10);

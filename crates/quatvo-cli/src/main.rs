@@ -7,7 +7,7 @@
 //!
 //! Exit codes: 0 success, 1 bad input, 2 simulation failure, 64 usage error.
 
-use clap::{Parser, Subcommand};
+use clap::{Arg, ArgAction, Command};
 use quatvo_sim::{SimConfig, SimError, Summary, output};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -26,33 +26,45 @@ Exit codes:
   2   the simulation failed (the message names the time and the variable)
   64  usage error";
 
-/// quatvo: 3D velocity-obstacle guidance for fixed-wing UAVs.
-#[derive(Parser)]
-#[command(name = "quatvo", version, about)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Fly a scenario; write its output folder.
-    #[command(after_help = RUN_HELP)]
-    Run {
-        /// The scenario file (TOML).
-        scenario: PathBuf,
-        /// Output folder (default: out/<scenario name>/).
-        #[arg(long, value_parser = clap::builder::NonEmptyStringValueParser::new())]
-        out: Option<String>,
-        /// Skip the SVG plots.
-        #[arg(long)]
-        no_plots: bool,
-    },
-    /// Check a scenario file and print what is wrong with it.
-    Validate {
-        /// The scenario file (TOML).
-        scenario: PathBuf,
-    },
+/// The command line (clap's builder API: no derive macro, so the build
+/// needs no second major version of syn).
+fn cli() -> Command {
+    let scenario = || {
+        Arg::new("scenario")
+            .help("The scenario file (TOML)")
+            .value_name("SCENARIO")
+            .required(true)
+            .value_parser(clap::value_parser!(PathBuf))
+    };
+    Command::new("quatvo")
+        .version(env!("CARGO_PKG_VERSION"))
+        .about("quatvo: 3D velocity-obstacle guidance for fixed-wing UAVs")
+        .subcommand_required(true)
+        .arg_required_else_help(true)
+        .subcommand(
+            Command::new("run")
+                .about("Fly a scenario; write its output folder")
+                .after_help(RUN_HELP)
+                .arg(scenario())
+                .arg(
+                    Arg::new("out")
+                        .long("out")
+                        .help("Output folder (default: out/<scenario name>/)")
+                        .value_name("DIR")
+                        .value_parser(clap::builder::NonEmptyStringValueParser::new()),
+                )
+                .arg(
+                    Arg::new("no-plots")
+                        .long("no-plots")
+                        .help("Skip the SVG plots")
+                        .action(ArgAction::SetTrue),
+                ),
+        )
+        .subcommand(
+            Command::new("validate")
+                .about("Check a scenario file and print what is wrong with it")
+                .arg(scenario()),
+        )
 }
 
 /// EX_USAGE of sysexits.h.
@@ -124,8 +136,8 @@ fn run(scenario: &std::path::Path, out: Option<String>, no_plots: bool) -> ExitC
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let matches = match cli().try_get_matches() {
+        Ok(m) => m,
         Err(e) => {
             let _ = e.print();
             return if e.use_stderr() {
@@ -135,23 +147,32 @@ fn main() -> ExitCode {
             };
         }
     };
-    match cli.command {
-        Command::Validate { scenario } => match SimConfig::from_path(&scenario) {
-            Ok(s) => {
-                println!(
-                    "{}: ok ({}, {} obstacle(s))",
-                    scenario.display(),
-                    s.name(),
-                    s.obstacles().len()
-                );
-                ExitCode::SUCCESS
+    let path = |m: &clap::ArgMatches| {
+        m.get_one::<PathBuf>("scenario")
+            .cloned()
+            .unwrap_or_default()
+    };
+    match matches.subcommand() {
+        Some(("validate", m)) => {
+            let scenario = path(m);
+            match SimConfig::from_path(&scenario) {
+                Ok(s) => {
+                    println!(
+                        "{}: ok ({}, {} obstacle(s))",
+                        scenario.display(),
+                        s.name(),
+                        s.obstacles().len()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => exit_for(&e),
             }
-            Err(e) => exit_for(&e),
-        },
-        Command::Run {
-            scenario,
-            out,
-            no_plots,
-        } => run(&scenario, out, no_plots),
+        }
+        Some(("run", m)) => run(
+            &path(m),
+            m.get_one::<String>("out").cloned(),
+            m.get_flag("no-plots"),
+        ),
+        _ => ExitCode::from(EXIT_USAGE),
     }
 }

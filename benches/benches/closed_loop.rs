@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn closed_loop(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/sim1.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper/sim1.toml");
     let s = SimConfig::from_path(&path).unwrap();
     let steps = (run(&s).unwrap().summary.sim_time_s / s.time().spec.plant_step_s).round() as usize;
     eprintln!("closed_loop: {steps} plant steps per run");
