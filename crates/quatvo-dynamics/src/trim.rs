@@ -49,12 +49,10 @@ pub fn trim(
     airspeed_m_s: f64,
     gamma_rad: f64,
 ) -> Result<Trim, DynamicsError> {
-    if !(airspeed_m_s > 0.0 && airspeed_m_s.is_finite()) {
-        return Err(DynamicsError::InvalidArgument {
-            name: "airspeed_m_s",
-            problem: format!("must be positive and finite, got {airspeed_m_s}"),
-        });
-    }
+    quatvo_math::require::positive(airspeed_m_s).map_err(|v| DynamicsError::InvalidArgument {
+        name: "airspeed_m_s",
+        problem: v.to_string(),
+    })?;
     if !(gamma_rad.abs() < std::f64::consts::FRAC_PI_2) {
         return Err(DynamicsError::InvalidArgument {
             name: "gamma_rad",

@@ -35,12 +35,7 @@ pub fn safe_distance_bound(
         ("alpha_max_rad", alpha_max_rad),
     ];
     for (name, x) in positive {
-        if !(x > 0.0 && x.is_finite()) {
-            return Err(GeometryError::InvalidArgument {
-                name,
-                problem: "must be positive and finite",
-            });
-        }
+        crate::error::check_positive(name, x)?;
     }
     if !(v_obs_m_s >= 0.0 && v_obs_m_s.is_finite()) {
         return Err(GeometryError::InvalidArgument {

@@ -64,12 +64,8 @@ impl VoCone {
         check_vec("p_uav_n", p_uav_n)?;
         check_vec("p_obs_n", p_obs_n)?;
         check_vec("v_obs_n", v_obs_n)?;
-        if !(protected_radius_m > 0.0 && protected_radius_m <= crate::error::MAX_COORDINATE) {
-            return Err(GeometryError::InvalidArgument {
-                name: "protected_radius_m",
-                problem: "must be positive and finite",
-            });
-        }
+        crate::error::check_positive("protected_radius_m", protected_radius_m)?;
+        check_vec("protected_radius_m", DVec3::splat(protected_radius_m))?;
         let rel = p_obs_n - p_uav_n;
         let d = rel.length();
         if !(d > protected_radius_m) {

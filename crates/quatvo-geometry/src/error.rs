@@ -50,3 +50,11 @@ pub(crate) fn check_vec(name: &'static str, v: glam::DVec3) -> Result<(), Geomet
     }
     Ok(())
 }
+
+/// `x` if it is positive and finite, else the typed error naming `name`.
+pub(crate) fn check_positive(name: &'static str, x: f64) -> Result<f64, GeometryError> {
+    quatvo_math::require::positive(x).map_err(|_| GeometryError::InvalidArgument {
+        name,
+        problem: "must be positive and finite",
+    })
+}
