@@ -3,11 +3,14 @@
 //! Fig. 5 choice in each, then plane selection) for an encounter like the
 //! paper's, beside dodgy_3d's ORCA avoiding velocity for the same encounter
 //! with 1 and with 10 neighbours (f32, its own glam, converted at the edge).
-//! Goal (issue 3): quatvo ≤ 1 µs per call.
+//! Goal (issue 3): quatvo ≤ 1 µs per call. Beside them (issue 9), `avoid`
+//! against 1, 10 and 50 intruders and ORCA with as many neighbours.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
-use quatvo_geometry::{PAPER_PLANES_RAD, SFrame, VoCone, select_avoidance};
+use quatvo_geometry::{
+    AvoidConfig, Intruder, Ownship, PAPER_PLANES_RAD, SFrame, VoCone, avoid, select_avoidance,
+};
 use std::borrow::Cow;
 use std::hint::black_box;
 
@@ -83,6 +86,27 @@ fn dodgy_agents(e: &Encounter, n: usize) -> (dodgy_3d::Agent, Vec<dodgy_3d::Agen
     (me, others)
 }
 
+/// The same scene as [`dodgy_agents`], as `avoid`'s intruders.
+fn intruders(e: &Encounter, n: usize) -> Vec<Intruder> {
+    let (_, others) = dodgy_agents(e, n);
+    others
+        .iter()
+        .map(|a| Intruder {
+            p_n: DVec3::new(
+                a.position.x.into(),
+                a.position.y.into(),
+                a.position.z.into(),
+            ),
+            v_n: DVec3::new(
+                a.velocity.x.into(),
+                a.velocity.y.into(),
+                a.velocity.z.into(),
+            ),
+            protected_radius_m: e.r_ps,
+        })
+        .collect()
+}
+
 fn avoidance(c: &mut Criterion) {
     let e = encounter();
     assert!(
@@ -114,8 +138,15 @@ fn avoidance(c: &mut Criterion) {
     group.bench_function("quatvo_1_obstacle_4_planes", |b| {
         b.iter(|| quatvo_call(black_box(&e)))
     });
+    let own = Ownship::new(e.p_uav, e.v_uav).unwrap();
+    for n in [1usize, 10, 50] {
+        let list = intruders(&e, n);
+        group.bench_function(format!("quatvo_avoid_{n}_intruders"), |b| {
+            b.iter(|| avoid(black_box(&own), black_box(&list), &AvoidConfig::default()).unwrap())
+        });
+    }
     let opts = dodgy_3d::AvoidanceOptions { time_horizon: 10.0 };
-    for n in [1usize, 10] {
+    for n in [1usize, 10, 50] {
         let (me, others) = dodgy_agents(&e, n);
         let neighbours: Vec<Cow<'_, dodgy_3d::Agent>> = others.iter().map(Cow::Borrowed).collect();
         let pref = f32v(e.v_uav);

@@ -7,7 +7,9 @@
 //! - every number returned is finite, and `|α| ≤ α_max`;
 //! - a `One/TwoIntersections` answer lies outside the VO (parry3d's ray
 //!   cast against a ball 1e-9 smaller than r_ps: tangency counts as outside);
-//! - a `Clear` answer means v_UAV is outside the VO by the same oracle.
+//! - a `Clear` answer means v_UAV is outside the VO by the same oracle;
+//! - the several-intruder entry point `avoid`, on the same encounter:
+//!   finite, and a `Free` answer outside the VO by the same oracle.
 //!
 //! Scenario cases replace one number of a shipped scenario with an absurd
 //! value (or drop a line); loading must return `Ok` or an error, never
@@ -96,7 +98,46 @@ fn geometry_case(rng: &mut StdRng) -> (bool, bool) {
         }
         AvoidanceCase::NoIntersection => false,
     } || s.alpha_rad.abs() > alpha_max + 1e-12;
-    (!finite, violation)
+    let (nf, v2) = avoid_case(p_uav, v_uav, frame, &[(p_obs, v_obs, r)], alpha_max);
+    (!finite || nf, violation || v2)
+}
+
+/// The same encounter through the several-intruder entry point: a free
+/// answer must lie outside the VO (parry3d), and nothing may be NaN.
+fn avoid_case(
+    p_uav: DVec3,
+    v_uav: DVec3,
+    frame: SFrame,
+    intruders: &[(DVec3, DVec3, f64)],
+    alpha_max: f64,
+) -> (bool, bool) {
+    use quatvo_geometry::{AvoidConfig, AvoidOutcome, Intruder, Ownship, avoid};
+    let own = Ownship {
+        p_n: p_uav,
+        v_n: v_uav,
+        frame,
+    };
+    let list: Vec<Intruder> = intruders
+        .iter()
+        .map(|&(p_n, v_n, r)| Intruder {
+            p_n,
+            v_n,
+            protected_radius_m: r,
+        })
+        .collect();
+    let cfg = AvoidConfig {
+        planes_rad: &PAPER_PLANES_RAD,
+        alpha_max_rad: alpha_max,
+    };
+    let Ok(a) = avoid(&own, &list, &cfg) else {
+        return (false, false);
+    };
+    let nf = !(a.velocity_n.is_finite() && a.alpha_rad.is_finite());
+    let bad = matches!(a.outcome, AvoidOutcome::Free { .. })
+        && intruders
+            .iter()
+            .any(|&(p, v, r)| enters(p_uav, p, v, r, a.velocity_n));
+    (nf, bad)
 }
 
 const ABSURD: [&str; 12] = [

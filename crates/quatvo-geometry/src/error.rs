@@ -20,6 +20,14 @@ pub enum GeometryError {
     /// and no avoidance planes.
     #[error("the UAV velocity is zero: no s-frame and no avoidance planes")]
     ZeroSpeed,
+    /// More intruders than one decision takes (`MAX_INTRUDERS`).
+    #[error("{given} intruders given; one decision takes at most {max}")]
+    TooManyIntruders {
+        /// How many were given.
+        given: usize,
+        /// The limit.
+        max: usize,
+    },
     /// An argument is NaN, infinite or out of range.
     #[error("invalid argument `{name}`: {problem}")]
     InvalidArgument {

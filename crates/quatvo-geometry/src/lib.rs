@@ -4,8 +4,9 @@
 //! by parry3d-f64 ray cast; finite-horizon variant for Definition 1), the
 //! s-frame and avoidance planes (eq. 16), conic sections and their shape
 //! (eqs. 12, 17–19), avoidance velocities in a plane (eqs. 22–23, Fig. 5),
-//! plane selection (Algorithm 1, lines 7–15) and the safe-distance bound
-//! (eq. 24).
+//! plane selection (Algorithm 1, lines 7–15), one decision against several
+//! intruders over the union of their VOs ([`avoid`]) and the safe-distance
+//! bound (eq. 24).
 //!
 //! **Knows nothing about:** aircraft, attitude dynamics, time stepping,
 //! files.
@@ -20,8 +21,30 @@
 //!   [`GeometryError`]; no result is ever NaN.
 //! - The plane convention is eq. 16's (see [`plane`]); eq. 19 uses the
 //!   absolute cosine, so the normal's sign never matters.
+//!
+//! The main entry point is [`avoid`]: one decision against every intruder.
+//!
+//! ```
+//! use glam::DVec3;
+//! use quatvo_geometry::{AvoidConfig, Intruder, Ownship, avoid};
+//!
+//! // North at 40 m/s; an intruder 1 km ahead, coming head-on at 40 m/s.
+//! let own = Ownship::new(DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0))?;
+//! let head_on = Intruder {
+//!     p_n: DVec3::new(1000.0, 0.0, 0.0),
+//!     v_n: DVec3::new(-40.0, 0.0, 0.0),
+//!     protected_radius_m: 100.0,
+//! };
+//! let a = avoid(&own, &[head_on], &AvoidConfig::default())?;
+//! // The relative velocity v(α) − v_OBS turns by α/2, so it leaves the VO
+//! // (half-angle η = asin(100/1000)) at α = 2η ≈ 11.48°, at the same speed.
+//! assert!((a.alpha_rad.abs() - 2.0 * 0.1f64.asin()).abs() < 1e-9);
+//! assert!((a.velocity_n.length() - 40.0).abs() < 1e-9);
+//! # Ok::<(), quatvo_geometry::GeometryError>(())
+//! ```
 
 pub mod arcs;
+mod avoid;
 mod bound;
 mod cone;
 mod error;
@@ -32,6 +55,10 @@ mod select;
 mod velocity;
 
 pub use arcs::{ARC_CAPACITY, ArcSet};
+pub use avoid::{
+    AvoidConfig, AvoidOutcome, Avoidance, Intruder, LEAST_BAD_STEP_RAD, MAX_INTRUDERS, Ownship,
+    avoid,
+};
 pub use bound::{SafeDistanceBound, safe_distance_bound};
 pub use cone::VoCone;
 pub use error::{GeometryError, MAX_COORDINATE};

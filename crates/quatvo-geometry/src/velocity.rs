@@ -148,7 +148,7 @@ fn polish_t(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64) -> f64 {
 }
 
 /// Guarantees that a polished root `t` is outside the VO on the exact
-/// boundary function: if it still lies inside (the quartic loses the digits
+/// boundary function (up to rounding): if it still lies inside (the quartic loses the digits
 /// that matter when the relative speed is tiny against the UAV's speed),
 /// step away from α = 0 (`dir` = ±1) in doubling steps until outside, then
 /// bisect back to the boundary, keeping the outside end. `None` when the
@@ -161,7 +161,10 @@ fn leave_cone(
     dir: f64,
     t_max: f64,
 ) -> Option<f64> {
-    let inside = |t: f64| cone.margin(direction_t(plane, t).0 * speed) > 0.0;
+    // Inside by more than rounding (1e-12 of the velocities' scale, m/s):
+    // a root on the boundary to the last digits needs no step.
+    let tol = 1e-12 * (speed + cone.apex_m_s.length());
+    let inside = |t: f64| cone.margin(direction_t(plane, t).0 * speed) > tol;
     if !inside(t) {
         return Some(t);
     }
@@ -177,7 +180,13 @@ fn leave_cone(
         a = c;
         h *= 2.0;
     };
+    // Bisect back only as far as the first step: a root a hair inside
+    // (the common case, by rounding) costs one extra evaluation.
+    let tol = 1e-12 * (1.0 + t.abs());
     for _ in 0..64 {
+        if (b - a).abs() <= tol {
+            break;
+        }
         let m = 0.5 * (a + b);
         if m == a || m == b {
             break;

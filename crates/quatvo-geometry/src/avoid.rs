@@ -1,0 +1,357 @@
+//! One avoidance decision against every intruder ([`avoid`]): per plane,
+//! the blocked α set is the union of every intruder's blocked arcs; the
+//! choice is the smallest |α| that is free in any plane (the paper's rule,
+//! over the union). When no plane has a free α within ±α_max, the least-bad
+//! choice is the candidate with the largest time to the first conflict.
+//!
+//! Conventions: n-frame (NED), m and m/s, angles in rad. No allocation:
+//! up to [`MAX_INTRUDERS`] intruders, beyond that a typed error. The result
+//! does not depend on the order of the intruders.
+
+use crate::cone::VoCone;
+use crate::error::{GeometryError, check_vec};
+use crate::plane::{AvoidancePlane, SFrame};
+use crate::select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD};
+use crate::velocity::{blocked_arcs, check_alpha_max};
+use glam::DVec3;
+
+/// The most intruders one decision takes.
+pub const MAX_INTRUDERS: usize = 64;
+
+/// Step of the least-bad sweep over α, rad (0.01°).
+pub const LEAST_BAD_STEP_RAD: f64 = 0.01 * core::f64::consts::PI / 180.0;
+
+/// The UAV that avoids: position and velocity (n-frame) and its s-frame,
+/// whose x axis lies along the velocity and whose roll fixes the planes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ownship {
+    /// Position p_UAV^n, m.
+    pub p_n: DVec3,
+    /// Velocity v_UAV^n, m/s.
+    pub v_n: DVec3,
+    /// The s-frame (its x axis along `v_n`).
+    pub frame: SFrame,
+}
+
+impl Ownship {
+    /// An ownship with a wings-level s-frame ([`SFrame::from_velocity`]).
+    pub fn new(p_n: DVec3, v_n: DVec3) -> Result<Self, GeometryError> {
+        check_vec("p_n", p_n)?;
+        Ok(Self {
+            p_n,
+            v_n,
+            frame: SFrame::from_velocity(v_n)?,
+        })
+    }
+}
+
+/// An intruder: position and velocity (n-frame) and its protected radius
+/// (`r_UAV + r_OBS` of eq. 10), m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Intruder {
+    /// Position p_OBS^n, m.
+    pub p_n: DVec3,
+    /// Velocity v_OBS^n, m/s.
+    pub v_n: DVec3,
+    /// Protected radius r_ps, m.
+    pub protected_radius_m: f64,
+}
+
+/// The decision's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AvoidConfig<'a> {
+    /// The plane set 𝒜𝒢, rad (the refined set is tried when none is free).
+    pub planes_rad: &'a [f64],
+    /// The turn limit α_max, rad, in (0, π).
+    pub alpha_max_rad: f64,
+}
+
+impl Default for AvoidConfig<'static> {
+    /// The paper's planes and α_max = 90° (Table 1).
+    fn default() -> Self {
+        Self {
+            planes_rad: &PAPER_PLANES_RAD,
+            alpha_max_rad: core::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
+/// How the velocity was chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AvoidOutcome {
+    /// v_UAV is outside every VO: keep it (α = 0).
+    Clear,
+    /// A free α: the smallest |α| outside every VO, from the configured
+    /// planes or, when none had one, the refined planes.
+    Free {
+        /// Which set the plane came from.
+        source: PlaneSource,
+    },
+    /// No plane has a free α within ±α_max: the candidate with the largest
+    /// time to the first conflict (swept at [`LEAST_BAD_STEP_RAD`] over the
+    /// configured planes).
+    LeastBad {
+        /// Time to the first conflict at the chosen velocity, s.
+        time_to_conflict_s: f64,
+    },
+}
+
+/// The decision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Avoidance {
+    /// The avoidance velocity v_avo, n-frame, m/s (the UAV's speed).
+    pub velocity_n: DVec3,
+    /// The plane δ, rad.
+    pub delta_rad: f64,
+    /// The rotation α of eq. 22, rad.
+    pub alpha_rad: f64,
+    /// How it was chosen.
+    pub outcome: AvoidOutcome,
+}
+
+/// The cones of the intruders, in a canonical order.
+struct Cones {
+    cones: [Option<VoCone>; MAX_INTRUDERS],
+    n: usize,
+}
+
+impl Cones {
+    fn new(own: &Ownship, intruders: &[Intruder]) -> Result<Self, GeometryError> {
+        if intruders.len() > MAX_INTRUDERS {
+            return Err(GeometryError::TooManyIntruders {
+                given: intruders.len(),
+                max: MAX_INTRUDERS,
+            });
+        }
+        let mut cones = [None; MAX_INTRUDERS];
+        for (c, i) in cones.iter_mut().zip(intruders) {
+            *c = Some(VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?);
+        }
+        Ok(Self {
+            cones,
+            n: intruders.len(),
+        })
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &VoCone> {
+        self.cones[..self.n].iter().flatten()
+    }
+
+    fn blocks(&self, v: DVec3) -> bool {
+        self.iter().any(|c| c.contains(v))
+    }
+
+    /// Time to the first conflict at velocity `v`, s (∞ if none).
+    fn time_to_conflict(&self, v: DVec3) -> f64 {
+        self.iter()
+            .map(|c| hit_time(c, v))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// First time the UAV at `v` touches `c`'s sphere: the smaller root of
+/// ‖r + w t‖² = r_ps² with r the UAV-from-obstacle position, w = v − v_OBS.
+fn hit_time(c: &VoCone, v: DVec3) -> f64 {
+    let r = -c.relative_position_m;
+    let w = v - c.apex_m_s;
+    let (a, b) = (w.length_squared(), r.dot(w));
+    let cc = r.length_squared() - c.protected_radius_m * c.protected_radius_m;
+    let disc = b * b - a * cc;
+    if !(a > 0.0) || b >= 0.0 || disc < 0.0 {
+        return f64::INFINITY;
+    }
+    ((-b - disc.sqrt()) / a).max(0.0)
+}
+
+/// The free α nearest 0 in one plane, or `None`.
+fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f64) -> Option<f64> {
+    const MAX_ARCS: usize = 3 * MAX_INTRUDERS;
+    let mut arcs = [(0.0, 0.0); MAX_ARCS];
+    let mut n = 0;
+    for c in cones.iter() {
+        for &a in blocked_arcs(c, plane, speed, alpha_max).as_slice() {
+            if n < MAX_ARCS {
+                arcs[n] = a;
+                n += 1;
+            }
+        }
+    }
+    let arcs = &mut arcs[..n];
+    arcs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
+    // Merge the sorted arcs; keep the merged interval that contains α = 0.
+    let mut component = None;
+    let mut current: Option<(f64, f64)> = None;
+    for &(a, b) in arcs.iter() {
+        current = match current {
+            Some((l, h)) if a <= h => Some((l, h.max(b))),
+            done => {
+                component = component.or(done.filter(|&(l, h)| l <= 0.0 && 0.0 <= h));
+                Some((a, b))
+            }
+        };
+    }
+    component = component.or(current.filter(|&(l, h)| l <= 0.0 && 0.0 <= h));
+    // None: the arcs missed v_UAV by a rounding; leave from α = 0 itself.
+    let (lo, hi) = component.unwrap_or((0.0, 0.0));
+    let below = (lo > -alpha_max).then_some(lo);
+    let above = (hi < alpha_max).then_some(hi);
+    let outside = |a: f64, dir: f64| leave_all(cones, plane, speed, a, dir, alpha_max);
+    match (
+        below.and_then(|a| outside(a, -1.0)),
+        above.and_then(|a| outside(a, 1.0)),
+    ) {
+        (Some(l), Some(h)) => Some(if -l < h { l } else { h }),
+        (l, h) => l.or(h),
+    }
+}
+
+/// `alpha` if its velocity is outside every cone; else stepped in direction
+/// `dir` (±1, away from α = 0) in doubling steps until outside, then bisected back, keeping the outside
+/// end (the arcs' ends are polished roots, which can sit a hair inside).
+fn leave_all(
+    cones: &Cones,
+    plane: &AvoidancePlane,
+    speed: f64,
+    alpha: f64,
+    dir: f64,
+    alpha_max: f64,
+) -> Option<f64> {
+    let inside = |a: f64| cones.blocks(plane.velocity(a, speed));
+    if !inside(alpha) {
+        return Some(alpha);
+    }
+    let (mut a, mut h) = (alpha, 1e-12 * (1.0 + alpha.abs()));
+    let mut b = loop {
+        let c = alpha + dir * h;
+        if c.abs() > alpha_max {
+            return None;
+        }
+        if !inside(c) {
+            break c;
+        }
+        a = c;
+        h *= 2.0;
+    };
+    // Bisect back only as far as the first step: an end a hair inside
+    // (the common case, by rounding) costs one extra evaluation.
+    let tol = 1e-12 * (1.0 + alpha.abs());
+    for _ in 0..64 {
+        if (b - a).abs() <= tol {
+            break;
+        }
+        let m = 0.5 * (a + b);
+        if m == a || m == b {
+            break;
+        }
+        if inside(m) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(b)
+}
+
+/// The smallest free |α| over `planes`: `(δ, α)`, ties to the earlier plane.
+fn best_free(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> Option<(f64, f64)> {
+    let speed = own.v_n.length();
+    let mut best: Option<(f64, f64)> = None;
+    for &d in planes {
+        let plane = AvoidancePlane::new(&own.frame, d);
+        if let Some(a) = free_in_plane(cones, &plane, speed, alpha_max)
+            && best.is_none_or(|(_, b)| a.abs() < b.abs())
+        {
+            best = Some((d, a));
+        }
+    }
+    best
+}
+
+/// The candidate with the largest time to the first conflict, swept at
+/// [`LEAST_BAD_STEP_RAD`] over `planes` (ties to smaller |α|, then the
+/// earlier plane): `(δ, α, time)`.
+fn least_bad(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> (f64, f64, f64) {
+    let speed = own.v_n.length();
+    let steps = (alpha_max / LEAST_BAD_STEP_RAD).floor() as i64;
+    let mut best = (0.0, 0.0, cones.time_to_conflict(own.v_n));
+    for &d in planes {
+        let plane = AvoidancePlane::new(&own.frame, d);
+        for k in 0..=steps + 1 {
+            let mag = (k as f64 * LEAST_BAD_STEP_RAD).min(alpha_max);
+            for a in [mag, -mag] {
+                let t = cones.time_to_conflict(plane.velocity(a, speed));
+                if t > best.2 {
+                    best = (d, a, t);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// One avoidance decision for `own` against every intruder (eqs. 22–23 over
+/// the union of the VOs, Algorithm 1's plane rule).
+///
+/// Errors: non-finite or out-of-domain input, α_max outside (0, π), zero
+/// speed, more than [`MAX_INTRUDERS`] intruders, and
+/// [`GeometryError::InConflict`] when the UAV is already inside an
+/// intruder's protected sphere.
+pub fn avoid(
+    own: &Ownship,
+    intruders: &[Intruder],
+    cfg: &AvoidConfig<'_>,
+) -> Result<Avoidance, GeometryError> {
+    check_vec("v_uav_n", own.v_n)?;
+    check_alpha_max(cfg.alpha_max_rad)?;
+    if own.v_n.length() == 0.0 {
+        return Err(GeometryError::ZeroSpeed);
+    }
+    if own.frame.x.dot(own.v_n.normalize()) < 1.0 - 1e-9 {
+        return Err(GeometryError::InvalidArgument {
+            name: "own.frame",
+            problem: "its x axis must point along the velocity",
+        });
+    }
+    let cones = Cones::new(own, intruders)?;
+    if !cones.blocks(own.v_n) {
+        return Ok(Avoidance {
+            velocity_n: own.v_n,
+            delta_rad: cfg.planes_rad.first().copied().unwrap_or(0.0),
+            alpha_rad: 0.0,
+            outcome: AvoidOutcome::Clear,
+        });
+    }
+    let speed = own.v_n.length();
+    let found = [
+        (cfg.planes_rad, PlaneSource::Configured),
+        (&REFINED_PLANES_RAD[..], PlaneSource::Refined),
+    ]
+    .into_iter()
+    .find_map(|(planes, source)| {
+        best_free(&cones, own, planes, cfg.alpha_max_rad).map(|(d, a)| (d, a, source))
+    });
+    let (delta, alpha, outcome) = match found {
+        Some((d, a, source)) => (d, a, AvoidOutcome::Free { source }),
+        None => {
+            let planes = if cfg.planes_rad.is_empty() {
+                &PAPER_PLANES_RAD[..]
+            } else {
+                cfg.planes_rad
+            };
+            let (d, a, t) = least_bad(&cones, own, planes, cfg.alpha_max_rad);
+            (
+                d,
+                a,
+                AvoidOutcome::LeastBad {
+                    time_to_conflict_s: t,
+                },
+            )
+        }
+    };
+    Ok(Avoidance {
+        velocity_n: AvoidancePlane::new(&own.frame, delta).velocity(alpha, speed),
+        delta_rad: delta,
+        alpha_rad: alpha,
+        outcome,
+    })
+}
