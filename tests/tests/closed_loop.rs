@@ -133,6 +133,15 @@ fn avoidance_mode_ends_after_the_obstacle_is_passed_and_does_not_chatter() {
             "{name}: {:?}",
             m.avoidance_intervals_s
         );
+        // On once and off once: two switches, counted from the decisions.
+        let flips = r
+            .guidance
+            .windows(2)
+            .filter(|w| w[0].avoiding != w[1].avoiding)
+            .count()
+            + usize::from(r.guidance.first().is_some_and(|g| g.avoiding));
+        assert_eq!(m.mode_switches as usize, flips, "{name}");
+        assert!(m.mode_switches <= 2, "{name}: {} switches", m.mode_switches);
         let [start, end] = m.avoidance_intervals_s[0];
         assert!(end < m.sim_time_s, "{name}: avoidance never ended");
         // It ends once the UAV has passed the obstacle: the separation grows

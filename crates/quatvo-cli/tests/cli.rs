@@ -178,6 +178,7 @@ fn run_writes_csv_and_summary_without_nan() {
         "max_thrust_n",
         "max_abs_deflection_deg",
         "saturated_time_s",
+        "mode_switches",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }

@@ -51,6 +51,8 @@ pub struct Summary {
     pub surface_saturated_time_s: f64,
     /// Separation at each obstacle's closest approach, m.
     pub min_separation_per_obstacle_m: Vec<f64>,
+    /// How often the avoidance mode switched on or off.
+    pub mode_switches: u32,
 }
 
 /// Attitude error below which the loop counts as re-converged, rad (2°).
@@ -74,6 +76,8 @@ pub struct Metrics {
     max_thrust: f64,
     max_defl: f64,
     sat: [f64; 3],
+    switches: u32,
+    was_avoiding: bool,
     arrival: Option<f64>,
     t_end: f64,
 }
@@ -101,6 +105,8 @@ impl Metrics {
             max_thrust: 0.0,
             max_defl: 0.0,
             sat: [0.0; 3],
+            switches: 0,
+            was_avoiding: false,
             arrival: None,
             t_end: 0.0,
         }
@@ -141,6 +147,7 @@ impl Metrics {
             thrust_saturated_time_s: self.sat[1],
             surface_saturated_time_s: self.sat[2],
             min_separation_per_obstacle_m: self.min_sep.clone(),
+            mode_switches: self.switches,
         }
     }
 }
@@ -149,6 +156,10 @@ impl crate::Observer for Metrics {
     fn on_guidance(&mut self, uav: usize, g: &quatvo_guidance::GuidanceCommand) {
         if uav != self.uav {
             return;
+        }
+        if g.avoiding != self.was_avoiding {
+            self.switches += 1;
+            self.was_avoiding = g.avoiding;
         }
         match (self.open_interval, g.avoiding) {
             (None, true) => self.open_interval = Some(g.t_s),
