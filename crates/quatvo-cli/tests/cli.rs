@@ -500,3 +500,66 @@ fn two_runs_of_one_file_give_byte_identical_outputs() {
         );
     }
 }
+
+#[test]
+fn a_killed_run_leaves_the_old_output_folder_whole() {
+    let base = temp_dir("killed");
+    let dir = base.join("run");
+    let ex = example("head-on.toml");
+    let first = quatvo(&["run", ex.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert!(first.status.success());
+    let before: Vec<(String, Vec<u8>)> = {
+        let mut v: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read(e.path()).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    // A long flight (10^5 s, the goal 4,500 km away), killed after 300 ms.
+    let text = std::fs::read_to_string(example("no-obstacle.toml"))
+        .unwrap()
+        .replace("duration = 150.0", "duration = 100000.0")
+        .replacen("position = [1500.0", "position = [4500000.0", 1);
+    assert!(
+        text.contains("100000.0") && text.contains("4500000.0"),
+        "{text}"
+    );
+    let long = base.join("long.toml");
+    std::fs::write(&long, text).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quatvo"))
+        .args([
+            "run",
+            long.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    let _ = child.wait();
+    let mut after: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    after.sort();
+    assert!(
+        before == after,
+        "the old output set was changed by a killed run"
+    );
+}

@@ -52,7 +52,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
 /// An output folder being written: files go into a temporary folder beside
 /// the target, and [`OutputSet::commit`] puts it in the target's place. If
 /// it is dropped uncommitted, the temporary folder is removed and the
-/// target is untouched.
+/// target is untouched. A process killed outright (SIGKILL) cannot clean
+/// up: the target is still untouched, and a hidden `.quatvo-out-*` folder
+/// stays beside it.
 pub struct OutputSet {
     target: PathBuf,
     tmp: tempfile::TempDir,
