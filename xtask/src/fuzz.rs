@@ -13,7 +13,9 @@
 //!
 //! Scenario cases replace one number of a shipped scenario with an absurd
 //! value (or drop a line); loading must return `Ok` or an error, never
-//! panic, and what loads must have finite, bounded derived values.
+//! panic, and what loads must have finite, bounded derived values. One
+//! accepted file in 50 is also flown for 2,000 plant steps: no panic, and
+//! finite metrics (a run may still fail with its typed error).
 
 use glam::DVec3;
 use parry3d_f64::math::Pose;
@@ -185,10 +187,42 @@ fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
                 && c.obstacles()
                     .iter()
                     .all(|o| o.p0_n.is_finite() && o.v_n.is_finite());
-            (false, !bounded)
+            // One accepted file in 50 is flown for up to 2,000 plant steps:
+            // what validate accepts, run must fly (or fail with a typed
+            // error), with finite metrics.
+            let (nf, failed) = if rng.random_bool(0.02) {
+                fly_briefly(&c)
+            } else {
+                (false, false)
+            };
+            (nf, failed || !bounded)
         }
         Err(e) => (false, e.to_string().is_empty()),
     }
+}
+
+/// Flies `c` for at most 2,000 plant steps: `(a metric is not finite, it
+/// failed at the very first step)`.
+fn fly_briefly(c: &quatvo_sim::SimConfig) -> (bool, bool) {
+    let Ok(mut sim) = quatvo_sim::Simulation::new(c) else {
+        return (false, true);
+    };
+    let mut m = quatvo_sim::Metrics::new(c, 0);
+    for k in 0..2000 {
+        match sim.step(&mut [&mut m]) {
+            // Failing at the very first step: validate accepted a file that
+            // run cannot fly at all.
+            Err(_) if k == 0 => return (false, true),
+            Ok(true) | Err(_) => break,
+            Ok(false) => {}
+        }
+    }
+    let s = m.summary();
+    let finite = s.sim_time_s.is_finite()
+        && s.max_thrust_n.is_finite()
+        && s.max_abs_deflection_deg.is_finite()
+        && s.min_separation_m.is_none_or(f64::is_finite);
+    (!finite, false)
 }
 
 /// Runs `cases` cases (half geometry, half scenarios) from `seed`.

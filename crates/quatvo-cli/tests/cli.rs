@@ -563,3 +563,18 @@ fn a_killed_run_leaves_the_old_output_folder_whole() {
         "the old output set was changed by a killed run"
     );
 }
+
+/// Found by `cargo xtask fuzz`: gains and speeds this large were accepted
+/// and the run then failed at t = 0.
+#[test]
+fn absurd_gains_and_speeds_are_exit_1_and_named() {
+    bad("k2", "k2 = 2.0", "k2 = 1e308", 1, "control.k2");
+    bad(
+        "ks",
+        "ks = [2.0, 2.0, 2.0]",
+        "ks = [2.0, 1e9, 2.0]",
+        1,
+        "control.ks",
+    );
+    bad("vd", "speed = 40.0", "speed = 1e308", 1, "goal.speed");
+}

@@ -1,7 +1,7 @@
 //! The sliding-mode attitude law of eqs. 46–51: align the velocity frame s
 //! with the desired frame d using the surfaces.
 
-use crate::error::{ControlError, positive};
+use crate::error::{ControlError, gain};
 use crate::options::LawOptions;
 use glam::{DQuat, DVec3, DVec4};
 use quatvo_dynamics::{AircraftModel, AircraftState, Controls, derivative};
@@ -75,10 +75,10 @@ impl AttitudeLaw {
         ks: DVec3,
         options: LawOptions,
     ) -> Result<Self, ControlError> {
-        positive("kappa1", kappa1)?;
-        positive("kappa2", kappa2)?;
+        gain("kappa1", kappa1)?;
+        gain("kappa2", kappa2)?;
         for k in ks.to_array() {
-            positive("ks", k)?;
+            gain("ks", k)?;
         }
         quatvo_math::require::non_negative(options.w_ref_dot_filter_s).map_err(|violation| {
             ControlError::InvalidParameter {

@@ -23,7 +23,21 @@ pub enum ControlError {
     },
 }
 
-pub(crate) fn positive(name: &'static str, v: f64) -> Result<f64, ControlError> {
-    quatvo_math::require::positive(v)
-        .map_err(|violation| ControlError::InvalidParameter { name, violation })
+/// The largest gain the laws accept (k₁, k₂, κ₁, κ₂, K_s): far above any
+/// tuning, and small enough that the commands stay finite.
+pub const MAX_GAIN: f64 = 1e6;
+
+/// The largest desired speed the speed law accepts, m/s.
+pub const MAX_SPEED_M_S: f64 = 3000.0;
+
+/// `v` if it is positive, finite and at most `max`.
+pub(crate) fn positive_at_most(name: &'static str, v: f64, max: f64) -> Result<f64, ControlError> {
+    let check = quatvo_math::require::positive(v)
+        .and_then(|v| quatvo_math::require::bounded(&[v], max).map(|()| v));
+    check.map_err(|violation| ControlError::InvalidParameter { name, violation })
+}
+
+/// A gain: positive, finite and at most [`MAX_GAIN`].
+pub(crate) fn gain(name: &'static str, v: f64) -> Result<f64, ControlError> {
+    positive_at_most(name, v, MAX_GAIN)
 }

@@ -26,6 +26,6 @@ mod options;
 mod speed;
 
 pub use attitude::{AttitudeLaw, AttitudeOutput, AttitudeTarget, velocity_frame};
-pub use error::ControlError;
+pub use error::{ControlError, MAX_GAIN, MAX_SPEED_M_S};
 pub use options::LawOptions;
 pub use speed::{SpeedLaw, SpeedOutput};

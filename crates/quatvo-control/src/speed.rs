@@ -1,6 +1,6 @@
 //! The backstepping speed law of eqs. 40–44.
 
-use crate::error::{ControlError, positive};
+use crate::error::{ControlError, MAX_SPEED_M_S, gain, positive_at_most};
 use crate::options::LawOptions;
 use quatvo_dynamics::{AircraftModel, AircraftState};
 
@@ -44,9 +44,9 @@ impl SpeedLaw {
         options: LawOptions,
     ) -> Result<Self, ControlError> {
         Ok(Self {
-            k1: positive("k1", k1)?,
-            k2: positive("k2", k2)?,
-            speed_m_s: positive("speed", speed_m_s)?,
+            k1: gain("k1", k1)?,
+            k2: gain("k2", k2)?,
+            speed_m_s: positive_at_most("speed", speed_m_s, MAX_SPEED_M_S)?,
             options,
             x1: 0.0,
         })

@@ -124,6 +124,7 @@ impl Metrics {
             .iter()
             .copied()
             .enumerate()
+            .filter(|(_, d)| d.is_finite())
             .min_by(|a, b| a.1.total_cmp(&b.1));
         Summary {
             scenario: self.scenario.clone(),
