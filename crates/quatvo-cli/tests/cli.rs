@@ -501,6 +501,20 @@ fn two_runs_of_one_file_give_byte_identical_outputs() {
     }
 }
 
+/// The files of `dir` with their bytes, by name.
+fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            (name, std::fs::read(e.path()).unwrap())
+        })
+        .collect();
+    v.sort();
+    v
+}
+
 #[test]
 fn a_killed_run_leaves_the_old_output_folder_whole() {
     let base = temp_dir("killed");
@@ -508,20 +522,7 @@ fn a_killed_run_leaves_the_old_output_folder_whole() {
     let ex = example("head-on.toml");
     let first = quatvo(&["run", ex.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
     assert!(first.status.success());
-    let before: Vec<(String, Vec<u8>)> = {
-        let mut v: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| {
-                let e = e.unwrap();
-                (
-                    e.file_name().to_string_lossy().into_owned(),
-                    std::fs::read(e.path()).unwrap(),
-                )
-            })
-            .collect();
-        v.sort();
-        v
-    };
+    let before = listing(&dir);
     // A long flight (10^5 s, the goal 4,500 km away), killed after 300 ms.
     let text = std::fs::read_to_string(example("no-obstacle.toml"))
         .unwrap()
@@ -547,17 +548,7 @@ fn a_killed_run_leaves_the_old_output_folder_whole() {
     std::thread::sleep(std::time::Duration::from_millis(300));
     child.kill().unwrap();
     let _ = child.wait();
-    let mut after: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| {
-            let e = e.unwrap();
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
-    after.sort();
+    let after = listing(&dir);
     assert!(
         before == after,
         "the old output set was changed by a killed run"

@@ -12,7 +12,7 @@ use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD};
-use crate::velocity::{blocked_arcs, check_alpha_max};
+use crate::velocity::{blocked_arcs, check_alpha_max, step_outside};
 use glam::DVec3;
 
 /// The most intruders one decision takes.
@@ -205,9 +205,10 @@ fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f
     }
 }
 
-/// `alpha` if its velocity is outside every cone; else stepped in direction
-/// `dir` (±1, away from α = 0) in doubling steps until outside, then bisected back, keeping the outside
-/// end (the arcs' ends are polished roots, which can sit a hair inside).
+/// `alpha` if its velocity is outside every cone; else the first point
+/// outside in direction `dir` (±1, away from α = 0), by
+/// [`step_outside`] (the arcs' ends are polished roots, which can sit a
+/// hair inside). `None` beyond ±α_max.
 fn leave_all(
     cones: &Cones,
     plane: &AvoidancePlane,
@@ -216,40 +217,11 @@ fn leave_all(
     dir: f64,
     alpha_max: f64,
 ) -> Option<f64> {
-    let inside = |a: f64| cones.blocks(plane.velocity(a, speed));
-    if !inside(alpha) {
-        return Some(alpha);
-    }
-    let (mut a, mut h) = (alpha, 1e-12 * (1.0 + alpha.abs()));
-    let mut b = loop {
-        let c = alpha + dir * h;
-        if c.abs() > alpha_max {
-            return None;
-        }
-        if !inside(c) {
-            break c;
-        }
-        a = c;
-        h *= 2.0;
-    };
-    // Bisect back only as far as the first step: an end a hair inside
-    // (the common case, by rounding) costs one extra evaluation.
-    let tol = 1e-12 * (1.0 + alpha.abs());
-    for _ in 0..64 {
-        if (b - a).abs() <= tol {
-            break;
-        }
-        let m = 0.5 * (a + b);
-        if m == a || m == b {
-            break;
-        }
-        if inside(m) {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    Some(b)
+    // A hair of slack so that α = ±α_max itself can be the answer.
+    let limit = alpha_max * (1.0 + 1e-15) + f64::MIN_POSITIVE;
+    step_outside(alpha, dir, limit, |a| {
+        cones.blocks(plane.velocity(a, speed))
+    })
 }
 
 /// The smallest free |α| over `planes`: `(δ, α)`, ties to the earlier plane.

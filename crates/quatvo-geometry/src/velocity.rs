@@ -147,31 +147,26 @@ fn polish_t(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64) -> f64 {
     }
 }
 
-/// Guarantees that a polished root `t` is outside the VO on the exact
-/// boundary function (up to rounding): if it still lies inside (the quartic loses the digits
-/// that matter when the relative speed is tiny against the UAV's speed),
-/// step away from α = 0 (`dir` = ±1) in doubling steps until outside, then
-/// bisect back to the boundary, keeping the outside end. `None` when the
-/// cone is not left before `t_max`.
-fn leave_cone(
-    cone: &VoCone,
-    plane: &AvoidancePlane,
-    speed: f64,
-    t: f64,
+/// The first point outside from `x`, walking in direction `dir` (±1): `x`
+/// itself if `inside(x)` is false; else steps of 10⁻¹²·(1 + |x|) doubling
+/// until outside, then bisection back only as far as the first step's
+/// width, keeping the outside end (a point a hair inside, the common case
+/// by rounding, costs one extra evaluation). `None` when no outside point
+/// is found with |x| < `limit`.
+pub(crate) fn step_outside(
+    x: f64,
     dir: f64,
-    t_max: f64,
+    limit: f64,
+    inside: impl Fn(f64) -> bool,
 ) -> Option<f64> {
-    // Inside by more than rounding (1e-12 of the velocities' scale, m/s):
-    // a root on the boundary to the last digits needs no step.
-    let tol = 1e-12 * (speed + cone.apex_m_s.length());
-    let inside = |t: f64| cone.margin(direction_t(plane, t).0 * speed) > tol;
-    if !inside(t) {
-        return Some(t);
+    if !inside(x) {
+        return Some(x);
     }
-    let (mut a, mut h) = (t, 1e-12 * (1.0 + t.abs()));
+    let width = 1e-12 * (1.0 + x.abs());
+    let (mut a, mut h) = (x, width);
     let mut b = loop {
-        let c = t + dir * h;
-        if c.abs() >= t_max {
+        let c = x + dir * h;
+        if c.abs() >= limit {
             return None;
         }
         if !inside(c) {
@@ -180,15 +175,9 @@ fn leave_cone(
         a = c;
         h *= 2.0;
     };
-    // Bisect back only as far as the first step: a root a hair inside
-    // (the common case, by rounding) costs one extra evaluation.
-    let tol = 1e-12 * (1.0 + t.abs());
     for _ in 0..64 {
-        if (b - a).abs() <= tol {
-            break;
-        }
         let m = 0.5 * (a + b);
-        if m == a || m == b {
+        if (b - a).abs() <= width || m == a || m == b {
             break;
         }
         if inside(m) {
@@ -198,6 +187,26 @@ fn leave_cone(
         }
     }
     Some(b)
+}
+
+/// Guarantees that a polished root `t` is outside the VO on the exact
+/// boundary function, up to rounding (1e-12 of the velocities' scale): the
+/// quartic loses the digits that matter when the relative speed is tiny
+/// against the UAV's speed, so a root may still lie inside; it is then
+/// stepped away from α = 0 (`dir` = ±1) with [`step_outside`]. `None` when
+/// the cone is not left before `t_max`.
+fn leave_cone(
+    cone: &VoCone,
+    plane: &AvoidancePlane,
+    speed: f64,
+    t: f64,
+    dir: f64,
+    t_max: f64,
+) -> Option<f64> {
+    let tol = 1e-12 * (speed + cone.apex_m_s.length());
+    step_outside(t, dir, t_max, |t| {
+        cone.margin(direction_t(plane, t).0 * speed) > tol
+    })
 }
 
 /// α of a quartic root, polished (for [`blocked_arcs`]).
