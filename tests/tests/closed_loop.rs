@@ -170,3 +170,28 @@ fn re_evaluating_eq15_literally_switches_the_mode_on_and_off() {
     );
     assert!(printed.summary.min_separation_m.unwrap() < latched.summary.min_separation_m.unwrap());
 }
+
+/// Two obstacles head-on, the second 120 m above the path: the paper's
+/// single decision climbs away from the first into the second; with both
+/// in one decision (the default) the separation stays above r_ps. The
+/// oracle is the definition of a conflict (separation below r_ps).
+#[test]
+fn every_threat_in_one_decision_keeps_clear_of_what_the_single_decision_climbs_into() {
+    let all = run(&build(load_raw("examples/stacked-pair.toml"))).unwrap();
+    let m = &all.summary;
+    assert_eq!(m.outcome, Outcome::Arrived);
+    assert!(
+        !m.conflict,
+        "all threats: {:?}",
+        m.min_separation_per_obstacle_m
+    );
+    assert!(m.mode_switches <= 2, "{}", m.mode_switches);
+    let mut raw = load_raw("examples/stacked-pair.toml");
+    raw.avoidance.decision = quatvo_sim::scenario::DecisionKey::MostUrgent;
+    let single = run(&build(raw)).unwrap();
+    assert!(
+        single.summary.conflict,
+        "most urgent: {:?}",
+        single.summary.min_separation_per_obstacle_m
+    );
+}

@@ -180,7 +180,7 @@ fn delta_claim(runs: &Runs, i: usize, paper_delta_s: f64) -> Result<Measured, St
 pub fn plane_usage(r: &RunResult) -> String {
     let mut usage: BTreeMap<i64, usize> = BTreeMap::new();
     for g in r.guidance.iter().filter(|g| g.avoiding) {
-        if let Some(p) = g.plane.filter(|p| p.case != AvoidanceCase::Clear) {
+        if let Some(p) = g.plane.filter(|p| p.case != Some(AvoidanceCase::Clear)) {
             *usage
                 .entry(p.delta_rad.to_degrees().round() as i64)
                 .or_default() += 1;

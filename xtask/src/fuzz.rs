@@ -130,6 +130,7 @@ fn avoid_case(
     let cfg = AvoidConfig {
         planes_rad: &PAPER_PLANES_RAD,
         alpha_max_rad: alpha_max,
+        refine: true,
     };
     let Ok(a) = avoid(&own, &list, &cfg) else {
         return (false, false);

@@ -64,14 +64,18 @@ pub struct AvoidConfig<'a> {
     pub planes_rad: &'a [f64],
     /// The turn limit α_max, rad, in (0, π).
     pub alpha_max_rad: f64,
+    /// Whether the refined plane set is tried when no configured plane has
+    /// a free α (false keeps a fixed plane fixed).
+    pub refine: bool,
 }
 
 impl Default for AvoidConfig<'static> {
-    /// The paper's planes and α_max = 90° (Table 1).
+    /// The paper's planes, α_max = 90° (Table 1), refinement on.
     fn default() -> Self {
         Self {
             planes_rad: &PAPER_PLANES_RAD,
             alpha_max_rad: core::f64::consts::FRAC_PI_2,
+            refine: true,
         }
     }
 }
@@ -294,9 +298,10 @@ pub fn avoid(
         });
     }
     let speed = own.v_n.length();
+    let refined: &[f64] = if cfg.refine { &REFINED_PLANES_RAD } else { &[] };
     let found = [
         (cfg.planes_rad, PlaneSource::Configured),
-        (&REFINED_PLANES_RAD[..], PlaneSource::Refined),
+        (refined, PlaneSource::Refined),
     ]
     .into_iter()
     .find_map(|(planes, source)| {

@@ -6,8 +6,8 @@ use crate::mode::{ModeInputs, ModeLogic, ModeReason, enters, lambda_rad, next_mo
 use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose};
 use glam::{DQuat, DVec3};
 use quatvo_geometry::{
-    AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, PlaneSolution, PlaneSource, SFrame,
-    VoCone, select_avoidance, solve_plane,
+    AvoidConfig, AvoidOutcome, AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, Intruder,
+    Ownship, PlaneSolution, PlaneSource, SFrame, VoCone, avoid, select_avoidance, solve_plane,
 };
 use quatvo_math::shortest_arc_from_x;
 
@@ -25,6 +25,19 @@ pub enum PlanePolicy {
         /// δ, rad.
         delta_rad: f64,
     },
+}
+
+/// How one guidance step treats several obstacles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Decision {
+    /// Every obstacle within d_safe enters one decision over the union of
+    /// their VOs (`quatvo_geometry::avoid`); the mode ends when no obstacle
+    /// within d_safe is still closing (λ > λ* for none).
+    #[default]
+    AllThreats,
+    /// The paper's: one obstacle at a time (the latched one, else the most
+    /// urgent), with Algorithm 1's plane selection and eq. 19's test.
+    MostUrgent,
 }
 
 /// The guidance parameters (Table 1 and Algorithm 1, line 1).
@@ -46,6 +59,8 @@ pub struct GuidanceConfig {
     pub plane_policy: PlanePolicy,
     /// How eq. 15 is evaluated.
     pub mode_logic: ModeLogic,
+    /// How several obstacles are treated.
+    pub decision: Decision,
     /// The guidance period τ, s: the avoidance point starts v_avo·τ ahead of
     /// the UAV, so its line of sight is never zero.
     pub period_s: f64,
@@ -126,12 +141,15 @@ pub struct PlaneChoice {
     pub delta_rad: f64,
     /// α, rad.
     pub alpha_rad: f64,
-    /// Fig. 5 case.
-    pub case: AvoidanceCase,
-    /// Section shape.
-    pub shape: ConicShape,
-    /// For the updated policy, which step of the selection chose it.
+    /// Fig. 5 case (one obstacle; `Clear` also when the union is clear).
+    pub case: Option<AvoidanceCase>,
+    /// Section shape (one obstacle).
+    pub shape: Option<ConicShape>,
+    /// Which step of the selection chose it (configured or refined planes,
+    /// or least bad).
     pub source: Option<PlaneSource>,
+    /// The outcome of the several-obstacle decision, if it was one.
+    pub outcome: Option<AvoidOutcome>,
 }
 
 /// What one guidance step decided, and why (Algorithm 1, lines 4–21).
@@ -371,9 +389,10 @@ impl Guidance {
                 let choice = PlaneChoice {
                     delta_rad: s.delta_rad,
                     alpha_rad: s.alpha_rad,
-                    case: s.case,
-                    shape: s.section.shape,
+                    case: Some(s.case),
+                    shape: Some(s.section.shape),
                     source,
+                    outcome: None,
                 };
                 (Some(choice), false)
             }
@@ -400,6 +419,9 @@ impl Guidance {
         state: &KinematicState,
         obstacles: &[ObstacleState],
     ) -> GuidanceCommand {
+        if self.config.decision == Decision::AllThreats {
+            return self.step_all(t_s, state, obstacles);
+        }
         let cfg = &self.config;
         let chosen = self.choose(state.p_n, state.v_n, obstacles);
         let (mut reason, mut plane, mut in_conflict) = (ModeReason::Far, None, false);
@@ -423,15 +445,28 @@ impl Guidance {
             }
             None => self.stop_avoidance(),
         }
+        self.command(t_s, state, chosen.as_ref(), reason, plane, in_conflict)
+    }
+
+    /// The command after a step's decisions.
+    fn command(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        chosen: Option<&Assessment>,
+        reason: ModeReason,
+        plane: Option<PlaneChoice>,
+        in_conflict: bool,
+    ) -> GuidanceCommand {
         let (desired, destination, avoidance) = self.desired(t_s, state);
         let active = self.avoidance.active;
         GuidanceCommand {
             t_s,
             avoiding: active,
             reason,
-            obstacle: chosen.as_ref().map(|a| a.index),
-            distance_m: chosen.as_ref().map(|a| a.distance_m),
-            lambda_rad: chosen.as_ref().map(|a| a.lambda_rad),
+            obstacle: chosen.map(|a| a.index),
+            distance_m: chosen.map(|a| a.distance_m),
+            lambda_rad: chosen.map(|a| a.lambda_rad),
             in_conflict,
             avoidance_started_s: self.started_s,
             v_avo_n: active.then_some(self.avoidance.velocity_n),
@@ -440,6 +475,157 @@ impl Guidance {
             desired,
             destination,
             avoidance,
+        }
+    }
+
+    /// The mode over every obstacle (eq. 15 per obstacle): enter when one
+    /// satisfies it; latched, stay while an obstacle within d_safe is still
+    /// closing.
+    fn mode_all(&self, all: &[Assessment]) -> (bool, ModeReason) {
+        let cfg = &self.config;
+        let near = |a: &&Assessment| a.distance_m <= cfg.safe_distance_m;
+        let enter = all
+            .iter()
+            .any(|a| enters(&a.inputs(), cfg.safe_distance_m, cfg.lambda_star_rad));
+        let any_near = all.iter().any(|a| near(&a));
+        let closing = all
+            .iter()
+            .filter(near)
+            .any(|a| a.lambda_rad >= cfg.lambda_star_rad);
+        let was = self.avoidance.active;
+        match (cfg.mode_logic, was) {
+            (ModeLogic::Latched, true) if !any_near => (false, ModeReason::ExitedFar),
+            (ModeLogic::Latched, true) if !closing => (false, ModeReason::ExitedPassed),
+            (ModeLogic::Latched, true) => (true, ModeReason::Continuing),
+            (_, was) if enter => (
+                true,
+                if was {
+                    ModeReason::Continuing
+                } else {
+                    ModeReason::Entered
+                },
+            ),
+            (_, was) if !any_near => (
+                false,
+                if was {
+                    ModeReason::ExitedFar
+                } else {
+                    ModeReason::Far
+                },
+            ),
+            (_, was) if !closing => (
+                false,
+                if was {
+                    ModeReason::ExitedPassed
+                } else {
+                    ModeReason::NotClosing
+                },
+            ),
+            _ => (false, ModeReason::OutsideVo),
+        }
+    }
+
+    /// One guidance step with every obstacle within d_safe in one decision
+    /// ([`Decision::AllThreats`]).
+    fn step_all(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+    ) -> GuidanceCommand {
+        let (p, v) = (state.p_n, state.v_n);
+        if !self.config.avoidance_enabled || obstacles.is_empty() {
+            self.stop_avoidance();
+            return self.command(t_s, state, None, ModeReason::Far, None, false);
+        }
+        let all: Vec<Assessment> = obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| self.assess(p, v, i, o))
+            .collect();
+        // Reported: the one that would be hit soonest, else the nearest.
+        let chosen = all.iter().min_by(|a, b| {
+            a.hit_time_s
+                .total_cmp(&b.hit_time_s)
+                .then(a.distance_m.total_cmp(&b.distance_m))
+        });
+        let (on, reason) = self.mode_all(&all);
+        if !on {
+            self.stop_avoidance();
+            return self.command(t_s, state, chosen, reason, None, false);
+        }
+        let was = self.avoidance.active;
+        let (plane, in_conflict) = self.avoid_all(t_s, state, obstacles, was);
+        self.command(t_s, state, chosen, reason, plane, in_conflict)
+    }
+
+    /// v_avo from every obstacle within d_safe; the last one is kept while
+    /// the UAV is inside a protected sphere (or the speed is zero).
+    fn avoid_all(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        was: bool,
+    ) -> (Option<PlaneChoice>, bool) {
+        let cfg = &self.config;
+        let (p, v) = (state.p_n, state.v_n);
+        let intruders: Vec<Intruder> = obstacles
+            .iter()
+            .filter(|o| (o.p_n - p).length() <= cfg.safe_distance_m)
+            .map(|o| Intruder {
+                p_n: o.p_n,
+                v_n: o.v_n,
+                protected_radius_m: cfg.protected_radius_m,
+            })
+            .collect();
+        let q_ns = state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(DQuat::IDENTITY);
+        let own = Ownship {
+            p_n: p,
+            v_n: v,
+            frame: SFrame::from_quat(q_ns),
+        };
+        let fixed;
+        let (planes, refine): (&[f64], bool) = match &cfg.plane_policy {
+            PlanePolicy::Updated { planes_rad } => (planes_rad, true),
+            PlanePolicy::Fixed { delta_rad } => {
+                fixed = [*delta_rad];
+                (&fixed, false)
+            }
+        };
+        let ac = AvoidConfig {
+            planes_rad: planes,
+            alpha_max_rad: cfg.alpha_max_rad,
+            refine,
+        };
+        match avoid(&own, &intruders, &ac) {
+            Ok(a) => {
+                if was && cfg.mode_logic == ModeLogic::Latched {
+                    self.avoidance.update_velocity(t_s, a.velocity_n);
+                } else {
+                    self.start_avoidance(t_s, p, a.velocity_n);
+                }
+                let (case, source) = match a.outcome {
+                    AvoidOutcome::Clear => (Some(AvoidanceCase::Clear), None),
+                    AvoidOutcome::Free { source } => (None, Some(source)),
+                    AvoidOutcome::LeastBad { .. } => (None, Some(PlaneSource::LeastBad)),
+                };
+                let choice = PlaneChoice {
+                    delta_rad: a.delta_rad,
+                    alpha_rad: a.alpha_rad,
+                    case,
+                    shape: None,
+                    source,
+                    outcome: Some(a.outcome),
+                };
+                (Some(choice), false)
+            }
+            Err(e) => {
+                if !was {
+                    self.start_avoidance(t_s, p, v);
+                }
+                (None, matches!(e, GeometryError::InConflict { .. }))
+            }
         }
     }
 

@@ -29,8 +29,8 @@ mod task;
 pub use behaviours::{AvoidanceTask, DestinationTask};
 pub use error::GuidanceError;
 pub use guidance::{
-    Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M, ObstacleState,
-    PlaneChoice, PlanePolicy,
+    Decision, Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M,
+    ObstacleState, PlaneChoice, PlanePolicy,
 };
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
 pub use task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose, point_task};

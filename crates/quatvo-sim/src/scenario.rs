@@ -12,7 +12,7 @@ use crate::error::SimError;
 use crate::obstacle::ObstacleTrack;
 use glam::DVec3;
 use quatvo_dynamics::{AircraftParams, AircraftState};
-use quatvo_guidance::{GuidanceConfig, ModeLogic, PlanePolicy};
+use quatvo_guidance::{Decision, GuidanceConfig, ModeLogic, PlanePolicy};
 use quatvo_math::quat_from_scalar_first;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -94,6 +94,21 @@ pub struct AvoidanceSection {
     /// `"latched"` (default) or `"as-printed"`: how eq. 15 is evaluated.
     #[serde(default)]
     pub mode_logic: ModeLogicKey,
+    /// `"all-threats"` (default: every obstacle within d_safe in one
+    /// decision) or `"most-urgent"` (the paper's: one obstacle at a time).
+    #[serde(default)]
+    pub decision: DecisionKey,
+}
+
+/// `avoidance.decision`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DecisionKey {
+    /// Every obstacle within d_safe in one decision (the default).
+    #[default]
+    AllThreats,
+    /// One obstacle at a time, as in the paper.
+    MostUrgent,
 }
 
 /// `avoidance.plane_mode`.
@@ -297,6 +312,10 @@ impl ScenarioFile {
             mode_logic: match av.mode_logic {
                 ModeLogicKey::Latched => ModeLogic::Latched,
                 ModeLogicKey::AsPrinted => ModeLogic::AsPrinted,
+            },
+            decision: match av.decision {
+                DecisionKey::AllThreats => Decision::AllThreats,
+                DecisionKey::MostUrgent => Decision::MostUrgent,
             },
             period_s: self.time.guidance_period,
         })
