@@ -282,10 +282,21 @@ pub fn avoid(
     if own.v_n.length() == 0.0 {
         return Err(GeometryError::ZeroSpeed);
     }
-    if own.frame.x.dot(own.v_n.normalize()) < 1.0 - 1e-9 {
+    check_vec("own.p_n", own.p_n)?;
+    if cfg.planes_rad.iter().any(|d| !d.is_finite()) {
+        return Err(GeometryError::InvalidArgument {
+            name: "planes_rad",
+            problem: "must be finite",
+        });
+    }
+    let frame_ok = [own.frame.x, own.frame.y, own.frame.z]
+        .iter()
+        .all(|a| a.is_finite())
+        && own.frame.x.dot(own.v_n.normalize()) >= 1.0 - 1e-9;
+    if !frame_ok {
         return Err(GeometryError::InvalidArgument {
             name: "own.frame",
-            problem: "its x axis must point along the velocity",
+            problem: "must be finite, its x axis along the velocity",
         });
     }
     let cones = Cones::new(own, intruders)?;

@@ -192,3 +192,31 @@ fn more_than_64_intruders_is_a_typed_error() {
         Err(quatvo_geometry::GeometryError::TooManyIntruders { given: 65, max: 64 })
     ));
 }
+
+#[test]
+fn non_finite_input_is_a_typed_error_not_nan() {
+    let mut own = Ownship::new(DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0)).unwrap();
+    let ok = Intruder {
+        p_n: DVec3::new(500.0, 0.0, 0.0),
+        v_n: DVec3::ZERO,
+        protected_radius_m: 100.0,
+    };
+    let bad = Intruder {
+        v_n: DVec3::new(f64::NAN, 0.0, 0.0),
+        ..ok
+    };
+    let cfg = AvoidConfig::default();
+    assert!(avoid(&own, &[ok, bad], &cfg).is_err());
+    let nan_plane = AvoidConfig {
+        planes_rad: &[f64::NAN],
+        ..AvoidConfig::default()
+    };
+    assert!(avoid(&own, &[ok], &nan_plane).is_err());
+    own.frame.y = DVec3::splat(f64::NAN);
+    assert!(avoid(&own, &[ok], &cfg).is_err());
+    own = Ownship {
+        p_n: DVec3::splat(f64::INFINITY),
+        ..own
+    };
+    assert!(avoid(&own, &[], &cfg).is_err());
+}
