@@ -198,7 +198,12 @@ fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
             };
             (nf, failed || !bounded)
         }
-        Err(e) => (false, e.to_string().is_empty()),
+        // Every error names its key: a parameter the file-key table does
+        // not know is a violation.
+        Err(e) => {
+            let m = e.to_string();
+            (false, m.is_empty() || m.contains("(unmapped)"))
+        }
     }
 }
 

@@ -478,50 +478,26 @@ impl Guidance {
         }
     }
 
-    /// The mode over every obstacle (eq. 15 per obstacle): enter when one
-    /// satisfies it; latched, stay while an obstacle within d_safe is still
-    /// closing.
+    /// The mode over every obstacle, by the one mode rule ([`next_mode`]):
+    /// enter when one obstacle satisfies eq. 15; latched, stay while an
+    /// obstacle within d_safe is still closing (λ ≥ λ*).
     fn mode_all(&self, all: &[Assessment]) -> (bool, ModeReason) {
         let cfg = &self.config;
-        let near = |a: &&Assessment| a.distance_m <= cfg.safe_distance_m;
-        let enter = all
+        let (d, star) = (cfg.safe_distance_m, cfg.lambda_star_rad);
+        // Eq. 15 on the one obstacle that decides it: one that enters; else
+        // the most closing one within d_safe (it keeps a latched mode on,
+        // or says why the mode is off); else the nearest (out of range).
+        let entering = all.iter().find(|a| enters(&a.inputs(), d, star));
+        let nearest_closing = all
             .iter()
-            .any(|a| enters(&a.inputs(), cfg.safe_distance_m, cfg.lambda_star_rad));
-        let any_near = all.iter().any(|a| near(&a));
-        let closing = all
+            .filter(|a| a.distance_m <= d)
+            .max_by(|a, b| a.lambda_rad.total_cmp(&b.lambda_rad));
+        let nearest = all
             .iter()
-            .filter(near)
-            .any(|a| a.lambda_rad >= cfg.lambda_star_rad);
-        let was = self.avoidance.active;
-        match (cfg.mode_logic, was) {
-            (ModeLogic::Latched, true) if !any_near => (false, ModeReason::ExitedFar),
-            (ModeLogic::Latched, true) if !closing => (false, ModeReason::ExitedPassed),
-            (ModeLogic::Latched, true) => (true, ModeReason::Continuing),
-            (_, was) if enter => (
-                true,
-                if was {
-                    ModeReason::Continuing
-                } else {
-                    ModeReason::Entered
-                },
-            ),
-            (_, was) if !any_near => (
-                false,
-                if was {
-                    ModeReason::ExitedFar
-                } else {
-                    ModeReason::Far
-                },
-            ),
-            (_, was) if !closing => (
-                false,
-                if was {
-                    ModeReason::ExitedPassed
-                } else {
-                    ModeReason::NotClosing
-                },
-            ),
-            _ => (false, ModeReason::OutsideVo),
+            .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
+        match entering.or(nearest_closing).or(nearest) {
+            Some(a) => next_mode(cfg.mode_logic, self.avoidance.active, &a.inputs(), d, star),
+            None => (false, ModeReason::Far),
         }
     }
 
