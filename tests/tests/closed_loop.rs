@@ -4,7 +4,7 @@
 //! respected), not recorded numbers.
 
 use glam::{DQuat, DVec3};
-use quatvo_sim::scenario::ModeLogicKey;
+use quatvo_sim::scenario::{FrameKey, ModeLogicKey};
 use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run};
 use std::path::{Path, PathBuf};
 
@@ -60,6 +60,7 @@ fn arrives_without_obstacles_from_several_headings_including_goal_behind() {
 fn regress_goal_behind_turn_back_as_measured() {
     let mut raw = load_raw("examples/no-obstacle.toml");
     raw.goal.position = [-1500.0, 100.0, -100.0];
+    raw.guidance.destination_frame = FrameKey::ShortestArc;
     let r = run(&build(raw)).unwrap();
     let f =
         quatvo_sim::analysis::turn_figures(&r.records, DVec3::new(-1500.0, 100.0, -100.0), 9.81);
@@ -70,6 +71,26 @@ fn regress_goal_behind_turn_back_as_measured() {
     assert!((f.peak_load_factor - 5.2).abs() < 0.15, "{f:?}");
     assert!((f.max_roll_deg - 110.0).abs() < 1.0, "{f:?}");
     assert!((f.rudder_clipped_share - 0.91).abs() < 0.01, "{f:?}");
+}
+
+/// The same turn back with the level e-frame (the default for new files):
+/// a flat turn instead of the paper frame's loop. The oracle is the
+/// definition of a level turn: the roll stays below 90° (never inverted)
+/// and the load factor below the shortest-arc loop's 5.2 g; it arrives on
+/// the first pass, sooner.
+#[test]
+fn level_frame_turns_back_without_inverting() {
+    let mut raw = load_raw("examples/no-obstacle.toml");
+    raw.goal.position = [-1500.0, 100.0, -100.0];
+    let r = run(&build(raw)).unwrap();
+    let f =
+        quatvo_sim::analysis::turn_figures(&r.records, DVec3::new(-1500.0, 100.0, -100.0), 9.81);
+    eprintln!("level frame: {f:?}, arrival {:?}", r.summary.arrival_time_s);
+    assert_eq!(r.summary.outcome, Outcome::Arrived);
+    assert!(f.max_roll_deg < 90.0, "{f:?}");
+    assert!(f.peak_load_factor < 5.2, "{f:?}");
+    assert!(f.first_pass_miss_m <= 5.0, "{f:?}");
+    assert!(r.summary.arrival_time_s.unwrap() < 56.68);
 }
 
 #[test]

@@ -5,7 +5,8 @@
 
 use glam::DVec3;
 use quatvo_guidance::{
-    AvoidanceTask, DestinationTask, Subtask, TaskContext, TaskFrame, TaskOutput, compose,
+    AvoidanceTask, DestinationTask, LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput,
+    compose,
 };
 use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run, run_with};
 use std::path::Path;
@@ -50,7 +51,10 @@ fn the_floor_composes_on_top_of_the_papers_two_tasks() {
         p_n: DVec3::new(0.0, 0.0, -30.0),
         v_n: DVec3::new(40.0, 0.0, 0.0),
     };
-    let mut d = DestinationTask { goal_n: goal };
+    let mut d = DestinationTask {
+        goal_n: goal,
+        frame: LineOfSightFrame::ShortestArc,
+    };
     let mut a = AvoidanceTask::default();
     let mut floor = AltitudeFloor {
         floor_m: 50.0,

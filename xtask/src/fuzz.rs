@@ -213,7 +213,7 @@ fn fly_briefly(c: &quatvo_sim::SimConfig) -> (bool, bool) {
     let Ok(mut sim) = quatvo_sim::Simulation::new(c) else {
         return (false, true);
     };
-    let mut m = quatvo_sim::Metrics::new(c, 0);
+    let mut m = quatvo_sim::Metrics::new(c);
     for k in 0..2000 {
         match sim.step(&mut [&mut m]) {
             // Failing at the very first step: validate accepted a file that

@@ -72,8 +72,7 @@ pub fn fly_all(
 fn write_outputs(out: &Path, runs: &Runs) -> Result<(), String> {
     for f in runs.0.values() {
         let dir = out.join(f.config.name());
-        output::write_run(&dir, &f.result, f.config.obstacles().len())
-            .map_err(|e| e.to_string())?;
+        output::write_run(&dir, &f.result, &f.config).map_err(|e| e.to_string())?;
         write_run_plots_with_twin(&dir, &f.config, &f.result.records).map_err(|e| e.to_string())?;
     }
     // Fig. 11: the fixed planes and the updated one together.

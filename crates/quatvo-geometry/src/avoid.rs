@@ -18,6 +18,12 @@ use glam::DVec3;
 /// The most intruders one decision takes.
 pub const MAX_INTRUDERS: usize = 64;
 
+/// Two |α| closer than this are a tie, rad (10⁻⁹): the tie goes to +α,
+/// then to the earlier plane. Without it, two mirror-image UAVs (head-on)
+/// could break an exact tie by rounding in opposite ways and turn to the
+/// same side of the world.
+pub const TIE_RAD: f64 = 1e-9;
+
 /// Step of the least-bad sweep over α, rad (0.01°).
 pub const LEAST_BAD_STEP_RAD: f64 = 0.01 * core::f64::consts::PI / 180.0;
 
@@ -204,7 +210,7 @@ fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f
         below.and_then(|a| outside(a, -1.0)),
         above.and_then(|a| outside(a, 1.0)),
     ) {
-        (Some(l), Some(h)) => Some(if -l < h { l } else { h }),
+        (Some(l), Some(h)) => Some(if -l < h - TIE_RAD { l } else { h }),
         (l, h) => l.or(h),
     }
 }
@@ -228,14 +234,15 @@ fn leave_all(
     })
 }
 
-/// The smallest free |α| over `planes`: `(δ, α)`, ties to the earlier plane.
+/// The smallest free |α| over `planes`: `(δ, α)`, ties ([`TIE_RAD`]) to the
+/// earlier plane.
 fn best_free(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> Option<(f64, f64)> {
     let speed = own.v_n.length();
     let mut best: Option<(f64, f64)> = None;
     for &d in planes {
         let plane = AvoidancePlane::new(&own.frame, d);
         if let Some(a) = free_in_plane(cones, &plane, speed, alpha_max)
-            && best.is_none_or(|(_, b)| a.abs() < b.abs())
+            && best.is_none_or(|(_, b)| a.abs() < b.abs() - TIE_RAD)
         {
             best = Some((d, a));
         }

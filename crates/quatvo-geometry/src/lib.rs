@@ -57,7 +57,7 @@ mod velocity;
 pub use arcs::{ARC_CAPACITY, ArcSet};
 pub use avoid::{
     AvoidConfig, AvoidOutcome, Avoidance, Intruder, LEAST_BAD_STEP_RAD, MAX_INTRUDERS, Ownship,
-    avoid,
+    TIE_RAD, avoid,
 };
 pub use bound::{SafeDistanceBound, safe_distance_bound};
 pub use cone::VoCone;

@@ -1,6 +1,8 @@
 //! The paper's two behaviours (§4.1 and §4.2) as subtasks.
 
-use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, point_task};
+use crate::task::{
+    LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput, line_of_sight_task, point_task,
+};
 use glam::DVec3;
 
 /// Behaviour 1, destination tracking (eqs. 26–33): the e-frame, whose x-axis
@@ -9,6 +11,9 @@ use glam::DVec3;
 pub struct DestinationTask {
     /// Destination p_d^n, m.
     pub goal_n: DVec3,
+    /// How the e-frame is built from the line of sight (the paper's
+    /// shortest arc, or level).
+    pub frame: LineOfSightFrame,
 }
 
 impl Subtask for DestinationTask {
@@ -17,7 +22,7 @@ impl Subtask for DestinationTask {
     }
 
     fn evaluate(&mut self, ctx: &TaskContext, above: &TaskFrame) -> TaskOutput {
-        point_task(ctx, above, self.goal_n, DVec3::ZERO)
+        line_of_sight_task(ctx, above, self.goal_n, DVec3::ZERO, self.frame)
     }
 }
 

@@ -3,7 +3,7 @@
 use crate::behaviours::{AvoidanceTask, DestinationTask};
 use crate::error::{GuidanceError, param};
 use crate::mode::{ModeInputs, ModeLogic, ModeReason, enters, lambda_rad, next_mode};
-use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose};
+use crate::task::{LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput, compose};
 use glam::{DQuat, DVec3};
 use quatvo_geometry::{
     AvoidConfig, AvoidOutcome, AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, Intruder,
@@ -40,6 +40,22 @@ pub enum Decision {
     MostUrgent,
 }
 
+/// Who takes the avoidance against a cooperative intruder (another UAV
+/// that runs the same guidance).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Responsibility {
+    /// Each UAV avoids every other as if it did not avoid at all (the VO of
+    /// its current velocity). The safe default: it needs nothing of the
+    /// other.
+    #[default]
+    Full,
+    /// Each takes half (the reciprocal velocity obstacle of van den Berg,
+    /// Lin and Manocha, ICRA 2008): the cone's apex is the mean of the two
+    /// velocities, so a velocity is chosen that leaves the VO once the other
+    /// has done its half.
+    Reciprocal,
+}
+
 /// The guidance parameters (Table 1 and Algorithm 1, line 1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GuidanceConfig {
@@ -61,6 +77,10 @@ pub struct GuidanceConfig {
     pub mode_logic: ModeLogic,
     /// How several obstacles are treated.
     pub decision: Decision,
+    /// Who avoids a cooperative intruder.
+    pub responsibility: Responsibility,
+    /// How the destination task's e-frame is built (eqs. 27–28 or level).
+    pub destination_frame: LineOfSightFrame,
     /// The guidance period τ, s: the avoidance point starts v_avo·τ ahead of
     /// the UAV, so its line of sight is never zero.
     pub period_s: f64,
@@ -132,6 +152,9 @@ pub struct ObstacleState {
     pub p_n: DVec3,
     /// Velocity v_OBS^n, m/s.
     pub v_n: DVec3,
+    /// Whether it is another UAV running this guidance (it may then take
+    /// its share of the avoidance, [`Responsibility`]).
+    pub cooperative: bool,
 }
 
 /// The plane the avoidance velocity came from.
@@ -235,6 +258,7 @@ impl Guidance {
         Ok(Self {
             destination: DestinationTask {
                 goal_n: config.goal_n,
+                frame: config.destination_frame,
             },
             avoidance: AvoidanceTask::default(),
             extra: Vec::new(),
@@ -294,9 +318,21 @@ impl Guidance {
         (frame, outputs[0], outputs[1])
     }
 
+    /// The apex of `o`'s cone for a UAV at velocity `v`: `o`'s velocity, or
+    /// with reciprocal responsibility for a cooperative `o`, the mean of the
+    /// two velocities.
+    fn apex_n(&self, v: DVec3, o: &ObstacleState) -> DVec3 {
+        if o.cooperative && self.config.responsibility == Responsibility::Reciprocal {
+            0.5 * (v + o.v_n)
+        } else {
+            o.v_n
+        }
+    }
+
     fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {
         let distance_m = (o.p_n - p).length();
-        let cone = VoCone::new(p, o.p_n, o.v_n, self.config.protected_radius_m).ok();
+        let apex = self.apex_n(v, o);
+        let cone = VoCone::new(p, o.p_n, apex, self.config.protected_radius_m).ok();
         Assessment {
             index: i,
             distance_m,
@@ -370,7 +406,8 @@ impl Guidance {
         was: bool,
     ) -> (Option<PlaneChoice>, bool) {
         let (p, v) = (state.p_n, state.v_n);
-        let cone = match VoCone::new(p, o.p_n, o.v_n, self.config.protected_radius_m) {
+        let apex = self.apex_n(v, o);
+        let cone = match VoCone::new(p, o.p_n, apex, self.config.protected_radius_m) {
             Ok(cone) => cone,
             Err(e) => {
                 if !was {
@@ -551,7 +588,7 @@ impl Guidance {
             .filter(|o| (o.p_n - p).length() <= cfg.safe_distance_m)
             .map(|o| Intruder {
                 p_n: o.p_n,
-                v_n: o.v_n,
+                v_n: self.apex_n(v, o),
                 protected_radius_m: cfg.protected_radius_m,
             })
             .collect();

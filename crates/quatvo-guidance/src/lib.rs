@@ -30,7 +30,10 @@ pub use behaviours::{AvoidanceTask, DestinationTask};
 pub use error::GuidanceError;
 pub use guidance::{
     Decision, Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M,
-    ObstacleState, PlaneChoice, PlanePolicy,
+    ObstacleState, PlaneChoice, PlanePolicy, Responsibility,
 };
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
-pub use task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose, point_task};
+pub use task::{
+    LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput, compose, line_of_sight_task,
+    point_task,
+};

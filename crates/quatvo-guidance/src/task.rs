@@ -99,6 +99,57 @@ pub fn compose(
     frame
 }
 
+/// How a line-of-sight task builds its frame from the line of sight r.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LineOfSightFrame {
+    /// The paper's (eqs. 27–28): the shortest arc from the x-axis of the
+    /// frame above to r. Its roll about r depends on r's direction, and it
+    /// is singular for r behind (a target opposite the x-axis, such as a
+    /// goal due south for the e-frame above n): a tiny vertical or lateral
+    /// part of r then turns the frame upside down.
+    ShortestArc,
+    /// quatvo's: heading, then elevation (yaw ψ about z, pitch θ about the
+    /// new y), so the y-axis stays level in the frame above. The same x-axis
+    /// as the paper's; no roll about r, and no singularity but straight up
+    /// or down (there it falls back to the shortest arc).
+    #[default]
+    Level,
+}
+
+/// [`point_task`] with the frame built as `frame` says.
+#[must_use]
+pub fn line_of_sight_task(
+    ctx: &TaskContext,
+    above: &TaskFrame,
+    target_p_n: DVec3,
+    target_v_n: DVec3,
+    frame: LineOfSightFrame,
+) -> TaskOutput {
+    if frame == LineOfSightFrame::ShortestArc {
+        return point_task(ctx, above, target_p_n, target_v_n);
+    }
+    let to_f = above.q_n.inverse();
+    let r = to_f * (target_p_n - ctx.p_n);
+    let h2 = r.x * r.x + r.y * r.y;
+    let r2 = r.length_squared();
+    if !(h2 > 1e-12 * r2) {
+        return point_task(ctx, above, target_p_n, target_v_n);
+    }
+    let h = h2.sqrt();
+    let r_dot = to_f * (target_v_n - ctx.v_n) - above.w.cross(r);
+    let (psi, theta) = (r.y.atan2(r.x), (-r.z).atan2(h));
+    let psi_dot = (r.x * r_dot.y - r.y * r_dot.x) / h2;
+    let h_dot = (r.x * r_dot.x + r.y * r_dot.y) / h;
+    let theta_dot = (-h * r_dot.z + r.z * h_dot) / r2;
+    let q = DQuat::from_rotation_z(psi) * DQuat::from_rotation_y(theta);
+    let (sp, cp) = psi.sin_cos();
+    let w_f = DVec3::Z * psi_dot + DVec3::new(-sp, cp, 0.0) * theta_dot;
+    TaskOutput {
+        q,
+        w: q.inverse() * w_f,
+    }
+}
+
 /// The common geometry of both of the paper's behaviours: a frame whose
 /// x-axis points from the UAV at a target point moving at `target_v_n`,
 /// relative to `above` (eqs. 26–33 with `above = n` and a fixed target;
@@ -127,5 +178,59 @@ pub fn point_task(
     TaskOutput {
         q,
         w: q.inverse() * w_f,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx(p_n: DVec3, v_n: DVec3) -> TaskContext {
+        TaskContext { t_s: 0.0, p_n, v_n }
+    }
+
+    /// The level frame's x-axis is the line of sight and its y-axis is
+    /// horizontal (the definition); its rate is the one of the quaternion
+    /// it gives, by q̇ = ½ q ω (central differences, the oracle).
+    #[test]
+    fn level_frame_points_along_the_line_of_sight_wings_level_and_rate_matches_q_dot() {
+        let above = TaskFrame::INERTIAL;
+        let target = DVec3::new(-1500.0, 3.0, -120.0);
+        let v = DVec3::new(-30.0, 5.0, 2.0);
+        let at = |t: f64| {
+            let c = ctx(DVec3::new(0.0, 0.0, -100.0) + v * t, v);
+            line_of_sight_task(&c, &above, target, DVec3::ZERO, LineOfSightFrame::Level)
+        };
+        let o = at(0.0);
+        let r = (target - DVec3::new(0.0, 0.0, -100.0)).normalize();
+        assert!((o.q * DVec3::X - r).length() < 1e-12);
+        assert!((o.q * DVec3::Y).z.abs() < 1e-12, "the y-axis is level");
+        let dt = 1e-4;
+        let (a, b) = (at(-dt).q, at(dt).q);
+        let b = if a.dot(b) < 0.0 { -b } else { b };
+        let q_dot = (b - a) * (0.5 / dt);
+        let w = (o.q.inverse() * q_dot) * 2.0;
+        assert!(
+            (DVec3::new(w.x, w.y, w.z) - o.w).length() < 1e-7,
+            "{w:?} vs {:?}",
+            o.w
+        );
+    }
+
+    /// A goal due south with a hair of climb: the paper's frame turns upside
+    /// down (its z-axis points up), the level frame does not.
+    #[test]
+    fn level_frame_has_no_singularity_behind_where_the_shortest_arc_flips() {
+        let c = ctx(DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0));
+        let goal = DVec3::new(-3000.0, 0.0, -1e-3);
+        let above = TaskFrame::INERTIAL;
+        let paper =
+            line_of_sight_task(&c, &above, goal, DVec3::ZERO, LineOfSightFrame::ShortestArc);
+        let level = line_of_sight_task(&c, &above, goal, DVec3::ZERO, LineOfSightFrame::Level);
+        assert!(
+            (paper.q * DVec3::Z).z < -0.99,
+            "the paper's frame is inverted"
+        );
+        assert!((level.q * DVec3::Z).z > 0.99, "the level frame is upright");
     }
 }

@@ -5,7 +5,8 @@
 
 use glam::{DQuat, DVec3};
 use quatvo_guidance::{
-    AvoidanceTask, DestinationTask, Subtask, TaskContext, TaskFrame, TaskOutput, compose,
+    AvoidanceTask, DestinationTask, LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput,
+    compose,
 };
 
 fn ctx(t: f64, p: DVec3, v: DVec3) -> TaskContext {
@@ -23,7 +24,10 @@ fn destination_rate_is_eq33_closed_form() {
         DVec3::new(100.0, -50.0, -100.0),
         DVec3::new(35.0, 10.0, 5.0),
     );
-    let mut task = DestinationTask { goal_n: goal };
+    let mut task = DestinationTask {
+        goal_n: goal,
+        frame: LineOfSightFrame::ShortestArc,
+    };
     let out = task.evaluate(&ctx(0.0, p, v), &TaskFrame::INERTIAL);
     // x_e points at the goal (eq. 26).
     assert!((out.q * DVec3::X - (goal - p).normalize()).length() < 1e-14);
@@ -54,7 +58,10 @@ fn composite_rate_turns_the_desired_x_axis_at_the_true_rate() {
         t_ref_s: 0.0,
     };
     let frame_at = |t: f64| {
-        let mut d = DestinationTask { goal_n: goal };
+        let mut d = DestinationTask {
+            goal_n: goal,
+            frame: LineOfSightFrame::ShortestArc,
+        };
         let mut a = avo;
         compose(&ctx(t, p0 + v * t, v), &mut [&mut d, &mut a], None)
     };
@@ -77,7 +84,10 @@ fn inactive_avoidance_is_the_identity_theorem_1() {
         DVec3::new(10.0, 20.0, -100.0),
         DVec3::new(40.0, 0.0, 0.0),
     );
-    let mut d = DestinationTask { goal_n: goal };
+    let mut d = DestinationTask {
+        goal_n: goal,
+        frame: LineOfSightFrame::ShortestArc,
+    };
     let mut a = AvoidanceTask::default();
     let mut outs = [TaskOutput::IDENTITY; 2];
     let both = compose(&c, &mut [&mut d, &mut a], Some(&mut outs));

@@ -149,9 +149,15 @@ pub struct Gains {
     pub ks: DVec3,
 }
 
+/// The name of the first UAV (the one of `[aircraft]` and `[goal]`).
+pub const FIRST_UAV_NAME: &str = "uav1";
+
 /// One UAV as given: its aircraft, start, goal, laws and guidance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UavSpec {
+    /// Its name: a plain file-name component, unique in the scenario (it
+    /// names the UAV's output files).
+    pub name: String,
     /// The aircraft, with the scenario's limits.
     pub params: AircraftParams,
     /// Initial state (q_nb normalised by the builder).
@@ -207,6 +213,9 @@ impl UavConfig {
     }
 
     fn new(mut spec: UavSpec) -> Result<Self, ConfigError> {
+        check_name(&spec.name).map_err(|_| {
+            ConfigError::relation("uav.name", "must be a plain, non-empty file name")
+        })?;
         let s = &mut spec.initial;
         ConfigError::sim("initial.p_n", bounded(&s.p_n.to_array(), MAX_POSITION_M))?;
         ConfigError::sim("initial.v_b", bounded(&s.v_b.to_array(), MAX_SPEED_M_S))?;
@@ -297,14 +306,18 @@ impl SimConfigBuilder {
             return Err(ConfigError::relation("uavs", "must hold at least one UAV"));
         }
         let mut uavs = Vec::with_capacity(self.uavs.len());
-        for u in &self.uavs {
+        for (i, u) in self.uavs.iter().enumerate() {
             if u.guidance.period_s != self.time.guidance_period_s {
                 return Err(ConfigError::relation(
                     "guidance_period_s",
                     "must equal the guidance's own period",
                 ));
             }
-            uavs.push(UavConfig::new(u.clone())?);
+            if self.uavs[..i].iter().any(|v| v.name == u.name) {
+                let e = ConfigError::relation("uav.name", "is already the name of another UAV");
+                return Err(e.for_uav(i));
+            }
+            uavs.push(UavConfig::new(u.clone()).map_err(|e| e.for_uav(i))?);
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             ConfigError::indexed(

@@ -76,6 +76,11 @@ pub(crate) enum ConfigError {
     Guidance(GuidanceError),
     Control(ControlError),
     Aircraft(DynamicsError),
+    /// An error of UAV `index` (0: the first, of `[aircraft]`/`[goal]`).
+    Uav {
+        index: usize,
+        inner: Box<ConfigError>,
+    },
 }
 
 /// Whether a parameter is in radians inside and in degrees in files.
@@ -94,6 +99,7 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ("sim.guidance_period_s", "time.guidance_period", Unit::Same),
     ("sim.record_interval_s", "time.record_interval", Unit::Same),
     ("sim.uavs", "aircraft", Unit::Same),
+    ("sim.uav.name", "name", Unit::Same),
     ("sim.initial.p_n", "aircraft.position", Unit::Same),
     ("sim.initial.v_b", "aircraft.velocity_body", Unit::Same),
     ("sim.initial.w_b", "aircraft.body_rates", Unit::Same),
@@ -233,8 +239,37 @@ impl ConfigError {
         })
     }
 
-    /// The error as a file user sees it: the key and the problem.
+    /// The same error, of UAV `index` in file order (0 is the first).
+    pub(crate) fn for_uav(self, index: usize) -> Self {
+        Self::Uav {
+            index,
+            inner: Box::new(self),
+        }
+    }
+
+    /// The error as a file user sees it: the key and the problem. A further
+    /// UAV's own keys (`aircraft.*`, `goal.*`, its `name`) are under
+    /// `uavs[i]`.
     pub(crate) fn into_sim_error(self, file: &str) -> SimError {
+        let Self::Uav { index, inner } = self else {
+            return self.into_plain_sim_error(file);
+        };
+        let e = inner.into_plain_sim_error(file);
+        match e {
+            SimError::Invalid { file, key, problem } if index > 0 => {
+                let own = key.starts_with("aircraft.") || key.starts_with("goal.") || key == "name";
+                let key = if own {
+                    format!("uavs[{}].{key}", index - 1)
+                } else {
+                    key
+                };
+                SimError::Invalid { file, key, problem }
+            }
+            other => other,
+        }
+    }
+
+    fn into_plain_sim_error(self, file: &str) -> SimError {
         let mapped = self.parts().and_then(|(param, index, problem)| {
             let (_, key, unit) = FILE_KEYS.iter().find(|(p, _, _)| *p == param)?;
             let key = key.replace("{i}", &index.map_or(String::new(), |i| i.to_string()));

@@ -47,11 +47,11 @@ pub mod scenario;
 pub mod stepper;
 
 pub use config::{
-    CommandHold, Gains, MAX_PLANT_STEPS, MAX_SPEED_M_S, SimConfig, SimConfigBuilder, TimeConfig,
-    TimeSpec, UavConfig, UavSpec,
+    CommandHold, FIRST_UAV_NAME, Gains, MAX_PLANT_STEPS, MAX_SPEED_M_S, SimConfig,
+    SimConfigBuilder, TimeConfig, TimeSpec, UavConfig, UavSpec,
 };
 pub use error::SimError;
-pub use metrics::{Metrics, Outcome, RECONVERGED_RAD, Summary};
+pub use metrics::{Metrics, Outcome, RECONVERGED_RAD, Summary, UavMetrics, UavSummary};
 pub use observe::{RunResult, run, run_with};
 pub use obstacle::ObstacleTrack;
 pub use scenario::ScenarioFile;

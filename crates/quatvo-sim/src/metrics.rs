@@ -1,4 +1,5 @@
-//! Run metrics and the `summary.json` schema.
+//! Run metrics and the `summary.json` schema: [`Metrics`], the observer of
+//! a whole run, with one [`UavMetrics`] per UAV.
 
 use serde::Serialize;
 
@@ -12,8 +13,27 @@ pub enum Outcome {
     Timeout,
 }
 
+/// One UAV's line of `summary.json`'s `uavs`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UavSummary {
+    /// Its name (`uav1` for the first).
+    pub name: String,
+    /// Time of arrival, s (null if it did not arrive).
+    pub arrival_time_s: Option<f64>,
+    /// Its smallest separation from any obstacle or other UAV, m (null if
+    /// there is none).
+    pub min_separation_m: Option<f64>,
+    /// Whether that separation ever dropped below r_ps.
+    pub conflict: bool,
+    /// How often its avoidance mode switched on or off.
+    pub mode_switches: u32,
+}
+
 /// The metrics of one run (`summary.json`). Every key is always present;
-/// values that do not apply are `null`.
+/// values that do not apply are `null`. The keys describe the first UAV,
+/// but for `min_separation_m`, `min_separation_time_s`, `conflict` and
+/// `first_conflict_time_s`, which are over every pair (UAV–obstacle and
+/// UAV–UAV; with one UAV, its own), and `uavs` and `all_arrived`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     /// Scenario name.
@@ -24,15 +44,15 @@ pub struct Summary {
     pub sim_time_s: f64,
     /// Time of arrival (‖e‖ ≤ Λ), s: the paper's "flight time".
     pub arrival_time_s: Option<f64>,
-    /// Smallest separation from any obstacle, m (null without obstacles).
+    /// Smallest separation over every pair, m (null without any pair).
     pub min_separation_m: Option<f64>,
     /// When it happened, s.
     pub min_separation_time_s: Option<f64>,
     /// r_ps, m.
     pub protected_radius_m: f64,
-    /// Whether the separation ever dropped below r_ps.
+    /// Whether any pair's separation ever dropped below r_ps.
     pub conflict: bool,
-    /// First time the separation dropped below r_ps, s.
+    /// First time any pair's separation dropped below r_ps, s.
     pub first_conflict_time_s: Option<f64>,
     /// Avoidance-mode intervals, [[start, end], …], s.
     pub avoidance_intervals_s: Vec<[f64; 2]>,
@@ -53,22 +73,29 @@ pub struct Summary {
     pub min_separation_per_obstacle_m: Vec<f64>,
     /// How often the avoidance mode switched on or off.
     pub mode_switches: u32,
+    /// Every UAV, in file order (the first included).
+    pub uavs: Vec<UavSummary>,
+    /// Whether every UAV arrived.
+    pub all_arrived: bool,
 }
 
 /// Attitude error below which the loop counts as re-converged, rad (2°).
 pub const RECONVERGED_RAD: f64 = 2.0 * core::f64::consts::PI / 180.0;
 
-/// The observer that computes one UAV's [`Summary`], step by step, with
-/// memory that does not grow with the duration (but for the avoidance
-/// intervals).
+/// One UAV's metrics, step by step, with memory that does not grow with
+/// the duration (but for the avoidance intervals).
 #[derive(Clone, Debug)]
-pub struct Metrics {
+pub struct UavMetrics {
     uav: usize,
+    name: String,
     scenario: String,
     dt_s: f64,
     r_ps: f64,
     min_sep: Vec<f64>,
     min_sep_t: Vec<f64>,
+    /// Smallest separation from each UAV (∞ for itself), m, and when.
+    min_sep_uav: Vec<f64>,
+    min_sep_uav_t: Vec<f64>,
     first_conflict: Option<f64>,
     intervals: Vec<[f64; 2]>,
     open_interval: Option<f64>,
@@ -82,22 +109,23 @@ pub struct Metrics {
     t_end: f64,
 }
 
-impl Metrics {
+impl UavMetrics {
     /// Metrics of UAV `uav` of `config`.
     #[must_use]
     pub fn new(config: &crate::SimConfig, uav: usize) -> Self {
         let n = config.obstacles().len();
-        let r_ps = config
-            .uavs()
-            .get(uav)
-            .map_or(0.0, |u| u.guidance().protected_radius_m);
+        let m = config.uavs().len();
+        let u = config.uavs().get(uav);
         Self {
             uav,
+            name: u.map_or(String::new(), |u| u.spec().name.clone()),
             scenario: config.name().to_owned(),
             dt_s: config.time().spec.plant_step_s,
-            r_ps,
+            r_ps: u.map_or(0.0, |u| u.guidance().protected_radius_m),
             min_sep: vec![f64::INFINITY; n],
             min_sep_t: vec![0.0; n],
+            min_sep_uav: vec![f64::INFINITY; m],
+            min_sep_uav_t: vec![0.0; m],
             first_conflict: None,
             intervals: Vec::new(),
             open_interval: None,
@@ -119,13 +147,7 @@ impl Metrics {
         if let Some(start) = self.open_interval {
             intervals.push([start, self.t_end]);
         }
-        let overall = self
-            .min_sep
-            .iter()
-            .copied()
-            .enumerate()
-            .filter(|(_, d)| d.is_finite())
-            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let overall = self.closest();
         Summary {
             scenario: self.scenario.clone(),
             outcome: if self.arrival.is_some() {
@@ -135,8 +157,8 @@ impl Metrics {
             },
             sim_time_s: self.t_end,
             arrival_time_s: self.arrival,
-            min_separation_m: overall.map(|(_, d)| d),
-            min_separation_time_s: overall.map(|(i, _)| self.min_sep_t[i]),
+            min_separation_m: overall.map(|(d, _)| d),
+            min_separation_time_s: overall.map(|(_, t)| t),
             protected_radius_m: self.r_ps,
             conflict: self.first_conflict.is_some(),
             first_conflict_time_s: self.first_conflict,
@@ -149,11 +171,36 @@ impl Metrics {
             surface_saturated_time_s: self.sat[2],
             min_separation_per_obstacle_m: self.min_sep.clone(),
             mode_switches: self.switches,
+            uavs: vec![self.line()],
+            all_arrived: self.arrival.is_some(),
         }
+    }
+
+    /// Its line of `uavs`.
+    #[must_use]
+    pub fn line(&self) -> UavSummary {
+        UavSummary {
+            name: self.name.clone(),
+            arrival_time_s: self.arrival,
+            min_separation_m: self.closest().map(|(d, _)| d),
+            conflict: self.first_conflict.is_some(),
+            mode_switches: self.switches,
+        }
+    }
+
+    /// The smallest separation from any obstacle or UAV so far, m, and
+    /// when, s (the earliest of equal ones; obstacles first).
+    fn closest(&self) -> Option<(f64, f64)> {
+        let obs = self.min_sep.iter().zip(&self.min_sep_t);
+        let uav = self.min_sep_uav.iter().zip(&self.min_sep_uav_t);
+        obs.chain(uav)
+            .filter(|(d, _)| d.is_finite())
+            .map(|(d, t)| (*d, *t))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)))
     }
 }
 
-impl crate::Observer for Metrics {
+impl crate::Observer for UavMetrics {
     fn on_guidance(&mut self, uav: usize, g: &quatvo_guidance::GuidanceCommand) {
         if uav != self.uav {
             return;
@@ -194,6 +241,19 @@ impl crate::Observer for Metrics {
                 self.first_conflict = Some(t);
             }
         }
+        for (j, p) in v.uav_positions_n.iter().enumerate() {
+            let Some(p) = p.filter(|_| j != self.uav) else {
+                continue;
+            };
+            let d = (v.state.p_n - p).length();
+            if d < self.min_sep_uav[j] {
+                self.min_sep_uav[j] = d;
+                self.min_sep_uav_t[j] = t;
+            }
+            if d < self.r_ps && self.first_conflict.is_none() {
+                self.first_conflict = Some(t);
+            }
+        }
         if v.arrived && self.arrival.is_none() {
             self.arrival = Some(t);
         }
@@ -212,5 +272,69 @@ impl crate::Observer for Metrics {
             }
         }
         Ok(())
+    }
+}
+
+/// The observer of a whole run: one [`UavMetrics`] per UAV, and the run's
+/// [`Summary`].
+#[derive(Clone, Debug)]
+pub struct Metrics {
+    uavs: Vec<UavMetrics>,
+}
+
+impl Metrics {
+    /// The metrics of every UAV of `config`.
+    #[must_use]
+    pub fn new(config: &crate::SimConfig) -> Self {
+        Self {
+            uavs: (0..config.uavs().len())
+                .map(|i| UavMetrics::new(config, i))
+                .collect(),
+        }
+    }
+
+    /// Each UAV's metrics, in file order.
+    #[must_use]
+    pub fn uavs(&self) -> &[UavMetrics] {
+        &self.uavs
+    }
+
+    /// The summary so far (complete after the last step): the first UAV's,
+    /// with the separation and conflict keys over every pair.
+    #[must_use]
+    pub fn summary(&self) -> Summary {
+        let mut s = self.uavs[0].summary();
+        s.uavs = self.uavs.iter().map(UavMetrics::line).collect();
+        s.all_arrived = self.uavs.iter().all(|u| u.arrival.is_some());
+        let closest = self
+            .uavs
+            .iter()
+            .filter_map(UavMetrics::closest)
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        s.min_separation_m = closest.map(|(d, _)| d);
+        s.min_separation_time_s = closest.map(|(_, t)| t);
+        s.first_conflict_time_s = self
+            .uavs
+            .iter()
+            .filter_map(|u| u.first_conflict)
+            .min_by(f64::total_cmp);
+        s.conflict = s.first_conflict_time_s.is_some();
+        s.sim_time_s = self.uavs.iter().map(|u| u.t_end).fold(0.0, f64::max);
+        s
+    }
+}
+
+impl crate::Observer for Metrics {
+    fn on_guidance(&mut self, uav: usize, g: &quatvo_guidance::GuidanceCommand) {
+        if let Some(m) = self.uavs.get_mut(uav) {
+            m.on_guidance(uav, g);
+        }
+    }
+
+    fn on_step(&mut self, v: &crate::StepView<'_>) -> Result<(), crate::SimError> {
+        match self.uavs.get_mut(v.uav) {
+            Some(m) => m.on_step(v),
+            None => Ok(()),
+        }
     }
 }

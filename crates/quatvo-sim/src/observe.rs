@@ -52,6 +52,13 @@ pub fn sample(v: &StepView<'_>) -> Record {
             .iter()
             .map(|o| (s.p_n - o.at(v.t_s).p_n).length())
             .collect(),
+        uav_distances_m: v
+            .uav_positions_n
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != v.uav)
+            .map(|(_, p)| p.map(|p| (s.p_n - p).length()))
+            .collect(),
     }
 }
 
@@ -125,11 +132,20 @@ pub struct CsvTrajectory<W: Write> {
 }
 
 impl<W: Write> CsvTrajectory<W> {
-    /// Writes the header to `out`.
+    /// Writes the header to `out` (a distance column per obstacle and per
+    /// other UAV).
     pub fn new(config: &SimConfig, uav: usize, out: W) -> Result<Self, SimError> {
+        let others: Vec<&str> = config
+            .uavs()
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != uav)
+            .map(|(_, u)| u.spec().name.as_str())
+            .collect();
+        let n = config.obstacles().len();
         Ok(Self {
             uav,
-            out: CsvRecords::new(out, config.obstacles().len()).map_err(io("trajectory.csv"))?,
+            out: CsvRecords::with_uavs(out, n, &others).map_err(io("trajectory.csv"))?,
         })
     }
 
@@ -323,7 +339,7 @@ pub fn run_with(
     for t in extra {
         sim = sim.with_subtask(0, t);
     }
-    let mut metrics = Metrics::new(config, 0);
+    let mut metrics = Metrics::new(config);
     let mut rec = Recorder::new(config, 0);
     let mut log = GuidanceLog::new(0);
     sim.run_until(f64::INFINITY, &mut [&mut metrics, &mut rec, &mut log])?;

@@ -22,6 +22,7 @@ impl ObstacleTrack {
         ObstacleState {
             p_n: self.p0_n + self.v_n * t_s,
             v_n: self.v_n,
+            cooperative: false,
         }
     }
 }

@@ -124,44 +124,77 @@ pub fn check_target(target: &Path) -> Result<(), SimError> {
 /// The most samples kept in memory for the plots of one run.
 pub const PLOT_SAMPLES: usize = 20_000;
 
-/// Flies `config` and writes its folder `dir` as one set:
-/// `trajectory.csv` and `guidance.csv` streamed as the run goes,
+/// The CSV file names of UAV `i` named `name`: `trajectory.csv` and
+/// `guidance.csv` for the first, `trajectory-<name>.csv` and
+/// `guidance-<name>.csv` for the others.
+#[must_use]
+pub fn csv_names(i: usize, name: &str) -> [String; 2] {
+    if i == 0 {
+        ["trajectory.csv".into(), "guidance.csv".into()]
+    } else {
+        [
+            format!("trajectory-{name}.csv"),
+            format!("guidance-{name}.csv"),
+        ]
+    }
+}
+
+type CsvFile = BufWriter<std::fs::File>;
+
+/// Flies `config` and writes its folder `dir` as one set: for each UAV its
+/// trajectory and guidance CSVs ([`csv_names`]) streamed as the run goes,
 /// `summary.json`, and with `plots` the SVG plots (with the no-avoidance
-/// twin drawn dashed). Memory does not grow with the duration.
+/// twin drawn dashed for a single UAV). Memory does not grow with the
+/// duration.
 pub fn fly_to_dir(config: &SimConfig, dir: &Path, plots: bool) -> Result<Summary, SimError> {
     let set = OutputSet::begin(dir)?;
-    let file = |name: &str| -> Result<BufWriter<std::fs::File>, SimError> {
+    let file = |name: &str| -> Result<CsvFile, SimError> {
         let p = set.path().join(name);
         Ok(BufWriter::new(
             std::fs::File::create(&p).map_err(io_at(&p))?,
         ))
     };
     let mut sim = Simulation::new(config)?;
-    let mut metrics = Metrics::new(config, 0);
-    let mut traj = CsvTrajectory::new(config, 0, file("trajectory.csv")?)?;
-    let mut guid = CsvGuidance::new(0, file("guidance.csv")?)?;
-    let mut rec = Recorder::bounded(config, 0, PLOT_SAMPLES);
-    {
-        let mut obs: Vec<&mut dyn Observer> = vec![&mut metrics, &mut traj, &mut guid];
+    let mut metrics = Metrics::new(config);
+    let mut trajs: Vec<CsvTrajectory<CsvFile>> = Vec::new();
+    let mut guids: Vec<CsvGuidance<CsvFile>> = Vec::new();
+    let mut recs: Vec<Recorder> = Vec::new();
+    for (i, u) in config.uavs().iter().enumerate() {
+        let [t, g] = csv_names(i, &u.spec().name);
+        trajs.push(CsvTrajectory::new(config, i, file(&t)?)?);
+        guids.push(CsvGuidance::new(i, file(&g)?)?);
         if plots {
-            obs.push(&mut rec);
+            recs.push(Recorder::bounded(config, i, PLOT_SAMPLES));
         }
+    }
+    {
+        let mut obs: Vec<&mut dyn Observer> = vec![&mut metrics];
+        obs.extend(trajs.iter_mut().map(|o| o as &mut dyn Observer));
+        obs.extend(guids.iter_mut().map(|o| o as &mut dyn Observer));
+        obs.extend(recs.iter_mut().map(|o| o as &mut dyn Observer));
         sim.run_until(f64::INFINITY, &mut obs)?;
     }
-    for w in [traj.finish()?, guid.finish()?] {
-        w.into_inner()
-            .map_err(|e| io_at(set.path())(e.into_error()))?;
+    for t in trajs {
+        finish_file(t.finish()?, set.path())?;
+    }
+    for g in guids {
+        finish_file(g.finish()?, set.path())?;
     }
     let summary = metrics.summary();
     write_summary(&set.path().join("summary.json"), &summary)?;
     #[cfg(feature = "plots")]
     if plots {
-        crate::plot::write_run_plots_with_twin(set.path(), config, &rec.records)?;
+        crate::plot::write_run_plots_all(set.path(), config, &recs)?;
     }
     #[cfg(not(feature = "plots"))]
-    let _ = (plots, &rec);
+    let _ = (plots, &recs);
     set.commit()?;
     Ok(summary)
+}
+
+fn finish_file(w: CsvFile, dir: &Path) -> Result<(), SimError> {
+    w.into_inner().map_err(|e| io_at(dir)(e.into_error()))?;
+    Ok(())
 }
 
 /// Writes `summary.json`.
@@ -173,16 +206,24 @@ pub fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
     write_atomic(path, json.as_bytes())
 }
 
-/// Writes an in-memory run's `trajectory.csv` and `summary.json` into `dir`
-/// (each atomically).
+/// Writes an in-memory run's `trajectory.csv` (its first UAV's, with a
+/// distance column per obstacle and per other UAV of `config`) and
+/// `summary.json` into `dir` (each atomically).
 pub fn write_run(
     dir: &Path,
     result: &crate::RunResult,
-    n_obstacles: usize,
+    config: &SimConfig,
 ) -> Result<(), SimError> {
-    write_atomic(
-        &dir.join("trajectory.csv"),
-        crate::record::to_csv(&result.records, n_obstacles).as_bytes(),
-    )?;
+    let others: Vec<&str> = config.uavs()[1..]
+        .iter()
+        .map(|u| u.spec().name.as_str())
+        .collect();
+    let mut w = crate::record::CsvRecords::with_uavs(Vec::new(), config.obstacles().len(), &others)
+        .map_err(io_at(dir))?;
+    for r in &result.records {
+        w.write(r).map_err(io_at(dir))?;
+    }
+    let bytes = w.finish().map_err(io_at(dir))?;
+    write_atomic(&dir.join("trajectory.csv"), &bytes)?;
     write_summary(&dir.join("summary.json"), &result.summary)
 }

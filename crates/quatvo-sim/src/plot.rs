@@ -38,6 +38,8 @@ pub struct PlotContext<'a> {
     pub protected_radius_m: f64,
     /// Destination p_d^n, m.
     pub goal_n: DVec3,
+    /// The other UAVs' destinations, m (drawn like `goal_n`).
+    pub other_goals_n: &'a [DVec3],
 }
 
 const PALETTE: [RGBColor; 6] = [
@@ -124,6 +126,7 @@ fn trajectory_panel(
         pts.extend(track(o, t_end));
     }
     pts.push(ctx.goal_n);
+    pts.extend(ctx.other_goals_n);
     let xr = range(pts.iter().map(|p| hx(*p)), &[]);
     let yr = range(pts.iter().map(|p| hy(*p)), &[]);
     let (title, xd, yd) = if top {
@@ -181,24 +184,91 @@ fn trajectory_panel(
             GREY.filled(),
         )))?;
     }
-    if let Some(first) = runs.first().and_then(|r| r.records.first()) {
-        chart.draw_series(std::iter::once(Circle::new(
-            (hx(first.p_n), hy(first.p_n)),
-            4,
-            BLACK.filled(),
-        )))?;
-    }
+    let starts = runs
+        .iter()
+        .take(dashed_from.max(1))
+        .filter_map(|r| r.records.first());
+    chart.draw_series(starts.map(|x| Circle::new((hx(x.p_n), hy(x.p_n)), 4, BLACK.filled())))?;
+    let goals = std::iter::once(&ctx.goal_n).chain(ctx.other_goals_n);
     chart
-        .draw_series(std::iter::once(Cross::new(
-            (hx(ctx.goal_n), hy(ctx.goal_n)),
-            7,
-            BLACK.stroke_width(2),
-        )))?
+        .draw_series(goals.map(|g| Cross::new((hx(*g), hy(*g)), 7, BLACK.stroke_width(2))))?
         .label("destination")
         .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}
+
+/// The nearest obstacle or other UAV of a record, m.
+fn nearest_m(x: &Record) -> f64 {
+    let uavs = x.uav_distances_m.iter().flatten();
+    x.obstacle_distances_m
+        .iter()
+        .chain(uavs)
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Each run's separation from its nearest obstacle or other UAV against
+/// time, with r_ps (several UAVs: one line per UAV).
+fn nearest_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    ctx: &PlotContext<'_>,
+    runs: &[PlotRun<'_>],
+) -> Res<()> {
+    let all = || runs.iter().flat_map(|r| r.records.iter());
+    let t_end = all().map(|x| x.t_s).fold(1.0, f64::max);
+    let d_max = all()
+        .map(nearest_m)
+        .filter(|d| d.is_finite())
+        .fold(ctx.protected_radius_m * 2.0, f64::max);
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            format!("{}: distance to the nearest obstacle or UAV", ctx.title),
+            ("sans-serif", 18),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_end, 0.0..d_max * 1.05)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("distance (m)")
+        .label_style(("sans-serif", 13))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()?;
+    for (i, r) in runs.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let line = r.records.iter().map(|x| (x.t_s, nearest_m(x)));
+        chart
+            .draw_series(LineSeries::new(
+                line.filter(|(_, d)| d.is_finite()),
+                color.stroke_width(2),
+            ))?
+            .label(r.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    let r = ctx.protected_radius_m;
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(0.0, r), (t_end, r)],
+            3,
+            3,
+            BLACK.stroke_width(1),
+        ))?
+        .label(format!("r_ps = {r} m"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
@@ -347,8 +417,52 @@ impl<'a> PlotContext<'a> {
             obstacles: config.obstacles(),
             protected_radius_m: g.protected_radius_m,
             goal_n: g.goal_n,
+            other_goals_n: &[],
         }
     }
+}
+
+/// The plots of a run of `config` from each UAV's recorder, in file
+/// order: one UAV as [`write_run_plots_with_twin`]; several UAVs
+/// `trajectory.svg` with every UAV in its own colour, `distance.svg` with
+/// each UAV's nearest separation, and `states.svg` of the first UAV.
+pub fn write_run_plots_all(
+    dir: &Path,
+    config: &crate::SimConfig,
+    recorders: &[crate::observe::Recorder],
+) -> Result<(), SimError> {
+    let Some(first) = recorders.first() else {
+        return Ok(());
+    };
+    if recorders.len() == 1 {
+        return write_run_plots_with_twin(dir, config, &first.records);
+    }
+    let goals: Vec<DVec3> = config.uavs()[1..]
+        .iter()
+        .map(|u| u.guidance().goal_n)
+        .collect();
+    let ctx = PlotContext {
+        other_goals_n: &goals,
+        ..PlotContext::of(config)
+    };
+    let runs: Vec<PlotRun<'_>> = config
+        .uavs()
+        .iter()
+        .zip(recorders)
+        .map(|(u, r)| PlotRun {
+            label: &u.spec().name,
+            records: &r.records,
+        })
+        .collect();
+    svg(&dir.join("trajectory.svg"), (1400, 650), |root| {
+        let (l, r) = root.split_horizontally(700);
+        trajectory_panel(&l, &ctx, &runs, usize::MAX, true)?;
+        trajectory_panel(&r, &ctx, &runs, usize::MAX, false)
+    })?;
+    svg(&dir.join("distance.svg"), (900, 500), |root| {
+        nearest_panel(root, &ctx, &runs)
+    })?;
+    write_states(dir, &first.records)
 }
 
 /// The ownship's records of `config` flown without avoidance, when there is
@@ -402,6 +516,11 @@ pub fn write_run_plots(
             distance_panel(root, ctx, &runs, 1)
         })?;
     }
+    write_states(dir, run)
+}
+
+/// `states.svg` (Fig. 10a–h) of one UAV's records.
+fn write_states(dir: &Path, run: &[Record]) -> Result<(), SimError> {
     svg(&dir.join("states.svg"), (1400, 1600), |root| {
         let panels = root.split_evenly((4, 2));
         time_panel(

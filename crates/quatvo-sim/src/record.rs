@@ -48,11 +48,21 @@ pub struct Record {
     pub plane_delta_rad: Option<f64>,
     /// Distance to each obstacle, m.
     pub obstacle_distances_m: Vec<f64>,
+    /// Distance to each other UAV, in file order, m (`None` once that UAV
+    /// has arrived and left).
+    pub uav_distances_m: Vec<Option<f64>>,
 }
 
 /// The CSV header, with units, for `n_obstacles` obstacles.
 #[must_use]
 pub fn csv_header(n_obstacles: usize) -> String {
+    csv_header_with_uavs(n_obstacles, &[])
+}
+
+/// The CSV header for `n_obstacles` obstacles and the other UAVs named
+/// `other_uavs` (a `distance_<name>_m` column each).
+#[must_use]
+pub fn csv_header_with_uavs(n_obstacles: usize, other_uavs: &[&str]) -> String {
     let mut h = String::from(
         "t_s,x_n_m,y_n_m,z_n_m,u_b_m_s,v_b_m_s,w_b_m_s,vx_n_m_s,vy_n_m_s,vz_n_m_s,q0,q1,q2,q3,p_rad_s,q_rad_s,r_rad_s,\
 roll_deg,pitch_deg,yaw_deg,alpha_deg,beta_deg,speed_m_s,thrust_n,aileron_deg,elevator_deg,rudder_deg,\
@@ -61,6 +71,9 @@ rate_err_p_rad_s,rate_err_q_rad_s,rate_err_r_rad_s,mode_y,v_avo_x_m_s,v_avo_y_m_
     );
     for i in 0..n_obstacles {
         let _ = write!(h, ",distance_obstacle{i}_m");
+    }
+    for name in other_uavs {
+        let _ = write!(h, ",distance_{name}_m");
     }
     h
 }
@@ -117,7 +130,12 @@ impl serde::Serialize for Record {
             self.rate_error_b.y,
             self.rate_error_b.z,
         ];
-        let len = numbers.len() + 4 + tail.len() + 5 + self.obstacle_distances_m.len();
+        let len = numbers.len()
+            + 4
+            + tail.len()
+            + 5
+            + self.obstacle_distances_m.len()
+            + self.uav_distances_m.len();
         let mut t = ser.serialize_tuple(len)?;
         for v in numbers {
             t.serialize_element(&fin(v))?;
@@ -137,6 +155,9 @@ impl serde::Serialize for Record {
         for d in &self.obstacle_distances_m {
             t.serialize_element(&fin(*d))?;
         }
+        for d in &self.uav_distances_m {
+            t.serialize_element(&d.and_then(fin))?;
+        }
         t.end()
     }
 }
@@ -150,10 +171,16 @@ pub struct CsvRecords<W: std::io::Write> {
 impl<W: std::io::Write> CsvRecords<W> {
     /// Writes the header for `n_obstacles` obstacles.
     pub fn new(out: W, n_obstacles: usize) -> std::io::Result<Self> {
+        Self::with_uavs(out, n_obstacles, &[])
+    }
+
+    /// Writes the header for `n_obstacles` obstacles and the other UAVs
+    /// named `other_uavs`.
+    pub fn with_uavs(out: W, n_obstacles: usize, other_uavs: &[&str]) -> std::io::Result<Self> {
         let mut out = csv::WriterBuilder::new()
             .has_headers(false)
             .from_writer(out);
-        out.write_record(csv_header(n_obstacles).split(','))?;
+        out.write_record(csv_header_with_uavs(n_obstacles, other_uavs).split(','))?;
         Ok(Self { out })
     }
 

@@ -6,13 +6,15 @@
 //! the file, the key and the problem.
 
 use crate::config::{
-    CommandHold, Gains, SimConfig, SimConfigBuilder, TimeSpec, UavSpec, law_options,
+    CommandHold, FIRST_UAV_NAME, Gains, SimConfig, SimConfigBuilder, TimeSpec, UavSpec, law_options,
 };
 use crate::error::SimError;
 use crate::obstacle::ObstacleTrack;
 use glam::DVec3;
 use quatvo_dynamics::{AircraftParams, AircraftState};
-use quatvo_guidance::{Decision, GuidanceConfig, ModeLogic, PlanePolicy};
+use quatvo_guidance::{
+    Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy, Responsibility,
+};
 use quatvo_math::quat_from_scalar_first;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -98,6 +100,58 @@ pub struct AvoidanceSection {
     /// decision) or `"most-urgent"` (the paper's: one obstacle at a time).
     #[serde(default)]
     pub decision: DecisionKey,
+    /// `"full"` (default: each UAV avoids the others as if they did not
+    /// avoid) or `"reciprocal"` (each takes half, as in RVO).
+    #[serde(default)]
+    pub responsibility: ResponsibilityKey,
+}
+
+/// `[guidance]`: how the guidance builds its frames (optional; every key
+/// has a default).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidanceSection {
+    /// `"level"` (default: heading then elevation, wings level) or
+    /// `"shortest-arc"` (the paper's eqs. 27–28, singular for a goal
+    /// behind): how the destination task's e-frame is built.
+    #[serde(default)]
+    pub destination_frame: FrameKey,
+}
+
+/// `guidance.destination_frame`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameKey {
+    /// Heading then elevation (the default).
+    #[default]
+    Level,
+    /// The paper's shortest arc.
+    ShortestArc,
+}
+
+/// `avoidance.responsibility`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResponsibilityKey {
+    /// Each UAV avoids every other fully (the default).
+    #[default]
+    Full,
+    /// Each UAV takes half of the avoidance of another UAV.
+    Reciprocal,
+}
+
+/// One `[[uavs]]` entry: a UAV beside the one of `[aircraft]`/`[goal]`,
+/// with the file's avoidance and control settings.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavSection {
+    /// Its name (a plain file-name component, unique; the first UAV is
+    /// `uav1`). It names its output files.
+    pub name: String,
+    /// Its aircraft and initial state.
+    pub aircraft: AircraftSection,
+    /// Its destination.
+    pub goal: GoalSection,
 }
 
 /// `avoidance.decision`.
@@ -205,9 +259,15 @@ pub struct ScenarioFile {
     pub avoidance: AvoidanceSection,
     /// Control laws and limits.
     pub control: ControlSection,
+    /// Guidance frames (optional).
+    #[serde(default)]
+    pub guidance: GuidanceSection,
     /// Obstacles (zero or more).
     #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
+    /// Further UAVs (zero or more).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub uavs: Vec<UavSection>,
 }
 
 impl ScenarioFile {
@@ -231,36 +291,26 @@ impl ScenarioFile {
     /// relative aircraft path. Nothing is validated here but the aircraft
     /// file itself: [`SimConfigBuilder::build`] validates the rest.
     pub fn to_builder(&self, file: &str, dir: Option<&Path>) -> Result<SimConfigBuilder, SimError> {
-        let a = &self.aircraft;
-        let mut params = resolve_aircraft(&a.model, dir).map_err(|source| SimError::Aircraft {
-            file: file.to_owned(),
-            source,
-        })?;
-        let c = &self.control;
-        params.limits.max_thrust_n = c.max_thrust;
-        params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
+        let first = self.uav_spec(FIRST_UAV_NAME, &self.aircraft, &self.goal, dir);
+        let mut uavs = vec![first.map_err(|e| match e {
+            UavModelError::Aircraft(source) => SimError::Aircraft {
+                file: file.to_owned(),
+                source,
+            },
+            UavModelError::Other(e) => e,
+        })?];
+        for (i, u) in self.uavs.iter().enumerate() {
+            let spec = self.uav_spec(&u.name, &u.aircraft, &u.goal, dir);
+            uavs.push(spec.map_err(|e| match e {
+                UavModelError::Aircraft(source) => SimError::Invalid {
+                    file: file.to_owned(),
+                    key: format!("uavs[{i}].aircraft.model"),
+                    problem: source.to_string(),
+                },
+                UavModelError::Other(e) => e,
+            })?);
+        }
         let t = &self.time;
-        let uav = UavSpec {
-            params,
-            initial: AircraftState {
-                p_n: DVec3::from_array(a.position),
-                v_b: DVec3::from_array(a.velocity_body),
-                q_nb: quat_from_scalar_first(a.attitude),
-                w_b: DVec3::from_array(a.body_rates),
-            },
-            speed_m_s: self.goal.speed,
-            arrival_radius_m: self.goal.arrival_radius,
-            gains: Gains {
-                k1: c.k1,
-                k2: c.k2,
-                kappa1: c.kappa1,
-                kappa2: c.kappa2,
-                ks: DVec3::from_array(c.ks),
-            },
-            law_options: law_options(c.variant == LawVariant::AsPrinted),
-            command_hold: c.command_hold,
-            guidance: self.guidance_config()?,
-        };
         Ok(SimConfigBuilder {
             origin: file.to_owned(),
             name: self.name.clone(),
@@ -272,7 +322,7 @@ impl ScenarioFile {
                 guidance_period_s: t.guidance_period,
                 record_interval_s: t.record_interval,
             },
-            uavs: vec![uav],
+            uavs,
             obstacles: self
                 .obstacles
                 .iter()
@@ -281,6 +331,44 @@ impl ScenarioFile {
                     v_n: DVec3::from_array(o.velocity),
                 })
                 .collect(),
+        })
+    }
+
+    /// One UAV from its aircraft and goal, with the file's shared settings.
+    fn uav_spec(
+        &self,
+        name: &str,
+        a: &AircraftSection,
+        goal: &GoalSection,
+        dir: Option<&Path>,
+    ) -> Result<UavSpec, UavModelError> {
+        let mut params = resolve_aircraft(&a.model, dir).map_err(UavModelError::Aircraft)?;
+        let c = &self.control;
+        params.limits.max_thrust_n = c.max_thrust;
+        params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
+        let mut guidance = self.guidance_config().map_err(UavModelError::Other)?;
+        guidance.goal_n = DVec3::from_array(goal.position);
+        Ok(UavSpec {
+            name: name.to_owned(),
+            params,
+            initial: AircraftState {
+                p_n: DVec3::from_array(a.position),
+                v_b: DVec3::from_array(a.velocity_body),
+                q_nb: quat_from_scalar_first(a.attitude),
+                w_b: DVec3::from_array(a.body_rates),
+            },
+            speed_m_s: goal.speed,
+            arrival_radius_m: goal.arrival_radius,
+            gains: Gains {
+                k1: c.k1,
+                k2: c.k2,
+                kappa1: c.kappa1,
+                kappa2: c.kappa2,
+                ks: DVec3::from_array(c.ks),
+            },
+            law_options: law_options(c.variant == LawVariant::AsPrinted),
+            command_hold: c.command_hold,
+            guidance,
         })
     }
 
@@ -317,6 +405,14 @@ impl ScenarioFile {
                 DecisionKey::AllThreats => Decision::AllThreats,
                 DecisionKey::MostUrgent => Decision::MostUrgent,
             },
+            destination_frame: match self.guidance.destination_frame {
+                FrameKey::Level => LineOfSightFrame::Level,
+                FrameKey::ShortestArc => LineOfSightFrame::ShortestArc,
+            },
+            responsibility: match av.responsibility {
+                ResponsibilityKey::Full => Responsibility::Full,
+                ResponsibilityKey::Reciprocal => Responsibility::Reciprocal,
+            },
             period_s: self.time.guidance_period,
         })
     }
@@ -351,6 +447,14 @@ impl SimConfig {
         };
         raw.to_builder(file, dir).map_err(fix_file)?.build()
     }
+}
+
+/// Why one UAV's spec could not be made.
+enum UavModelError {
+    /// Its aircraft model.
+    Aircraft(quatvo_dynamics::DynamicsError),
+    /// Anything else (already a file error).
+    Other(SimError),
 }
 
 /// A built-in name, or a path relative to the scenario's folder.

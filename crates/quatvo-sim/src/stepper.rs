@@ -6,6 +6,7 @@
 use crate::config::{CommandHold, SimConfig, UavConfig};
 use crate::error::SimError;
 use crate::obstacle::ObstacleTrack;
+use glam::DVec3;
 use quatvo_control::{AttitudeLaw, AttitudeOutput, AttitudeTarget, SpeedLaw};
 use quatvo_dynamics::{AircraftState, Controls, Plant, StepReport, saturate};
 use quatvo_guidance::{Guidance, GuidanceCommand, KinematicState, ObstacleState, Subtask};
@@ -33,9 +34,14 @@ pub struct StepView<'a> {
     pub command: Option<&'a GuidanceCommand>,
     /// The obstacles' true motion.
     pub obstacles: &'a [ObstacleTrack],
+    /// Every UAV's position at `t_s`, in file order (this one included), m;
+    /// `None` for a UAV that has arrived and left.
+    pub uav_positions_n: &'a [Option<DVec3>],
     /// Whether this UAV is within Λ of its destination.
     pub arrived: bool,
-    /// Whether this is the run's last step.
+    /// Whether this is this UAV's last step: the run ends, or it has
+    /// arrived (an arrived UAV leaves the airspace; see the [`Simulation`]
+    /// docs).
     pub last: bool,
 }
 
@@ -60,6 +66,8 @@ struct UavLoop {
     controls: Controls,
     applied: Controls,
     arrived: bool,
+    /// Arrived at an earlier step: no longer flown, seen or shown.
+    gone: bool,
 }
 
 impl UavLoop {
@@ -78,6 +86,7 @@ impl UavLoop {
             controls: Controls::default(),
             applied: Controls::default(),
             arrived: false,
+            gone: false,
         })
     }
 
@@ -149,10 +158,21 @@ pub enum Stop {
 /// obstacles, at three rates: plant RK4 step, control period and guidance
 /// period τ, all whole numbers of plant steps from t = 0 (t = k·dt, no
 /// accumulated rounding).
+///
+/// Each UAV sees the obstacles and every other UAV still flying as
+/// intruders (the others marked cooperative). A UAV that arrives leaves
+/// the airspace at that step: it is no longer flown, seen by the others,
+/// or shown to the observers. The run ends when every UAV has arrived or
+/// the duration runs out. A command's `obstacle` index counts the
+/// obstacles first, then the UAVs in file order (`n_obstacles + j` is UAV
+/// j), the same for every UAV.
 pub struct Simulation {
     config: SimConfig,
     uavs: Vec<UavLoop>,
     obstacle_buf: Vec<ObstacleState>,
+    /// Traffic index (see above) of each entry of `obstacle_buf`.
+    index_buf: Vec<usize>,
+    positions: Vec<Option<DVec3>>,
     k: u64,
     /// The next steps at which guidance, control and a record are due.
     next: [u64; 3],
@@ -167,8 +187,11 @@ impl Simulation {
             .iter()
             .map(UavLoop::new)
             .collect::<Result<Vec<_>, _>>()?;
+        let n = config.obstacles().len() + uavs.len();
         Ok(Self {
-            obstacle_buf: Vec::with_capacity(config.obstacles().len()),
+            obstacle_buf: Vec::with_capacity(n),
+            index_buf: Vec::with_capacity(n),
+            positions: vec![None; uavs.len()],
             config: config.clone(),
             uavs,
             k: 0,
@@ -236,47 +259,20 @@ impl Simulation {
         }
         if due[1] {
             let ctrl_dt = dt * time.steps_per_control as f64;
-            for u in &mut self.uavs {
+            for u in self.uavs.iter_mut().filter(|u| !u.gone) {
                 u.control(t, ctrl_dt)?;
             }
         }
         let mut all_arrived = true;
-        for u in &mut self.uavs {
+        for (u, pos) in self.uavs.iter_mut().zip(&mut self.positions) {
             let goal = u.guidance.config().goal_n;
             u.arrived = u.arrived || (u.plant.state.p_n - goal).length() <= u.arrival_radius_m;
             all_arrived &= u.arrived;
+            *pos = (!u.gone).then_some(u.plant.state.p_n);
         }
         let last = all_arrived || self.k >= time.max_steps;
-        let record_due = last || due[2];
-        for (i, u) in self.uavs.iter_mut().enumerate() {
-            let state = u.plant.state;
-            let report = if last {
-                let (applied, saturation) =
-                    saturate(&u.plant.model, u.controls).map_err(|e| fail(t, &e))?;
-                StepReport {
-                    applied,
-                    saturation,
-                }
-            } else {
-                u.plant.step(u.controls, dt).map_err(|e| fail(t, &e))?
-            };
-            u.applied = report.applied;
-            let view = StepView {
-                t_s: t,
-                step: self.k,
-                record_due,
-                uav: i,
-                state: &state,
-                applied: &report,
-                attitude: u.attitude_out.as_ref(),
-                command: u.command.as_ref(),
-                obstacles: self.config.obstacles(),
-                arrived: u.arrived,
-                last,
-            };
-            for o in observers.iter_mut() {
-                o.on_step(&view)?;
-            }
+        for i in 0..self.uavs.len() {
+            self.step_uav(i, t, last, due[2], observers)?;
         }
         self.finished = last;
         if !last {
@@ -285,12 +281,82 @@ impl Simulation {
         Ok(last)
     }
 
+    /// UAV `i`'s plant step (or, at its last, the inputs that would be
+    /// applied) and its view. A UAV gone before this step is skipped.
+    fn step_uav(
+        &mut self,
+        i: usize,
+        t: f64,
+        run_last: bool,
+        record_due: bool,
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<(), SimError> {
+        let dt = self.config.time().spec.plant_step_s;
+        let u = &mut self.uavs[i];
+        if u.gone {
+            return Ok(());
+        }
+        let last = run_last || u.arrived;
+        let state = u.plant.state;
+        let report = if last {
+            let (applied, saturation) =
+                saturate(&u.plant.model, u.controls).map_err(|e| fail(t, &e))?;
+            StepReport {
+                applied,
+                saturation,
+            }
+        } else {
+            u.plant.step(u.controls, dt).map_err(|e| fail(t, &e))?
+        };
+        u.applied = report.applied;
+        u.gone = u.arrived;
+        let view = StepView {
+            t_s: t,
+            step: self.k,
+            record_due: record_due || last,
+            uav: i,
+            state: &state,
+            applied: &report,
+            attitude: u.attitude_out.as_ref(),
+            command: u.command.as_ref(),
+            obstacles: self.config.obstacles(),
+            uav_positions_n: &self.positions,
+            arrived: u.arrived,
+            last,
+        };
+        for o in observers.iter_mut() {
+            o.on_step(&view)?;
+        }
+        Ok(())
+    }
+
+    /// Every flying UAV's guidance step, each against the obstacles and
+    /// the other flying UAVs.
     fn guide(&mut self, t: f64, observers: &mut [&mut dyn Observer]) {
-        self.obstacle_buf.clear();
-        self.obstacle_buf
-            .extend(self.config.obstacles().iter().map(|o| o.at(t)));
-        for (i, u) in self.uavs.iter_mut().enumerate() {
-            let g = u.guidance.step(t, &u.kinematics(), &self.obstacle_buf);
+        let n_obs = self.config.obstacles().len();
+        for i in 0..self.uavs.len() {
+            if self.uavs[i].gone {
+                continue;
+            }
+            self.obstacle_buf.clear();
+            self.index_buf.clear();
+            self.obstacle_buf
+                .extend(self.config.obstacles().iter().map(|o| o.at(t)));
+            self.index_buf.extend(0..n_obs);
+            for (j, other) in self.uavs.iter().enumerate() {
+                if j != i && !other.gone {
+                    let k = other.kinematics();
+                    self.obstacle_buf.push(ObstacleState {
+                        p_n: k.p_n,
+                        v_n: k.v_n,
+                        cooperative: true,
+                    });
+                    self.index_buf.push(n_obs + j);
+                }
+            }
+            let u = &mut self.uavs[i];
+            let mut g = u.guidance.step(t, &u.kinematics(), &self.obstacle_buf);
+            g.obstacle = g.obstacle.and_then(|k| self.index_buf.get(k).copied());
             for o in observers.iter_mut() {
                 o.on_guidance(i, &g);
             }

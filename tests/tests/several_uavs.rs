@@ -1,0 +1,143 @@
+//! Several UAVs in one scenario (`[[uavs]]`): the shipped examples, the
+//! symmetry of two identical UAVs head-on, and the errors of the schema.
+//! Expected outcomes are definitions (arrival, separation ≥ r_ps) and laws
+//! (a mirror-symmetric encounter stays mirror-symmetric).
+
+use glam::DVec3;
+use quatvo_sim::observe::Recorder;
+use quatvo_sim::scenario::ResponsibilityKey;
+use quatvo_sim::{ScenarioFile, SimConfig, SimError, Simulation, run};
+use std::path::{Path, PathBuf};
+
+fn scenario_path(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios")
+        .join(rel)
+}
+
+fn load_raw(rel: &str) -> ScenarioFile {
+    let text = std::fs::read_to_string(scenario_path(rel)).unwrap();
+    toml::from_str(&text).unwrap()
+}
+
+fn build(raw: &ScenarioFile) -> Result<SimConfig, SimError> {
+    SimConfig::from_file(raw, "<test>", None)
+}
+
+/// Every UAV arrives and no pair comes within r_ps (the definition of
+/// success); the avoidance mode switches on and off once per UAV
+/// (regression: measured 2 for every UAV of every example, 4 for the one
+/// UAV of the obstacle field, which meets its five obstacles in two
+/// groups).
+#[test]
+fn regress_several_uav_examples_arrive_without_conflict_and_switch_twice() {
+    for (name, max_switches) in [
+        ("examples/two-uavs-head-on.toml", 2),
+        ("examples/four-uavs-crossing.toml", 2),
+        ("examples/eight-uavs-antipodal.toml", 2),
+        ("examples/overtaking.toml", 2),
+        ("examples/obstacle-field.toml", 4),
+    ] {
+        let config = SimConfig::from_path(&scenario_path(name)).unwrap();
+        let s = run(&config).unwrap().summary;
+        assert!(s.all_arrived, "{name}: {:?}", s.uavs);
+        assert!(!s.conflict, "{name}: {:?}", s.min_separation_m);
+        let r_ps = s.protected_radius_m;
+        assert!(s.min_separation_m.unwrap() >= r_ps, "{name}");
+        assert_eq!(s.uavs.len(), config.uavs().len());
+        for u in &s.uavs {
+            assert!(u.arrival_time_s.is_some() && !u.conflict, "{name}: {u:?}");
+            assert!(u.mode_switches <= max_switches, "{name}: {u:?}");
+            // The pair minimum is the smallest of the UAVs' own minima.
+            assert!(u.min_separation_m.unwrap() >= s.min_separation_m.unwrap());
+        }
+    }
+}
+
+/// Two identical UAVs head-on: the problem is symmetric under a half turn
+/// about the vertical through the midpoint, (x, y, z) → (3000 − x, −y, z),
+/// so the two tracks must map onto each other (the law), and the UAVs turn
+/// to opposite sides of the world (each to its own right).
+#[test]
+fn half_turn_symmetry_two_identical_uavs_head_on_turn_to_opposite_sides() {
+    for resp in [ResponsibilityKey::Reciprocal, ResponsibilityKey::Full] {
+        let mut raw = load_raw("examples/two-uavs-head-on.toml");
+        raw.avoidance.responsibility = resp;
+        let config = build(&raw).unwrap();
+        let (mut a, mut b) = (Recorder::new(&config, 0), Recorder::new(&config, 1));
+        Simulation::new(&config)
+            .unwrap()
+            .run_until(f64::INFINITY, &mut [&mut a, &mut b])
+            .unwrap();
+        let mirror = |p: DVec3| DVec3::new(3000.0 - p.x, -p.y, p.z);
+        let mut worst: f64 = 0.0;
+        for (x, y) in a.records.iter().zip(&b.records) {
+            assert_eq!(x.t_s, y.t_s);
+            worst = worst.max((mirror(x.p_n) - y.p_n).length());
+        }
+        assert!(worst < 1e-3, "{resp:?}: asymmetry {worst} m");
+        let y_max = a.records.iter().map(|r| r.p_n.y).fold(f64::MIN, f64::max);
+        let y_min = b.records.iter().map(|r| r.p_n.y).fold(f64::MAX, f64::min);
+        assert!(y_max > 50.0 && y_min < -50.0, "{resp:?}: {y_max} {y_min}");
+    }
+}
+
+/// Full responsibility: each UAV avoids all of the way, so the pair passes
+/// wider than when each takes half (both above r_ps).
+#[test]
+fn full_responsibility_passes_wider_than_reciprocal() {
+    let sep = |resp| {
+        let mut raw = load_raw("examples/two-uavs-head-on.toml");
+        raw.avoidance.responsibility = resp;
+        run(&build(&raw).unwrap())
+            .unwrap()
+            .summary
+            .min_separation_m
+            .unwrap()
+    };
+    let (full, half) = (
+        sep(ResponsibilityKey::Full),
+        sep(ResponsibilityKey::Reciprocal),
+    );
+    eprintln!("full {full:.1} m, reciprocal {half:.1} m");
+    assert!(
+        full > half && half >= 100.0,
+        "full {full}, reciprocal {half}"
+    );
+}
+
+fn second_uav_error(edit: impl Fn(&mut ScenarioFile)) -> String {
+    let mut raw = load_raw("examples/two-uavs-head-on.toml");
+    edit(&mut raw);
+    build(&raw).unwrap_err().to_string()
+}
+
+#[test]
+fn a_further_uavs_bad_key_is_named_under_uavs() {
+    let e = second_uav_error(|r| r.uavs[0].goal.speed = -1.0);
+    assert!(e.contains("`uavs[0].goal.speed`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].aircraft.position[1] = f64::NAN);
+    assert!(e.contains("`uavs[0].aircraft.position`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].goal.arrival_radius = 0.0);
+    assert!(e.contains("`uavs[0].goal.arrival_radius`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].aircraft.model = "no-such-plane".into());
+    assert!(e.contains("`uavs[0].aircraft.model`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].name = "uav1".into());
+    assert!(e.contains("`uavs[0].name`") && e.contains("already"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].name = "../x".into());
+    assert!(e.contains("`uavs[0].name`"), "{e}");
+}
+
+/// One UAV: `uavs` holds it alone, under the first UAV's name, with the
+/// top-level figures; `all_arrived` is its arrival.
+#[test]
+fn a_single_uav_summary_lists_itself() {
+    let config = SimConfig::from_path(&scenario_path("examples/head-on.toml")).unwrap();
+    let s = run(&config).unwrap().summary;
+    assert_eq!(s.uavs.len(), 1);
+    let u = &s.uavs[0];
+    assert_eq!(u.name, quatvo_sim::FIRST_UAV_NAME);
+    assert_eq!(u.arrival_time_s, s.arrival_time_s);
+    assert_eq!(u.min_separation_m, s.min_separation_m);
+    assert_eq!(s.all_arrived, s.arrival_time_s.is_some());
+}
