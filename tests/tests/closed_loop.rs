@@ -195,10 +195,19 @@ fn re_evaluating_eq15_literally_switches_the_mode_on_and_off() {
 /// Two obstacles head-on, the second 120 m above the path: the paper's
 /// single decision climbs away from the first into the second; with both
 /// in one decision (the default) the separation stays above r_ps. The
-/// oracle is the definition of a conflict (separation below r_ps).
+/// oracle is the definition of a conflict (separation below r_ps). Both
+/// fly the paper's detection (range gate alone, instantaneous VO), so only
+/// the decision differs: with the look-ahead, both decisions start early
+/// enough to clear.
 #[test]
 fn every_threat_in_one_decision_keeps_clear_of_what_the_single_decision_climbs_into() {
-    let all = run(&build(load_raw("examples/stacked-pair.toml"))).unwrap();
+    let paper_detection = || {
+        let mut raw = load_raw("examples/stacked-pair.toml");
+        raw.avoidance.lookahead_time = 0.0;
+        raw.avoidance.kinodynamic = false;
+        raw
+    };
+    let all = run(&build(paper_detection())).unwrap();
     let m = &all.summary;
     assert_eq!(m.outcome, Outcome::Arrived);
     assert!(
@@ -207,7 +216,7 @@ fn every_threat_in_one_decision_keeps_clear_of_what_the_single_decision_climbs_i
         m.min_separation_per_obstacle_m
     );
     assert!(m.mode_switches <= 2, "{}", m.mode_switches);
-    let mut raw = load_raw("examples/stacked-pair.toml");
+    let mut raw = paper_detection();
     raw.avoidance.decision = quatvo_sim::scenario::DecisionKey::MostUrgent;
     let single = run(&build(raw)).unwrap();
     assert!(

@@ -26,9 +26,7 @@ fn build(raw: &ScenarioFile) -> Result<SimConfig, SimError> {
 
 /// Every UAV arrives and no pair comes within r_ps (the definition of
 /// success); the avoidance mode switches on and off once per UAV
-/// (regression: measured 2 for every UAV of every example, 4 for the one
-/// UAV of the obstacle field, which meets its five obstacles in two
-/// groups).
+/// (regression: measured 2 for every UAV of every example).
 #[test]
 fn regress_several_uav_examples_arrive_without_conflict_and_switch_twice() {
     for (name, max_switches) in [
@@ -36,7 +34,7 @@ fn regress_several_uav_examples_arrive_without_conflict_and_switch_twice() {
         ("examples/four-uavs-crossing.toml", 2),
         ("examples/eight-uavs-antipodal.toml", 2),
         ("examples/overtaking.toml", 2),
-        ("examples/obstacle-field.toml", 4),
+        ("examples/obstacle-field.toml", 2),
     ] {
         let config = SimConfig::from_path(&scenario_path(name)).unwrap();
         let s = run(&config).unwrap().summary;

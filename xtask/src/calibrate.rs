@@ -113,16 +113,7 @@ pub fn sweep(root: &Path) -> Result<(), String> {
         println!("C_D0 = {cd0:.5}: {ok} of {n} claims reproduced");
     }
     let path = root.join("docs/reproduction.md");
-    let doc = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (begin, end) = ("<!-- sweep:begin -->\n", "<!-- sweep:end -->");
-    let (Some(a), Some(b)) = (doc.find(begin), doc.find(end)) else {
-        return Err(format!(
-            "{}: no sweep:begin/sweep:end marks",
-            path.display()
-        ));
-    };
-    let new = format!("{}{begin}{table}{}", &doc[..a], &doc[b..]);
-    quatvo_sim::output::write_atomic(&path, new.as_bytes()).map_err(|e| e.to_string())?;
+    crate::reproduce::write_between_marks(&path, "sweep", &table)?;
     println!("wrote the sweep table into {}", path.display());
     Ok(())
 }

@@ -8,12 +8,14 @@
 //! - `cargo xtask fuzz`: 10⁶ seeded cases over the geometry and the
 //!   scenario loader; panics, non-finite outputs and contract violations
 //!   must all be 0.
+//! - `cargo xtask safety`: the closing-speed table of docs/safety.md.
 
 mod ablation;
 mod calibrate;
 mod claims;
 mod fuzz;
 mod reproduce;
+mod safety;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -33,9 +35,10 @@ fn main() -> ExitCode {
         Some("calibrate") if args.iter().any(|a| a == "--sweep") => calibrate::sweep(&root()),
         Some("calibrate") => calibrate::calibrate(&root()),
         Some("fuzz") => fuzz::fuzz(&root(), &args[1..]),
+        Some("safety") => safety::safety(&root()),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S]"
+                "usage: cargo xtask reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S] | safety"
             );
             return ExitCode::from(2);
         }

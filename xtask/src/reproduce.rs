@@ -254,7 +254,25 @@ fn console(r: &Report) -> String {
 }
 
 /// A Markdown table: the header row, the rule, then the rows.
-fn md_table(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> String {
+/// Replaces the text between `<!-- NAME:begin -->` and `<!-- NAME:end -->`
+/// of the file at `path` by `text` (atomically).
+pub fn write_between_marks(path: &Path, name: &str, text: &str) -> Result<(), String> {
+    let doc = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (begin, end) = (
+        format!("<!-- {name}:begin -->\n"),
+        format!("<!-- {name}:end -->"),
+    );
+    let (Some(a), Some(b)) = (doc.find(&begin), doc.find(&end)) else {
+        return Err(format!(
+            "{}: no {name}:begin/{name}:end marks",
+            path.display()
+        ));
+    };
+    let new = format!("{}{begin}{text}{}", &doc[..a], &doc[b..]);
+    quatvo_sim::output::write_atomic(path, new.as_bytes()).map_err(|e| e.to_string())
+}
+
+pub fn md_table(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> String {
     let line = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
     let mut s = line(&header.iter().map(|h| (*h).to_owned()).collect::<Vec<_>>());
     s.push_str(&format!("|{}\n", "---|".repeat(header.len())));

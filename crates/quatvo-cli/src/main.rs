@@ -104,6 +104,26 @@ fn print_summary(m: &Summary, dir: &std::path::Path, wall_s: f64) {
         iv.join(", ")
     };
     println!("  avoidance           {iv}");
+    match (m.avoidable, m.avoidable_margin_m) {
+        (Some(true), Some(x)) => println!("  physical limit      avoidable (margin {x:.1} m)"),
+        (Some(false), Some(x)) => println!(
+            "  physical limit      PHYSICALLY UNAVOIDABLE: the best manoeuvre within the \
+             load-factor limit misses r_ps by {:.1} m",
+            -x
+        ),
+        _ => println!("  physical limit      - (no threat)"),
+    }
+    if m.uavs.len() > 1 {
+        for u in &m.uavs {
+            println!(
+                "  {:<18}  arrival {}, min separation {}{}",
+                u.name,
+                opt(u.arrival_time_s, "s"),
+                opt(u.min_separation_m, "m"),
+                if u.conflict { "  CONFLICT" } else { "" }
+            );
+        }
+    }
     println!(
         "  peak thrust         {:.1} N, peak deflection {:.2} deg",
         m.max_thrust_n, m.max_abs_deflection_deg

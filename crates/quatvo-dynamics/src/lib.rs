@@ -18,15 +18,17 @@
 
 mod aero;
 mod error;
+mod manoeuvre;
 mod params;
 mod plant;
 mod trim;
 
 pub use aero::{AeroPoint, AircraftModel, ModelOptions};
 pub use error::DynamicsError;
+pub use manoeuvre::ManoeuvreLimits;
 pub use params::{
-    AeroCoefficients, AircraftParams, BUILTIN_AIRCRAFT, Environment, Geometry, Limits,
-    MassProperties,
+    AeroCoefficients, AircraftParams, BUILTIN_AIRCRAFT, DEFAULT_MAX_LOAD_FACTOR, Environment,
+    Geometry, Limits, MassProperties,
 };
 pub use plant::{
     AircraftState, Controls, Plant, Saturation, StateDerivative, StepReport, derivative, rk4_step,

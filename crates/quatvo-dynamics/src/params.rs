@@ -88,6 +88,20 @@ pub struct Limits {
     /// Largest deflection of each surface, rad (`max_deflection_deg` in files).
     #[serde(rename = "max_deflection_deg", deserialize_with = "deg_to_rad")]
     pub max_deflection_rad: f64,
+    /// Structural limit load factor n_max (lift over weight), in (1, 20].
+    /// Optional in files; the default, [`DEFAULT_MAX_LOAD_FACTOR`], is the
+    /// normal-category limit of 14 CFR 23 (3.8).
+    #[serde(default = "default_max_load_factor")]
+    pub max_load_factor: f64,
+}
+
+/// The structural limit load factor when a file gives none: 3.8, the
+/// positive limit manoeuvring load factor of the normal category
+/// (14 CFR 23.337(a), for aircraft of this weight).
+pub const DEFAULT_MAX_LOAD_FACTOR: f64 = 3.8;
+
+fn default_max_load_factor() -> f64 {
+    DEFAULT_MAX_LOAD_FACTOR
 }
 
 /// Aerodynamic coefficients (Beard & McLain, *Small Unmanned Aircraft*, 2012,
@@ -232,6 +246,7 @@ impl AircraftParams {
             ("environment.gravity_m_s2", self.environment.gravity_m_s2),
             ("limits.max_thrust_n", self.limits.max_thrust_n),
             ("limits.max_deflection_deg", self.limits.max_deflection_rad),
+            ("limits.max_load_factor", self.limits.max_load_factor),
             ("aero.c_lift_0", a.c_lift_0),
             ("aero.c_lift_alpha", a.c_lift_alpha),
             ("aero.c_lift_delta_e", a.c_lift_delta_e),
@@ -289,6 +304,13 @@ impl AircraftParams {
             return Err(bad(
                 "aero.stall_blend_per_rad",
                 "must not exceed 200 per rad",
+            ));
+        }
+        let n = self.limits.max_load_factor;
+        if !(n > 1.0 && n <= 20.0) {
+            return Err(bad(
+                "limits.max_load_factor",
+                &format!("must be in (1, 20], got {n}"),
             ));
         }
         if self.environment.gravity_m_s2 < 0.0 {

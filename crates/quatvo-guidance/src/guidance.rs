@@ -6,8 +6,9 @@ use crate::mode::{ModeInputs, ModeLogic, ModeReason, enters, lambda_rad, next_mo
 use crate::task::{LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput, compose};
 use glam::{DQuat, DVec3};
 use quatvo_geometry::{
-    AvoidConfig, AvoidOutcome, AvoidanceCase, AvoidancePlane, ConicShape, GeometryError, Intruder,
-    Ownship, PlaneSolution, PlaneSource, SFrame, VoCone, avoid, select_avoidance, solve_plane,
+    AvoidConfig, AvoidOutcome, Avoidance, AvoidanceCase, AvoidancePlane, ConicShape, GeometryError,
+    Intruder, Ownship, PlaneSolution, PlaneSource, SFrame, VoCone, avoid, select_avoidance,
+    solve_plane,
 };
 use quatvo_math::shortest_arc_from_x;
 
@@ -56,6 +57,38 @@ pub enum Responsibility {
     Reciprocal,
 }
 
+/// The aircraft's response to a new velocity, as an equivalent delay: a
+/// rotation of the velocity by α is flown like the old velocity for
+/// `δ(α) = delay_s + tan(|α|/2)/turn_rate` followed by the new one at once
+/// (the delay-then-switch asymptote of the acceleration-velocity obstacle
+/// of van den Berg, Snape, Guy and Manocha, ICRA 2011; docs/deviations.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Response {
+    /// The part that does not depend on the turn (half the roll-in), s.
+    pub delay_s: f64,
+    /// The turn rate, rad/s (0: no turn term).
+    pub turn_rate_rad_s: f64,
+}
+
+impl Response {
+    /// The paper's: the new velocity at once.
+    pub const INSTANT: Self = Self {
+        delay_s: 0.0,
+        turn_rate_rad_s: 0.0,
+    };
+
+    /// δ(α), s.
+    #[must_use]
+    pub fn delay_for_s(&self, alpha_rad: f64) -> f64 {
+        let turn = if self.turn_rate_rad_s > 0.0 {
+            (0.5 * alpha_rad.abs().min(3.1)).tan() / self.turn_rate_rad_s
+        } else {
+            0.0
+        };
+        self.delay_s + turn
+    }
+}
+
 /// The guidance parameters (Table 1 and Algorithm 1, line 1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GuidanceConfig {
@@ -81,6 +114,13 @@ pub struct GuidanceConfig {
     pub responsibility: Responsibility,
     /// How the destination task's e-frame is built (eqs. 27–28 or level).
     pub destination_frame: LineOfSightFrame,
+    /// Look-ahead time T, s (0: none, the paper's range gate only). An
+    /// obstacle is also a threat within `r_ps + T·‖v_UAV − v_OBS‖`: at the
+    /// current relative speed it could reach the protected sphere within T.
+    pub lookahead_time_s: f64,
+    /// How long the UAV takes to reach a new velocity ([`Response`]; the
+    /// paper's VO: [`Response::INSTANT`]).
+    pub response: Response,
     /// The guidance period τ, s: the avoidance point starts v_avo·τ ahead of
     /// the UAV, so its line of sight is never zero.
     pub period_s: f64,
@@ -89,11 +129,25 @@ pub struct GuidanceConfig {
 impl GuidanceConfig {
     /// Checks every field: each against its own range, then d_safe > r_ps.
     pub fn validate(&self) -> Result<(), GuidanceError> {
-        use quatvo_math::require::{bounded, in_open_range, in_range, positive};
+        use quatvo_math::require::{bounded, in_open_range, in_range, non_negative, positive};
         param("goal_n", bounded(&self.goal_n.to_array(), MAX_POSITION_M))?;
         param("protected_radius_m", positive(self.protected_radius_m))?;
         param("safe_distance_m", positive(self.safe_distance_m))?;
         param("period_s", positive(self.period_s))?;
+        param(
+            "lookahead_time_s",
+            non_negative(self.lookahead_time_s)
+                .and_then(|_| bounded(&[self.lookahead_time_s], 1e4)),
+        )?;
+        let r = &self.response;
+        param(
+            "response.delay_s",
+            non_negative(r.delay_s).and_then(|_| bounded(&[r.delay_s], 1e3)),
+        )?;
+        param(
+            "response.turn_rate_rad_s",
+            non_negative(r.turn_rate_rad_s).and_then(|_| bounded(&[r.turn_rate_rad_s], 1e3)),
+        )?;
         let pi = core::f64::consts::PI;
         param("lambda_star_rad", in_range(self.lambda_star_rad, 0.0, pi))?;
         param("alpha_max_rad", in_open_range(self.alpha_max_rad, 0.0, pi))?;
@@ -118,6 +172,47 @@ impl GuidanceConfig {
             });
         }
         Ok(())
+    }
+}
+
+/// The most times a kinodynamic decision is solved again for the delay of
+/// the turn it found. The iteration α ← solve(δ(α)) rises to the fixed
+/// point from below, slowly when δ(α) grows fast; it stops when a step is
+/// below [`RESPONSE_TOLERANCE_RAD`].
+pub const RESPONSE_ITERATIONS: usize = 64;
+
+/// The step of α below which the kinodynamic iteration has converged, rad
+/// (10⁻⁸: at 1 km, 10 µm of miss distance).
+pub const RESPONSE_TOLERANCE_RAD: f64 = 1e-8;
+
+/// The fixed point α = solve(δ(α)) of a kinodynamic decision, from `first`
+/// (the solution for the delay of no turn): solved again for the delay of
+/// the turn found until a step is below [`RESPONSE_TOLERANCE_RAD`] (at most
+/// [`RESPONSE_ITERATIONS`]; a failed solve keeps the last). If only a
+/// least-bad choice remains while `first` was free, no turn clears within
+/// its own delay: the encounter is at the limit, and `first`, the choice of
+/// the shortest delay, is the better guess.
+fn response_fixed_point<T>(
+    first: T,
+    alpha: impl Fn(&T) -> f64,
+    least_bad: impl Fn(&T) -> bool,
+    solve: impl Fn(f64) -> Option<T>,
+) -> T {
+    let mut best: Option<T> = None;
+    for _ in 0..RESPONSE_ITERATIONS {
+        let last = best.as_ref().unwrap_or(&first);
+        let Some(next) = solve(alpha(last)) else {
+            break;
+        };
+        let done = (alpha(&next).abs() - alpha(last).abs()).abs() < RESPONSE_TOLERANCE_RAD;
+        best = Some(next);
+        if done {
+            break;
+        }
+    }
+    match best {
+        Some(b) if !least_bad(&b) || least_bad(&first) => b,
+        _ => first,
     }
 }
 
@@ -236,6 +331,8 @@ impl core::fmt::Debug for Guidance {
 struct Assessment {
     index: usize,
     distance_m: f64,
+    /// The threat range of [`Guidance::gate_m`], m.
+    gate_m: f64,
     in_vo: bool,
     lambda_rad: f64,
     hit_time_s: f64,
@@ -329,13 +426,49 @@ impl Guidance {
         }
     }
 
+    /// The range within which `o` is a threat, m: d_safe, or with a
+    /// look-ahead T the range from which it could reach the protected
+    /// sphere within T at the current relative speed, if that is larger.
+    fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
+        let c = &self.config;
+        let reach = c.protected_radius_m + c.lookahead_time_s * (v - o.v_n).length();
+        c.safe_distance_m.max(reach)
+    }
+
+    /// The positions the cone is built from: the UAV's and `o`'s after the
+    /// response delay `d` (s) on their current velocities (now, without
+    /// one, or if they would then be in conflict).
+    fn cone_positions(&self, p: DVec3, v: DVec3, o: &ObstacleState, d: f64) -> (DVec3, DVec3) {
+        let (p2, o2) = (p + v * d, o.p_n + o.v_n * d);
+        if d > 0.0 && (o2 - p2).length() > self.config.protected_radius_m {
+            (p2, o2)
+        } else {
+            (p, o.p_n)
+        }
+    }
+
+    /// `o`'s velocity obstacle for a UAV at `p`, `v` for a turn by α
+    /// (rad): the apex of [`Self::apex_n`], the positions of
+    /// [`Self::cone_positions`] after δ(α).
+    fn cone(
+        &self,
+        p: DVec3,
+        v: DVec3,
+        o: &ObstacleState,
+        alpha: f64,
+    ) -> Result<VoCone, GeometryError> {
+        let d = self.config.response.delay_for_s(alpha);
+        let (p2, o2) = self.cone_positions(p, v, o, d);
+        VoCone::new(p2, o2, self.apex_n(v, o), self.config.protected_radius_m)
+    }
+
     fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {
         let distance_m = (o.p_n - p).length();
-        let apex = self.apex_n(v, o);
-        let cone = VoCone::new(p, o.p_n, apex, self.config.protected_radius_m).ok();
+        let cone = self.cone(p, v, o, 0.0).ok();
         Assessment {
             index: i,
             distance_m,
+            gate_m: self.gate_m(v, o),
             in_vo: cone.is_none_or(|c| c.contains(v)),
             lambda_rad: lambda_rad(p, v, o.p_n, o.v_n),
             hit_time_s: cone
@@ -357,7 +490,7 @@ impl Guidance {
         if let Some(i) = latched {
             return Some(self.assess(p, v, i, &obstacles[i]));
         }
-        let urgent = |x: &Assessment| enters(&x.inputs(), cfg.safe_distance_m, cfg.lambda_star_rad);
+        let urgent = |x: &Assessment| enters(&x.inputs(), x.gate_m, cfg.lambda_star_rad);
         obstacles
             .iter()
             .enumerate()
@@ -395,6 +528,32 @@ impl Guidance {
         }
     }
 
+    /// Eqs. 22–23 for `o` with the response: solved on the cone after the
+    /// delay of no turn, then again after the delay of the turn found, to
+    /// the fixed point α = solve(δ(α)) (at most [`RESPONSE_ITERATIONS`];
+    /// the last solution whose cone exists).
+    fn solve_kinodynamic(
+        &self,
+        state: &KinematicState,
+        o: &ObstacleState,
+    ) -> Result<(PlaneSolution, Option<PlaneSource>), GeometryError> {
+        let (p, v) = (state.p_n, state.v_n);
+        let first = self.solve(state, &self.cone(p, v, o, 0.0)?)?;
+        if self.config.response.turn_rate_rad_s == 0.0 {
+            return Ok(first);
+        }
+        Ok(response_fixed_point(
+            first,
+            |s| s.0.alpha_rad,
+            |s| s.1 == Some(PlaneSource::LeastBad),
+            |alpha| {
+                self.cone(p, v, o, alpha)
+                    .and_then(|c| self.solve(state, &c))
+                    .ok()
+            },
+        ))
+    }
+
     /// Avoidance is on for obstacle `o`: a new v_avo (or the last one kept
     /// when no cone exists). Returns the plane used and whether the UAV is
     /// inside the protected sphere.
@@ -406,17 +565,13 @@ impl Guidance {
         was: bool,
     ) -> (Option<PlaneChoice>, bool) {
         let (p, v) = (state.p_n, state.v_n);
-        let apex = self.apex_n(v, o);
-        let cone = match VoCone::new(p, o.p_n, apex, self.config.protected_radius_m) {
-            Ok(cone) => cone,
-            Err(e) => {
+        match self.solve_kinodynamic(state, o) {
+            Err(e @ GeometryError::InConflict { .. }) => {
                 if !was {
                     self.start_avoidance(t_s, p, v);
                 }
-                return (None, matches!(e, GeometryError::InConflict { .. }));
+                (None, matches!(e, GeometryError::InConflict { .. }))
             }
-        };
-        match self.solve(state, &cone) {
             Ok((s, source)) => {
                 if was && self.config.mode_logic == ModeLogic::Latched {
                     self.avoidance.update_velocity(t_s, s.velocity_n);
@@ -469,7 +624,7 @@ impl Guidance {
                     cfg.mode_logic,
                     was,
                     &a.inputs(),
-                    cfg.safe_distance_m,
+                    a.gate_m,
                     cfg.lambda_star_rad,
                 );
                 reason = why;
@@ -517,23 +672,27 @@ impl Guidance {
 
     /// The mode over every obstacle, by the one mode rule ([`next_mode`]):
     /// enter when one obstacle satisfies eq. 15; latched, stay while an
-    /// obstacle within d_safe is still closing (λ ≥ λ*).
+    /// obstacle within its threat range (d_safe, or the look-ahead's) is
+    /// still closing (λ ≥ λ*).
     fn mode_all(&self, all: &[Assessment]) -> (bool, ModeReason) {
         let cfg = &self.config;
-        let (d, star) = (cfg.safe_distance_m, cfg.lambda_star_rad);
+        let star = cfg.lambda_star_rad;
         // Eq. 15 on the one obstacle that decides it: one that enters; else
-        // the most closing one within d_safe (it keeps a latched mode on,
+        // the most closing one within range (it keeps a latched mode on,
         // or says why the mode is off); else the nearest (out of range).
-        let entering = all.iter().find(|a| enters(&a.inputs(), d, star));
+        let entering = all.iter().find(|a| enters(&a.inputs(), a.gate_m, star));
         let nearest_closing = all
             .iter()
-            .filter(|a| a.distance_m <= d)
+            .filter(|a| a.distance_m <= a.gate_m)
             .max_by(|a, b| a.lambda_rad.total_cmp(&b.lambda_rad));
         let nearest = all
             .iter()
             .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
         match entering.or(nearest_closing).or(nearest) {
-            Some(a) => next_mode(cfg.mode_logic, self.avoidance.active, &a.inputs(), d, star),
+            Some(a) => {
+                let was = self.avoidance.active;
+                next_mode(cfg.mode_logic, was, &a.inputs(), a.gate_m, star)
+            }
             None => (false, ModeReason::Far),
         }
     }
@@ -572,30 +731,43 @@ impl Guidance {
         self.command(t_s, state, chosen, reason, plane, in_conflict)
     }
 
-    /// v_avo from every obstacle within d_safe; the last one is kept while
-    /// the UAV is inside a protected sphere (or the speed is zero).
-    fn avoid_all(
-        &mut self,
-        t_s: f64,
+    /// The intruders within range for a turn by α: each at its position
+    /// relative to the UAV after δ(α) (only the relative position shapes a
+    /// cone).
+    fn intruders_at(
+        &self,
         state: &KinematicState,
         obstacles: &[ObstacleState],
-        was: bool,
-    ) -> (Option<PlaneChoice>, bool) {
-        let cfg = &self.config;
+        alpha: f64,
+    ) -> Vec<Intruder> {
         let (p, v) = (state.p_n, state.v_n);
-        let intruders: Vec<Intruder> = obstacles
+        let d = self.config.response.delay_for_s(alpha);
+        obstacles
             .iter()
-            .filter(|o| (o.p_n - p).length() <= cfg.safe_distance_m)
-            .map(|o| Intruder {
-                p_n: o.p_n,
-                v_n: self.apex_n(v, o),
-                protected_radius_m: cfg.protected_radius_m,
+            .filter(|o| (o.p_n - p).length() <= self.gate_m(v, o))
+            .map(|o| {
+                let (p2, o2) = self.cone_positions(p, v, o, d);
+                Intruder {
+                    p_n: p + (o2 - p2),
+                    v_n: self.apex_n(v, o),
+                    protected_radius_m: self.config.protected_radius_m,
+                }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The decision over every intruder in range, with the response as in
+    /// [`Self::solve_kinodynamic`].
+    fn decide_all(
+        &self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+    ) -> Result<Avoidance, GeometryError> {
+        let cfg = &self.config;
         let q_ns = state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(DQuat::IDENTITY);
         let own = Ownship {
-            p_n: p,
-            v_n: v,
+            p_n: state.p_n,
+            v_n: state.v_n,
             frame: SFrame::from_quat(q_ns),
         };
         let fixed;
@@ -611,7 +783,30 @@ impl Guidance {
             alpha_max_rad: cfg.alpha_max_rad,
             refine,
         };
-        match avoid(&own, &intruders, &ac) {
+        let first = avoid(&own, &self.intruders_at(state, obstacles, 0.0), &ac)?;
+        if cfg.response.turn_rate_rad_s == 0.0 {
+            return Ok(first);
+        }
+        Ok(response_fixed_point(
+            first,
+            |a| a.alpha_rad,
+            |a| matches!(a.outcome, AvoidOutcome::LeastBad { .. }),
+            |alpha| avoid(&own, &self.intruders_at(state, obstacles, alpha), &ac).ok(),
+        ))
+    }
+
+    /// v_avo from every obstacle within range; the last one is kept while
+    /// the UAV is inside a protected sphere (or the speed is zero).
+    fn avoid_all(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        was: bool,
+    ) -> (Option<PlaneChoice>, bool) {
+        let cfg = &self.config;
+        let (p, v) = (state.p_n, state.v_n);
+        match self.decide_all(state, obstacles) {
             Ok(a) => {
                 if was && cfg.mode_logic == ModeLogic::Latched {
                     self.avoidance.update_velocity(t_s, a.velocity_n);

@@ -30,7 +30,8 @@ pub use behaviours::{AvoidanceTask, DestinationTask};
 pub use error::GuidanceError;
 pub use guidance::{
     Decision, Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M,
-    ObstacleState, PlaneChoice, PlanePolicy, Responsibility,
+    ObstacleState, PlaneChoice, PlanePolicy, RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD, Response,
+    Responsibility,
 };
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
 pub use task::{

@@ -4,8 +4,8 @@
 
 use glam::{DQuat, DVec3};
 use quatvo_guidance::{
-    Decision, Guidance, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic,
-    ObstacleState, PlanePolicy, Responsibility,
+    Decision, Guidance, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic, ObstacleState,
+    PlanePolicy, Response, Responsibility,
 };
 
 const R_PS: f64 = 100.0;
@@ -25,6 +25,8 @@ fn config(goal_n: DVec3, responsibility: Responsibility) -> GuidanceConfig {
         decision: Decision::AllThreats,
         responsibility,
         destination_frame: LineOfSightFrame::Level,
+        lookahead_time_s: 0.0,
+        response: Response::INSTANT,
         period_s: 0.5,
     }
 }
@@ -62,7 +64,11 @@ fn decide(resp: Responsibility) -> (DVec3, DVec3, [DVec3; 4]) {
     let ca = ga.step(0.0, &a, &[seen(&b)]);
     let cb = gb.step(0.0, &b, &[seen(&a)]);
     assert!(ca.avoiding && cb.avoiding);
-    (ca.v_avo_n.unwrap(), cb.v_avo_n.unwrap(), [p_a, v_a, p_b, v_b])
+    (
+        ca.v_avo_n.unwrap(),
+        cb.v_avo_n.unwrap(),
+        [p_a, v_a, p_b, v_b],
+    )
 }
 
 /// Reciprocal: neither velocity alone clears the pair, both together do
@@ -70,7 +76,10 @@ fn decide(resp: Responsibility) -> (DVec3, DVec3, [DVec3; 4]) {
 #[test]
 fn cpa_reciprocal_pair_clears_together_and_not_alone() {
     let (va2, vb2, [p_a, v_a, p_b, v_b]) = decide(Responsibility::Reciprocal);
-    assert!(cpa_m(p_a, v_a, p_b, v_b) < R_PS, "the encounter is a conflict");
+    assert!(
+        cpa_m(p_a, v_a, p_b, v_b) < R_PS,
+        "the encounter is a conflict"
+    );
     let both = cpa_m(p_a, va2, p_b, vb2);
     assert!(both >= R_PS * (1.0 - 1e-9), "together: {both}");
     assert!(cpa_m(p_a, va2, p_b, v_b) < R_PS, "A's half alone");

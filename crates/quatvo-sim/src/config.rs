@@ -172,6 +172,11 @@ pub struct UavSpec {
     pub law_options: LawOptions,
     /// Command hold.
     pub command_hold: CommandHold,
+    /// Whether the guidance's response is the aircraft's at v_d (half its
+    /// roll-in time as the delay, its level-turn rate at n_max; see
+    /// [`quatvo_dynamics::ManoeuvreLimits`]); it then replaces
+    /// `guidance.response`.
+    pub kinodynamic: bool,
     /// Guidance (goal, avoidance, plane policy).
     pub guidance: GuidanceConfig,
 }
@@ -239,9 +244,19 @@ impl UavConfig {
             .map_err(ConfigError::Control)?;
         let attitude_law = AttitudeLaw::new(g.kappa1, g.kappa2, g.ks, spec.law_options)
             .map_err(ConfigError::Control)?;
+        let model = AircraftModel::new(spec.params.clone());
+        if spec.kinodynamic {
+            let limits = model.manoeuvre_limits(spec.speed_m_s).map_err(|e| {
+                ConfigError::relation_owned("kinodynamic", format!("needs a turn: {e}"))
+            })?;
+            spec.guidance.response = quatvo_guidance::Response {
+                delay_s: 0.5 * limits.roll_in_s,
+                turn_rate_rad_s: limits.turn_rate_rad_s,
+            };
+        }
         spec.guidance.validate().map_err(ConfigError::Guidance)?;
         Ok(Self {
-            model: AircraftModel::new(spec.params.clone()),
+            model,
             spec,
             speed_law,
             attitude_law,

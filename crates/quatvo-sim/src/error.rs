@@ -100,6 +100,22 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ("sim.record_interval_s", "time.record_interval", Unit::Same),
     ("sim.uavs", "aircraft", Unit::Same),
     ("sim.uav.name", "name", Unit::Same),
+    ("sim.kinodynamic", "avoidance.kinodynamic", Unit::Same),
+    (
+        "guidance.lookahead_time_s",
+        "avoidance.lookahead_time",
+        Unit::Same,
+    ),
+    (
+        "guidance.response.delay_s",
+        "avoidance.kinodynamic",
+        Unit::Same,
+    ),
+    (
+        "guidance.response.turn_rate_rad_s",
+        "avoidance.kinodynamic",
+        Unit::Same,
+    ),
     ("sim.initial.p_n", "aircraft.position", Unit::Same),
     ("sim.initial.v_b", "aircraft.velocity_body", Unit::Same),
     ("sim.initial.w_b", "aircraft.body_rates", Unit::Same),

@@ -36,6 +36,7 @@
 pub mod analysis;
 pub mod config;
 mod error;
+pub mod limit;
 pub mod metrics;
 pub mod observe;
 pub mod obstacle;

@@ -27,6 +27,13 @@ pub struct UavSummary {
     pub conflict: bool,
     /// How often its avoidance mode switched on or off.
     pub mode_switches: u32,
+    /// Whether every threat it was warned of could be kept beyond r_ps by
+    /// some manoeuvre within its load-factor limit ([`crate::limit`]); null
+    /// if it was never warned of one.
+    pub avoidable: Option<bool>,
+    /// The smallest best-possible miss over those threats, minus r_ps, m
+    /// (negative: physically unavoidable by that much).
+    pub avoidable_margin_m: Option<f64>,
 }
 
 /// The metrics of one run (`summary.json`). Every key is always present;
@@ -73,6 +80,11 @@ pub struct Summary {
     pub min_separation_per_obstacle_m: Vec<f64>,
     /// How often the avoidance mode switched on or off.
     pub mode_switches: u32,
+    /// Whether every threat the first UAV was warned of was physically
+    /// avoidable (see [`UavSummary::avoidable`]).
+    pub avoidable: Option<bool>,
+    /// Its margin, m (see [`UavSummary::avoidable_margin_m`]).
+    pub avoidable_margin_m: Option<f64>,
     /// Every UAV, in file order (the first included).
     pub uavs: Vec<UavSummary>,
     /// Whether every UAV arrived.
@@ -107,6 +119,11 @@ pub struct UavMetrics {
     was_avoiding: bool,
     arrival: Option<f64>,
     t_end: f64,
+    model: quatvo_dynamics::AircraftModel,
+    /// Whether each obstacle, then each UAV, has been assessed.
+    assessed: Vec<bool>,
+    /// The smallest best-possible miss minus r_ps so far, m.
+    margin: Option<f64>,
 }
 
 impl UavMetrics {
@@ -126,6 +143,9 @@ impl UavMetrics {
             min_sep_t: vec![0.0; n],
             min_sep_uav: vec![f64::INFINITY; m],
             min_sep_uav_t: vec![0.0; m],
+            model: config.uavs()[uav.min(m - 1)].model().clone(),
+            assessed: vec![false; n + m],
+            margin: None,
             first_conflict: None,
             intervals: Vec::new(),
             open_interval: None,
@@ -171,6 +191,8 @@ impl UavMetrics {
             surface_saturated_time_s: self.sat[2],
             min_separation_per_obstacle_m: self.min_sep.clone(),
             mode_switches: self.switches,
+            avoidable: self.margin.map(|m| m >= 0.0),
+            avoidable_margin_m: self.margin,
             uavs: vec![self.line()],
             all_arrived: self.arrival.is_some(),
         }
@@ -185,6 +207,33 @@ impl UavMetrics {
             min_separation_m: self.closest().map(|(d, _)| d),
             conflict: self.first_conflict.is_some(),
             mode_switches: self.switches,
+            avoidable: self.margin.map(|m| m >= 0.0),
+            avoidable_margin_m: self.margin,
+        }
+    }
+
+    /// At a warning (the avoidance mode just entered), the physical limit
+    /// of every intruder not yet assessed that is on a conflict course
+    /// (straight-line closest approach below r_ps).
+    fn assess_threats(&mut self, v: &crate::StepView<'_>) {
+        let (p, vel) = (v.state.p_n, v.state.v_n());
+        let Ok(limits) = self.model.manoeuvre_limits(v.state.v_b.length()) else {
+            return;
+        };
+        let obstacles = v.obstacles.iter().map(|o| {
+            let s = o.at(v.t_s);
+            Some((s.p_n, s.v_n))
+        });
+        let uavs = v.uav_positions_n.iter().zip(v.uav_velocities_n).enumerate();
+        let uavs = uavs.map(|(j, (p, w))| p.zip(*w).filter(|_| j != self.uav));
+        for (k, other) in obstacles.chain(uavs).enumerate() {
+            let Some((p_o, v_o)) = other else { continue };
+            if self.assessed[k] || crate::limit::cpa_m(p, vel, p_o, v_o) >= self.r_ps {
+                continue;
+            }
+            self.assessed[k] = true;
+            let m = crate::limit::best_miss_m(&limits, p, vel, p_o, v_o) - self.r_ps;
+            self.margin = Some(self.margin.map_or(m, |x| x.min(m)));
         }
     }
 
@@ -225,6 +274,12 @@ impl crate::Observer for UavMetrics {
             return Ok(());
         }
         let t = v.t_s;
+        if let Some(c) = v.command
+            && c.t_s == t
+            && c.reason == quatvo_guidance::ModeReason::Entered
+        {
+            self.assess_threats(v);
+        }
         if let (Some(a), None, Some(last)) = (v.attitude, self.open_interval, self.intervals.last())
             && self.reconv.is_none()
             && a.error_angle_rad < RECONVERGED_RAD

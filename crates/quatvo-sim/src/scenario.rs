@@ -13,7 +13,7 @@ use crate::obstacle::ObstacleTrack;
 use glam::DVec3;
 use quatvo_dynamics::{AircraftParams, AircraftState};
 use quatvo_guidance::{
-    Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy, Responsibility,
+    Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy, Response, Responsibility,
 };
 use quatvo_math::quat_from_scalar_first;
 use serde::{Deserialize, Serialize};
@@ -104,6 +104,29 @@ pub struct AvoidanceSection {
     /// avoid) or `"reciprocal"` (each takes half, as in RVO).
     #[serde(default)]
     pub responsibility: ResponsibilityKey,
+    /// Look-ahead time, s (default 25, DAIDALUS's DO-365 warning time; 0
+    /// for the paper's range gate alone): an obstacle is also a threat when
+    /// it could reach the protected sphere within this time at the current
+    /// relative speed, whatever the distance.
+    #[serde(default = "default_lookahead_time")]
+    pub lookahead_time: f64,
+    /// Whether the VO accounts for the time the aircraft takes to turn
+    /// (default true; false for the paper's instantaneous VO). The response
+    /// time comes from the aircraft model (C_L,max, n_max, roll rate).
+    #[serde(default = "default_true")]
+    pub kinodynamic: bool,
+}
+
+/// The look-ahead time when a file gives none, s: the warning alerting time
+/// of DAIDALUS's DO-365 configuration (`DWC_SC_228_std`, alert level 3).
+pub const DEFAULT_LOOKAHEAD_TIME_S: f64 = 25.0;
+
+fn default_lookahead_time() -> f64 {
+    DEFAULT_LOOKAHEAD_TIME_S
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// `[guidance]`: how the guidance builds its frames (optional; every key
@@ -368,6 +391,7 @@ impl ScenarioFile {
             },
             law_options: law_options(c.variant == LawVariant::AsPrinted),
             command_hold: c.command_hold,
+            kinodynamic: self.avoidance.kinodynamic,
             guidance,
         })
     }
@@ -405,6 +429,8 @@ impl ScenarioFile {
                 DecisionKey::AllThreats => Decision::AllThreats,
                 DecisionKey::MostUrgent => Decision::MostUrgent,
             },
+            lookahead_time_s: av.lookahead_time,
+            response: Response::INSTANT,
             destination_frame: match self.guidance.destination_frame {
                 FrameKey::Level => LineOfSightFrame::Level,
                 FrameKey::ShortestArc => LineOfSightFrame::ShortestArc,

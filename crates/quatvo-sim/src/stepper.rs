@@ -37,6 +37,8 @@ pub struct StepView<'a> {
     /// Every UAV's position at `t_s`, in file order (this one included), m;
     /// `None` for a UAV that has arrived and left.
     pub uav_positions_n: &'a [Option<DVec3>],
+    /// Every UAV's velocity at `t_s`, m/s, like `uav_positions_n`.
+    pub uav_velocities_n: &'a [Option<DVec3>],
     /// Whether this UAV is within Λ of its destination.
     pub arrived: bool,
     /// Whether this is this UAV's last step: the run ends, or it has
@@ -173,6 +175,7 @@ pub struct Simulation {
     /// Traffic index (see above) of each entry of `obstacle_buf`.
     index_buf: Vec<usize>,
     positions: Vec<Option<DVec3>>,
+    velocities: Vec<Option<DVec3>>,
     k: u64,
     /// The next steps at which guidance, control and a record are due.
     next: [u64; 3],
@@ -192,6 +195,7 @@ impl Simulation {
             obstacle_buf: Vec::with_capacity(n),
             index_buf: Vec::with_capacity(n),
             positions: vec![None; uavs.len()],
+            velocities: vec![None; uavs.len()],
             config: config.clone(),
             uavs,
             k: 0,
@@ -264,11 +268,13 @@ impl Simulation {
             }
         }
         let mut all_arrived = true;
-        for (u, pos) in self.uavs.iter_mut().zip(&mut self.positions) {
+        let traffic = self.positions.iter_mut().zip(&mut self.velocities);
+        for (u, (pos, vel)) in self.uavs.iter_mut().zip(traffic) {
             let goal = u.guidance.config().goal_n;
             u.arrived = u.arrived || (u.plant.state.p_n - goal).length() <= u.arrival_radius_m;
             all_arrived &= u.arrived;
             *pos = (!u.gone).then_some(u.plant.state.p_n);
+            *vel = (!u.gone).then(|| u.plant.state.v_n());
         }
         let last = all_arrived || self.k >= time.max_steps;
         for i in 0..self.uavs.len() {
@@ -321,6 +327,7 @@ impl Simulation {
             command: u.command.as_ref(),
             obstacles: self.config.obstacles(),
             uav_positions_n: &self.positions,
+            uav_velocities_n: &self.velocities,
             arrived: u.arrived,
             last,
         };
