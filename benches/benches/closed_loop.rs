@@ -3,6 +3,12 @@
 //! every 1 ms, recording every 50 ms), beside the bare plant integrated over
 //! the same number of steps with the inputs held. Goal (issue 4): the closed
 //! loop costs at most 1.5× the bare plant.
+//!
+//! `several_uavs`: the eight UAVs of `scenarios/examples/eight-uavs-antipodal.toml`
+//! for 40 s of simulated time (all of them avoiding each other from t = 0)
+//! beside its first UAV flying alone for the same 40 s, both by the stepper
+//! with no observers and by `run` (with the metrics and their physical-limit
+//! assessments). Goal (issue 9): eight cost at most 8.5× one.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quatvo_dynamics::{Controls, Plant};
@@ -36,5 +42,30 @@ fn closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop);
+fn several_uavs(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios/examples/eight-uavs-antipodal.toml");
+    let eight = SimConfig::from_path(&path).unwrap();
+    let mut b = eight.to_builder();
+    b.time.duration_s = 40.0;
+    let eight = b.clone().build().unwrap();
+    b.uavs.truncate(1);
+    let one = b.build().unwrap();
+    let mut group = c.benchmark_group("several_uavs");
+    group.sample_size(10);
+    for (name, config) in [("one_uav_40s", &one), ("eight_uavs_40s", &eight)] {
+        group.bench_function(format!("stepper_{name}"), |b| {
+            b.iter(|| {
+                let mut sim = quatvo_sim::Simulation::new(black_box(config)).unwrap();
+                black_box(sim.run_until(f64::INFINITY, &mut []).unwrap())
+            })
+        });
+        group.bench_function(format!("run_{name}"), |b| {
+            b.iter(|| black_box(run(black_box(config)).unwrap().summary.sim_time_s))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, several_uavs);
 criterion_main!(benches);

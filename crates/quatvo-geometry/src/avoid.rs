@@ -13,6 +13,7 @@ use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD};
 use crate::velocity::{blocked_arcs, check_alpha_max, step_outside};
+use arrayvec::ArrayVec;
 use glam::DVec3;
 
 /// The most intruders one decision takes.
@@ -119,32 +120,31 @@ pub struct Avoidance {
     pub outcome: AvoidOutcome,
 }
 
-/// The cones of the intruders, in a canonical order.
+/// The cones of the intruders (in the intruders' order; every use of them
+/// is order-free). Stack storage without initialising the unused slots.
+#[derive(Default)]
 struct Cones {
-    cones: [Option<VoCone>; MAX_INTRUDERS],
-    n: usize,
+    cones: ArrayVec<VoCone, MAX_INTRUDERS>,
 }
 
 impl Cones {
-    fn new(own: &Ownship, intruders: &[Intruder]) -> Result<Self, GeometryError> {
+    /// Fills the (empty) set with the intruders' cones, in place.
+    fn fill(&mut self, own: &Ownship, intruders: &[Intruder]) -> Result<(), GeometryError> {
         if intruders.len() > MAX_INTRUDERS {
             return Err(GeometryError::TooManyIntruders {
                 given: intruders.len(),
                 max: MAX_INTRUDERS,
             });
         }
-        let mut cones = [None; MAX_INTRUDERS];
-        for (c, i) in cones.iter_mut().zip(intruders) {
-            *c = Some(VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?);
+        for i in intruders {
+            self.cones
+                .push(VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?);
         }
-        Ok(Self {
-            cones,
-            n: intruders.len(),
-        })
+        Ok(())
     }
 
     fn iter(&self) -> impl Iterator<Item = &VoCone> {
-        self.cones[..self.n].iter().flatten()
+        self.cones.iter()
     }
 
     fn blocks(&self, v: DVec3) -> bool {
@@ -176,17 +176,14 @@ fn hit_time(c: &VoCone, v: DVec3) -> f64 {
 /// The free α nearest 0 in one plane, or `None`.
 fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f64) -> Option<f64> {
     const MAX_ARCS: usize = 3 * MAX_INTRUDERS;
-    let mut arcs = [(0.0, 0.0); MAX_ARCS];
-    let mut n = 0;
+    let mut arcs: ArrayVec<(f64, f64), MAX_ARCS> = ArrayVec::new();
     for c in cones.iter() {
         for &a in blocked_arcs(c, plane, speed, alpha_max).as_slice() {
-            if n < MAX_ARCS {
-                arcs[n] = a;
-                n += 1;
-            }
+            // At most three arcs per cone: never full.
+            let _ = arcs.try_push(a);
         }
     }
-    let arcs = &mut arcs[..n];
+    let arcs = arcs.as_mut_slice();
     arcs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
     // Merge the sorted arcs; keep the merged interval that contains α = 0.
     let mut component = None;
@@ -306,7 +303,8 @@ pub fn avoid(
             problem: "must be finite, its x axis along the velocity",
         });
     }
-    let cones = Cones::new(own, intruders)?;
+    let mut cones = Cones::default();
+    cones.fill(own, intruders)?;
     if !cones.blocks(own.v_n) {
         return Ok(Avoidance {
             velocity_n: own.v_n,

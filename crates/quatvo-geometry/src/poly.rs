@@ -76,7 +76,13 @@ pub(crate) fn real_roots(p: &[f64], lo: f64, hi: f64) -> Roots {
             for i in 1..n {
                 dp[i - 1] = p[i] * i as f64;
             }
-            let crit = real_roots(&dp[..n - 1], lo, hi);
+            // A quartic's critical points in closed form (as in
+            // `nearest_roots`); lower degrees recurse.
+            let crit = if n == 5 {
+                cubic_roots(&[dp[0], dp[1], dp[2], dp[3]], lo, hi)
+            } else {
+                real_roots(&dp[..n - 1], lo, hi)
+            };
             let mut a = lo;
             let mut fa = eval(p, a).0;
             for &b in crit.as_slice().iter().chain(core::iter::once(&hi)) {

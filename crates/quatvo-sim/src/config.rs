@@ -247,7 +247,10 @@ impl UavConfig {
         let model = AircraftModel::new(spec.params.clone());
         if spec.kinodynamic {
             let limits = model.manoeuvre_limits(spec.speed_m_s).map_err(|e| {
-                ConfigError::relation_owned("kinodynamic", format!("needs the aircraft to turn at goal.speed: {e}"))
+                ConfigError::relation_owned(
+                    "kinodynamic",
+                    format!("needs the aircraft to turn at goal.speed: {e}"),
+                )
             })?;
             spec.guidance.response = quatvo_guidance::Response {
                 delay_s: 0.5 * limits.roll_in_s,

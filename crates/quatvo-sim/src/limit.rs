@@ -26,31 +26,51 @@ pub const SEARCH_STEP_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
 /// Sampling interval of the separation, s.
 pub const SAMPLE_S: f64 = 0.02;
 
-/// One searched manoeuvre: delay, then a turn of `turn_rad` in the plane
-/// of `v_hat` and `e_hat`, at radius `radius_m`.
-struct Turn {
+/// The turns in one plane: the UAV flies on for `delay_s`, then turns at
+/// `rate` towards `e_hat` (perpendicular to `v_hat`) at constant speed.
+struct PlaneTurn {
     p: DVec3,
     v_hat: DVec3,
     e_hat: DVec3,
     speed: f64,
     delay_s: f64,
     rate: f64,
-    turn_rad: f64,
 }
 
-impl Turn {
-    fn position(&self, t: f64) -> DVec3 {
+impl PlaneTurn {
+    /// Position and velocity at `t` (s) while still turning (t ≤ delay +
+    /// π/rate).
+    fn state(&self, t: f64) -> (DVec3, DVec3) {
         let (v, d) = (self.speed, self.delay_s);
         if t <= d {
-            return self.p + self.v_hat * (v * t);
+            return (self.p + self.v_hat * (v * t), self.v_hat * v);
         }
-        let s = (t - d).min(self.turn_rad / self.rate);
         let r = v / self.rate;
-        let (sn, cs) = (self.rate * s).sin_cos();
-        let arc = self.p + self.v_hat * (v * d) + (self.v_hat * sn + self.e_hat * (1.0 - cs)) * r;
-        let rest = t - d - s;
-        let heading = self.v_hat * cs + self.e_hat * sn;
-        arc + heading * (v * rest)
+        let (sn, cs) = (self.rate * (t - d)).sin_cos();
+        let p = self.p + self.v_hat * (v * d) + (self.v_hat * sn + self.e_hat * (1.0 - cs)) * r;
+        (p, (self.v_hat * cs + self.e_hat * sn) * v)
+    }
+
+    /// The best miss over the turns of 5°, 10°, …, 180° in this plane, m:
+    /// for the turn stopped at β, the smaller of the closest approach while
+    /// turning (sampled every [`SAMPLE_S`], a running minimum shared by
+    /// every β) and the closed-form closest approach of the straight flight
+    /// after it.
+    fn best_miss_m(&self, p_o: DVec3, v_o: DVec3) -> f64 {
+        let n_turns = (core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
+        let gap = |t: f64| (self.state(t).0 - (p_o + v_o * t)).length();
+        let (mut running, mut t, mut best) = (f64::INFINITY, 0.0, f64::NEG_INFINITY);
+        for k in 1..=n_turns {
+            let t_k = self.delay_s + k as f64 * SEARCH_STEP_RAD / self.rate;
+            while t < t_k {
+                running = running.min(gap(t));
+                t += SAMPLE_S;
+            }
+            let (p_k, v_k) = self.state(t_k);
+            let after = cpa_m(p_k, v_k, p_o + v_o * t_k, v_o);
+            best = best.max(running.min(gap(t_k)).min(after));
+        }
+        best
     }
 }
 
@@ -60,53 +80,27 @@ impl Turn {
 #[must_use]
 pub fn best_miss_m(limits: &ManoeuvreLimits, p: DVec3, v: DVec3, p_o: DVec3, v_o: DVec3) -> f64 {
     let speed = v.length();
+    let straight = cpa_m(p, v, p_o, v_o);
     let Some(v_hat) = v.try_normalize() else {
-        return cpa_m(p, v, p_o, v_o);
+        return straight;
     };
     let side = v_hat.any_orthonormal_vector();
     let up = v_hat.cross(side);
     let n_planes = (2.0 * core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
-    let n_turns = (core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
-    let mut best = cpa_m(p, v, p_o, v_o);
-    for i in 0..n_planes {
-        let (s, c) = (i as f64 * SEARCH_STEP_RAD).sin_cos();
-        for k in 1..=n_turns {
-            let turn = Turn {
+    (0..n_planes)
+        .map(|i| {
+            let (s, c) = (i as f64 * SEARCH_STEP_RAD).sin_cos();
+            PlaneTurn {
                 p,
                 v_hat,
                 e_hat: side * c + up * s,
                 speed,
                 delay_s: 0.5 * limits.roll_in_s,
                 rate: limits.turn_rate_rad_s,
-                turn_rad: k as f64 * SEARCH_STEP_RAD,
-            };
-            best = best.max(turn.miss_m(p_o, v_o));
-        }
-    }
-    best
-}
-
-impl Turn {
-    /// The closest approach to the intruder over the whole manoeuvre, m:
-    /// sampled every [`SAMPLE_S`] while it delays and turns, then in closed
-    /// form for the straight flight after.
-    fn miss_m(&self, p_o: DVec3, v_o: DVec3) -> f64 {
-        let t_end = self.delay_s + self.turn_rad / self.rate;
-        let n = (t_end / SAMPLE_S).ceil() as usize;
-        let sampled = (0..n)
-            .map(|j| j as f64 * SAMPLE_S)
-            .map(|t| (self.position(t) - (p_o + v_o * t)).length())
-            .fold(f64::INFINITY, f64::min);
-        let (sn, cs) = self.turn_rad.sin_cos();
-        let heading = self.v_hat * cs + self.e_hat * sn;
-        let after = cpa_m(
-            self.position(t_end),
-            heading * self.speed,
-            p_o + v_o * t_end,
-            v_o,
-        );
-        sampled.min(after)
-    }
+            }
+            .best_miss_m(p_o, v_o)
+        })
+        .fold(straight, f64::max)
 }
 
 /// The closest approach of straight-line motion from now on, m.
