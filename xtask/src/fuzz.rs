@@ -1,7 +1,8 @@
 //! `cargo xtask fuzz [--cases N] [--seed S]`: a seeded random search over
 //! the geometry (VO cone, plane selection) and the scenario loader. It
 //! counts panics, non-finite outputs and contract violations; all three
-//! must be 0. The tests run a short version of the same code.
+//! must be 0. The tests run a short version of the same code. With
+//! `QUATVO_FUZZ_SHOW=1` in the environment, each violation is printed.
 //!
 //! Contracts checked on every geometry case:
 //! - every number returned is finite, and `|α| ≤ α_max`;
@@ -101,6 +102,12 @@ fn geometry_case(rng: &mut StdRng) -> (bool, bool) {
         AvoidanceCase::NoIntersection => false,
     } || s.alpha_rad.abs() > alpha_max + 1e-12;
     let (nf, v2) = avoid_case(p_uav, v_uav, frame, &[(p_obs, v_obs, r)], alpha_max);
+    if (violation || v2) && std::env::var_os("QUATVO_FUZZ_SHOW").is_some() {
+        eprintln!(
+            "violation (geometry; select {violation}, avoid {v2}): p_uav {p_uav:?} v_uav {v_uav:?} \
+             p_obs {p_obs:?} v_obs {v_obs:?} r {r} alpha_max {alpha_max}: {s:?}"
+        );
+    }
     (!finite || nf, violation || v2)
 }
 
@@ -196,13 +203,20 @@ fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
             } else {
                 (false, false)
             };
+            if (nf || failed || !bounded) && std::env::var_os("QUATVO_FUZZ_SHOW").is_some() {
+                eprintln!("violation (flown): line {}: {}", i + 1, lines[i]);
+            }
             (nf, failed || !bounded)
         }
         // Every error names its key: a parameter the file-key table does
         // not know is a violation.
         Err(e) => {
             let m = e.to_string();
-            (false, m.is_empty() || m.contains("(unmapped)"))
+            let bad = m.is_empty() || m.contains("(unmapped)");
+            if bad && std::env::var_os("QUATVO_FUZZ_SHOW").is_some() {
+                eprintln!("violation: line {}: {m}", i + 1);
+            }
+            (false, bad)
         }
     }
 }

@@ -118,14 +118,21 @@ impl VoCone {
         self
     }
 
-    /// Signed membership margin `(v − O)·k̂ − cos η ‖v − O‖` (m/s): positive
-    /// strictly inside the VO, zero on its boundary, negative outside. This is
-    /// eq. 14's inequality with the unit axis.
+    /// Signed membership margin `‖v − O‖·sin(η − θ)` (m/s), θ the angle
+    /// between `v − O` and the axis: positive strictly inside the VO, zero on
+    /// its boundary, negative outside (eq. 14's inequality, in its sine
+    /// form). Computed as `along·sin η − across·cos η`, which keeps its
+    /// precision for a thin cone: eq. 14's cosine form,
+    /// `(v − O)·k̂ − cos η ‖v − O‖`, loses the angle to √ε ≈ 10⁻⁸ rad there
+    /// (`cargo xtask fuzz` found a cone of 4.5·10⁻⁴ rad whose answer sat
+    /// that far inside).
     #[inline]
     #[must_use]
     pub fn margin(&self, v_uav_n: DVec3) -> f64 {
         let w = v_uav_n - self.apex_m_s;
-        w.dot(self.axis) - self.cos_half_angle * w.length()
+        let along = w.dot(self.axis);
+        let across = (w - self.axis * along).length();
+        along * self.sin_half_angle - across * self.cos_half_angle
     }
 
     /// Angular margin: the angle between `v − O` and the axis minus η, rad.

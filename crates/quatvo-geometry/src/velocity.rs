@@ -133,12 +133,19 @@ fn polish_t(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t: f64) -> f64 {
     let (u, du) = direction_t(plane, t);
     let w = u * speed - cone.apex_m_s;
     let dw = du * speed;
-    let len = w.length();
-    if !(len > 0.0) {
+    // The sine form of the margin (`VoCone::margin`), which keeps its
+    // digits for a thin cone.
+    let (a, sn, cs) = (cone.axis, cone.sin_half_angle, cone.cos_half_angle);
+    let along = w.dot(a);
+    let wp = w - a * along;
+    let across = wp.length();
+    if !(across > 0.0) {
         return t;
     }
-    let f = w.dot(cone.axis) - cone.cos_half_angle * len;
-    let df = dw.dot(cone.axis) - cone.cos_half_angle * w.dot(dw) / len;
+    let d_along = dw.dot(a);
+    let d_across = wp.dot(dw - a * d_along) / across;
+    let f = along * sn - across * cs;
+    let df = d_along * sn - d_across * cs;
     let step = if df != 0.0 { f / df } else { 0.0 };
     if step.abs() < 1e-4 * (1.0 + t.abs()) {
         t - step
@@ -189,9 +196,12 @@ pub(crate) fn step_outside(
     Some(b)
 }
 
-/// Guarantees that a polished root `t` is outside the VO on the exact
-/// boundary function, up to rounding (1e-12 of the velocities' scale): the
-/// quartic loses the digits that matter when the relative speed is tiny
+/// Guarantees that a polished root `t` is outside the VO to 10⁻¹² of the
+/// cone's angular size, by [`VoCone::margin`]'s sine form (a tolerance of
+/// 10⁻¹² of the velocities' scale on the cosine form let `cargo xtask fuzz`
+/// find an answer 4·10⁻¹³ rad inside a cone of 4.6·10⁻⁴ rad whose relative
+/// speed was 0.12 m/s): the quartic loses the digits that matter
+/// when the relative speed is tiny
 /// against the UAV's speed, so a root may still lie inside; it is then
 /// stepped away from α = 0 (`dir` = ±1) with [`step_outside`]. `None` when
 /// the cone is not left before `t_max`.
@@ -203,9 +213,12 @@ fn leave_cone(
     dir: f64,
     t_max: f64,
 ) -> Option<f64> {
-    let tol = 1e-12 * (speed + cone.apex_m_s.length());
+    // Inside by less than 10⁻¹² of the cone's angular size counts as on the
+    // boundary (a miss distance within 10⁻¹²·r_ps of tangency).
+    let rel = 1e-12 * cone.sin_half_angle;
     step_outside(t, dir, t_max, |t| {
-        cone.margin(direction_t(plane, t).0 * speed) > tol
+        let v = direction_t(plane, t).0 * speed;
+        cone.margin(v) > rel * (v - cone.apex_m_s).length()
     })
 }
 
