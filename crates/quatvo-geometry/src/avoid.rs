@@ -12,7 +12,10 @@ use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD};
-use crate::velocity::{blocked_arcs, check_alpha_max, step_outside};
+use crate::velocity::{
+    blocked_arcs, blocks, boundary_quartic, check_alpha_max, direction_t, exit_from, roots_around,
+    step_outside,
+};
 use arrayvec::ArrayVec;
 use glam::DVec3;
 
@@ -120,8 +123,8 @@ pub struct Avoidance {
     pub outcome: AvoidOutcome,
 }
 
-/// The cones of the intruders (in the intruders' order; every use of them
-/// is order-free). Stack storage without initialising the unused slots.
+/// The cones of the intruders, in a canonical order (not the intruders').
+/// Stack storage without initialising the unused slots.
 #[derive(Default)]
 struct Cones {
     cones: ArrayVec<VoCone, MAX_INTRUDERS>,
@@ -140,6 +143,21 @@ impl Cones {
             self.cones
                 .push(VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?);
         }
+        // A canonical order, so that the walk below (whose last digits can
+        // depend on the order it meets the cones in) gives one answer for
+        // every order of the intruders.
+        let key = |c: &VoCone| {
+            let (r, o) = (c.relative_position_m, c.apex_m_s);
+            [r.x, r.y, r.z, o.x, o.y, o.z, c.protected_radius_m]
+        };
+        self.cones.sort_unstable_by(|a, b| {
+            key(a)
+                .iter()
+                .zip(key(b).iter())
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(core::cmp::Ordering::Equal)
+        });
         Ok(())
     }
 
@@ -173,8 +191,96 @@ fn hit_time(c: &VoCone, v: DVec3) -> f64 {
     ((-b - disc.sqrt()) / a).max(0.0)
 }
 
-/// The free α nearest 0 in one plane, or `None`.
+/// The first t (= tan(α/2)) from 0 in direction `dir` (±1) that no cone
+/// blocks: from t = 0 (blocked), each cone that blocks the current t moves
+/// it to the end of its blocked arc (the nearest root of its quartic that
+/// way), until none blocks. Every point passed is blocked by the cone that
+/// moved past it, so no free point is skipped; only cones that block a
+/// point on the way are solved, and only for their nearest roots. Returns
+/// `Err(())` if a quartic vanishes or the walk does not settle (then the
+/// full union is computed instead), `Ok(None)` if the walk reaches ±α_max.
+fn walk_out(
+    cones: &Cones,
+    solved: &mut ArrayVec<Option<Solved>, MAX_INTRUDERS>,
+    plane: &AvoidancePlane,
+    speed: f64,
+    dir: f64,
+    t_max: f64,
+) -> Result<Option<f64>, ()> {
+    let mut t = 0.0;
+    for _ in 0..4 * cones.cones.len() + 8 {
+        let mut moved = false;
+        for (i, c) in cones.iter().enumerate() {
+            if !blocks(c, direction_t(plane, t).0 * speed) {
+                continue;
+            }
+            let s = match solved[i] {
+                Some(s) => s,
+                None => {
+                    let p = boundary_quartic(c, plane, speed).ok_or(())?;
+                    let s = Solved {
+                        p,
+                        at_zero: roots_around(&p, 0.0, t_max),
+                    };
+                    solved[i] = Some(s);
+                    s
+                }
+            };
+            // The roots around 0 serve both directions' first step.
+            let (below, above) = if t == 0.0 {
+                s.at_zero
+            } else {
+                roots_around(&s.p, t, t_max)
+            };
+            let root = if dir > 0.0 { above } else { below };
+            match exit_from(c, plane, speed, root, t, dir, t_max) {
+                Some(e) => t = e,
+                None => return Ok(None),
+            }
+            moved = true;
+        }
+        if !moved {
+            return Ok(Some(t));
+        }
+    }
+    Err(())
+}
+
+/// A cone's boundary quartic in one plane and its roots around α = 0.
+#[derive(Clone, Copy)]
+struct Solved {
+    p: [f64; 5],
+    at_zero: (Option<f64>, Option<f64>),
+}
+
+/// The free α nearest 0 in one plane, or `None`: [`walk_out`] both ways,
+/// else the full union ([`free_in_plane_by_union`]).
 fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f64) -> Option<f64> {
+    let t_max = (0.5 * alpha_max).tan();
+    let mut solved = ArrayVec::<Option<Solved>, MAX_INTRUDERS>::new();
+    for _ in cones.iter() {
+        solved.push(None);
+    }
+    let below = walk_out(cones, &mut solved, plane, speed, -1.0, t_max);
+    let above = walk_out(cones, &mut solved, plane, speed, 1.0, t_max);
+    let (Ok(below), Ok(above)) = (below, above) else {
+        return free_in_plane_by_union(cones, plane, speed, alpha_max);
+    };
+    let alpha = |t: f64| 2.0 * t.atan();
+    match (below.map(alpha), above.map(alpha)) {
+        (Some(l), Some(h)) => Some(if -l < h - TIE_RAD { l } else { h }),
+        (l, h) => l.or(h),
+    }
+}
+
+/// The free α nearest 0 in one plane from the union of every cone's
+/// blocked arcs, or `None`.
+fn free_in_plane_by_union(
+    cones: &Cones,
+    plane: &AvoidancePlane,
+    speed: f64,
+    alpha_max: f64,
+) -> Option<f64> {
     const MAX_ARCS: usize = 3 * MAX_INTRUDERS;
     let mut arcs: ArrayVec<(f64, f64), MAX_ARCS> = ArrayVec::new();
     for c in cones.iter() {

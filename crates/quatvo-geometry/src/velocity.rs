@@ -80,7 +80,11 @@ pub(crate) fn check_alpha_max(alpha_max_rad: f64) -> Result<(), GeometryError> {
 /// circle meets the (double) cone: `(1 + t²)² ((w·k̂)² − cos²η ‖w‖²)`,
 /// lowest coefficient first and scaled to a largest coefficient of 1.
 /// `None` if it vanishes identically.
-fn boundary_quartic(cone: &VoCone, plane: &AvoidancePlane, speed_m_s: f64) -> Option<[f64; 5]> {
+pub(crate) fn boundary_quartic(
+    cone: &VoCone,
+    plane: &AvoidancePlane,
+    speed_m_s: f64,
+) -> Option<[f64; 5]> {
     let v = speed_m_s;
     let k = cone.axis;
     let o = cone.apex_m_s;
@@ -116,7 +120,7 @@ fn boundary_quartic(cone: &VoCone, plane: &AvoidancePlane, speed_m_s: f64) -> Op
 /// `cos α = (1 − t²)/(1 + t²)`, `sin α = 2t/(1 + t²)`; and its derivative
 /// with respect to t.
 #[inline]
-fn direction_t(plane: &AvoidancePlane, t: f64) -> (DVec3, DVec3) {
+pub(crate) fn direction_t(plane: &AvoidancePlane, t: f64) -> (DVec3, DVec3) {
     let inv = 1.0 / (1.0 + t * t);
     let (c, s) = ((1.0 - t * t) * inv, 2.0 * t * inv);
     let dalpha_dt = 2.0 * inv;
@@ -213,13 +217,43 @@ fn leave_cone(
     dir: f64,
     t_max: f64,
 ) -> Option<f64> {
-    // Inside by less than 10⁻¹² of the cone's angular size counts as on the
-    // boundary (a miss distance within 10⁻¹²·r_ps of tangency).
-    let rel = 1e-12 * cone.sin_half_angle;
     step_outside(t, dir, t_max, |t| {
-        let v = direction_t(plane, t).0 * speed;
-        cone.margin(v) > rel * (v - cone.apex_m_s).length()
+        blocks(cone, direction_t(plane, t).0 * speed)
     })
+}
+
+/// Whether `cone` holds `v` beyond the boundary's tolerance: inside by less
+/// than 10⁻¹² of the cone's angular size counts as on the boundary (a miss
+/// distance within 10⁻¹²·r_ps of tangency), that is, outside.
+#[inline]
+pub(crate) fn blocks(cone: &VoCone, v: DVec3) -> bool {
+    cone.margin(v) > 1e-12 * cone.sin_half_angle * (v - cone.apex_m_s).length()
+}
+
+/// The roots of a cone's boundary quartic `p` nearest to `t0` on either
+/// side within |t| ≤ `t_max` (loose: [`exit_from`] polishes them).
+pub(crate) fn roots_around(p: &[f64; 5], t0: f64, t_max: f64) -> (Option<f64>, Option<f64>) {
+    nearest_roots(p, t0, -t_max, t_max, 1e-6)
+}
+
+/// For a cone that [`blocks`] the velocity at `t0` (t = tan(α/2)) in
+/// `plane`: the first t past `t0` in direction `dir` (±1) where it no
+/// longer does, from `root`, the nearest root of its boundary quartic that
+/// way ([`roots_around`]): polished and stepped outside ([`leave_cone`]).
+/// `None` when the cone is not left within |t| < `t_max`.
+pub(crate) fn exit_from(
+    cone: &VoCone,
+    plane: &AvoidancePlane,
+    speed: f64,
+    root: Option<f64>,
+    t0: f64,
+    dir: f64,
+    t_max: f64,
+) -> Option<f64> {
+    let t = polish_t(cone, plane, speed, root?);
+    // The polish must not step back past t0.
+    let t = if (t - t0) * dir < 0.0 { t0 } else { t };
+    leave_cone(cone, plane, speed, t, dir, t_max).filter(|t| t.abs() < t_max)
 }
 
 /// α of a quartic root, polished (for [`blocked_arcs`]).
