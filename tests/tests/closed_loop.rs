@@ -225,3 +225,26 @@ fn every_threat_in_one_decision_keeps_clear_of_what_the_single_decision_climbs_i
         single.summary.min_separation_per_obstacle_m
     );
 }
+
+/// An obstacle with its own protected radius (`[[obstacles]]
+/// protected_radius`): the UAV keeps that radius (the definition of a
+/// conflict, per obstacle), wider than with the scenario's r_ps; a bad
+/// radius is an error naming the obstacle's key.
+#[test]
+fn an_obstacles_own_protected_radius_is_kept() {
+    let base = run(&build(load_raw("examples/head-on.toml")))
+        .unwrap()
+        .summary;
+    let mut raw = load_raw("examples/head-on.toml");
+    raw.obstacles[0].protected_radius = Some(200.0);
+    let wide = run(&build(raw)).unwrap().summary;
+    assert!(!wide.conflict, "{:?}", wide.min_separation_m);
+    assert!(wide.min_separation_m.unwrap() >= 200.0);
+    assert!(wide.min_separation_m.unwrap() > base.min_separation_m.unwrap());
+    let mut bad = load_raw("examples/head-on.toml");
+    bad.obstacles[0].protected_radius = Some(-1.0);
+    let e = SimConfig::from_file(&bad, "<test>", None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`obstacles[0].protected_radius`"), "{e}");
+}

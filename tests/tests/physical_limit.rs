@@ -16,6 +16,7 @@ fn head_on(closing_m_s: f64, lookahead_s: f64) -> ScenarioFile {
     raw.obstacles = vec![ObstacleSection {
         position: [2400.0 - v * 60.0, 0.0, -100.0],
         velocity: [v, 0.0, 0.0],
+        protected_radius: None,
     }];
     raw.goal.position = [5000.0, 0.0, -100.0];
     raw.time.duration = 250.0;

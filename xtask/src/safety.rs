@@ -51,6 +51,7 @@ fn encounter(base: &ScenarioFile, crossing: bool, closing_m_s: f64, d: Detection
     raw.obstacles = vec![ObstacleSection {
         position: p0,
         velocity: v,
+        protected_radius: None,
     }];
     raw.goal.position = [5000.0, 0.0, -100.0];
     raw.time.duration = 250.0;

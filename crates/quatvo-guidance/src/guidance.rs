@@ -250,6 +250,8 @@ pub struct ObstacleState {
     /// Whether it is another UAV running this guidance (it may then take
     /// its share of the avoidance, [`Responsibility`]).
     pub cooperative: bool,
+    /// Its own protected radius, m (`None`: the configuration's r_ps).
+    pub protected_radius_m: Option<f64>,
 }
 
 /// The plane the avoidance velocity came from.
@@ -431,8 +433,14 @@ impl Guidance {
     /// sphere within T at the current relative speed, if that is larger.
     fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
         let c = &self.config;
-        let reach = c.protected_radius_m + c.lookahead_time_s * (v - o.v_n).length();
+        let reach = self.radius_m(o) + c.lookahead_time_s * (v - o.v_n).length();
         c.safe_distance_m.max(reach)
+    }
+
+    /// `o`'s protected radius, m: its own, else r_ps.
+    fn radius_m(&self, o: &ObstacleState) -> f64 {
+        o.protected_radius_m
+            .unwrap_or(self.config.protected_radius_m)
     }
 
     /// The positions the cone is built from: the UAV's and `o`'s after the
@@ -440,7 +448,7 @@ impl Guidance {
     /// one, or if they would then be in conflict).
     fn cone_positions(&self, p: DVec3, v: DVec3, o: &ObstacleState, d: f64) -> (DVec3, DVec3) {
         let (p2, o2) = (p + v * d, o.p_n + o.v_n * d);
-        if d > 0.0 && (o2 - p2).length() > self.config.protected_radius_m {
+        if d > 0.0 && (o2 - p2).length() > self.radius_m(o) {
             (p2, o2)
         } else {
             (p, o.p_n)
@@ -459,7 +467,7 @@ impl Guidance {
     ) -> Result<VoCone, GeometryError> {
         let d = self.config.response.delay_for_s(alpha);
         let (p2, o2) = self.cone_positions(p, v, o, d);
-        VoCone::new(p2, o2, self.apex_n(v, o), self.config.protected_radius_m)
+        VoCone::new(p2, o2, self.apex_n(v, o), self.radius_m(o))
     }
 
     fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {
@@ -750,7 +758,7 @@ impl Guidance {
                 Intruder {
                     p_n: p + (o2 - p2),
                     v_n: self.apex_n(v, o),
-                    protected_radius_m: self.config.protected_radius_m,
+                    protected_radius_m: self.radius_m(o),
                 }
             })
             .collect()

@@ -52,6 +52,7 @@ fn entry_range_m(lookahead_s: f64, closing: f64) -> f64 {
             p_n: p_o0 + v_o * t,
             v_n: v_o,
             cooperative: false,
+            protected_radius_m: None,
         };
         let c = g.step(t, &own(v * t, v), &[o]);
         if c.reason == ModeReason::Entered {
@@ -95,6 +96,7 @@ fn cpa_the_kinodynamic_choice_clears_the_delay_then_switch_path() {
         p_n: p_o,
         v_n: v_o,
         cooperative: false,
+        protected_radius_m: None,
     };
     let flown_miss = |resp: Response| {
         let mut g = Guidance::new(config(0.0, resp)).unwrap();

@@ -60,6 +60,7 @@ fn decide(resp: Responsibility) -> (DVec3, DVec3, [DVec3; 4]) {
         p_n: s.p_n,
         v_n: s.v_n,
         cooperative: true,
+        protected_radius_m: None,
     };
     let ca = ga.step(0.0, &a, &[seen(&b)]);
     let cb = gb.step(0.0, &b, &[seen(&a)]);

@@ -348,6 +348,10 @@ impl SimConfigBuilder {
                 i,
                 bounded(&o.v_n.to_array(), MAX_SPEED_M_S),
             )?;
+            if let Some(r) = o.protected_radius_m {
+                ConfigError::indexed("obstacles.protected_radius_m", i, positive(r))?;
+                ConfigError::indexed("obstacles.protected_radius_m", i, bounded(&[r], 1e6))?;
+            }
         }
         let mut builder = self.clone();
         for (b, u) in builder.uavs.iter_mut().zip(&uavs) {

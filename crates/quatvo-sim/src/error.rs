@@ -123,6 +123,11 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ("sim.arrival_radius_m", "goal.arrival_radius", Unit::Same),
     ("sim.obstacles.p0_n", "obstacles[{i}].position", Unit::Same),
     ("sim.obstacles.v_n", "obstacles[{i}].velocity", Unit::Same),
+    (
+        "sim.obstacles.protected_radius_m",
+        "obstacles[{i}].protected_radius",
+        Unit::Same,
+    ),
     ("control.k1", "control.k1", Unit::Same),
     ("control.k2", "control.k2", Unit::Same),
     ("control.speed", "goal.speed", Unit::Same),

@@ -57,7 +57,8 @@ pub struct Summary {
     pub min_separation_time_s: Option<f64>,
     /// r_ps, m.
     pub protected_radius_m: f64,
-    /// Whether any pair's separation ever dropped below r_ps.
+    /// Whether any pair's separation ever dropped below its protected
+    /// radius (an obstacle's own, else r_ps).
     pub conflict: bool,
     /// First time any pair's separation dropped below r_ps, s.
     pub first_conflict_time_s: Option<f64>,
@@ -220,19 +221,24 @@ impl UavMetrics {
         let Ok(limits) = self.model.manoeuvre_limits(v.state.v_b.length()) else {
             return;
         };
+        let r_ps = self.r_ps;
         let obstacles = v.obstacles.iter().map(|o| {
             let s = o.at(v.t_s);
-            Some((s.p_n, s.v_n))
+            Some((s.p_n, s.v_n, o.protected_radius_m.unwrap_or(r_ps)))
         });
         let uavs = v.uav_positions_n.iter().zip(v.uav_velocities_n).enumerate();
-        let uavs = uavs.map(|(j, (p, w))| p.zip(*w).filter(|_| j != self.uav));
+        let uavs = uavs.map(|(j, (p, w))| {
+            p.zip(*w)
+                .filter(|_| j != self.uav)
+                .map(|(p, w)| (p, w, r_ps))
+        });
         for (k, other) in obstacles.chain(uavs).enumerate() {
-            let Some((p_o, v_o)) = other else { continue };
-            if self.assessed[k] || crate::limit::cpa_m(p, vel, p_o, v_o) >= self.r_ps {
+            let Some((p_o, v_o, r)) = other else { continue };
+            if self.assessed[k] || crate::limit::cpa_m(p, vel, p_o, v_o) >= r {
                 continue;
             }
             self.assessed[k] = true;
-            let m = crate::limit::best_miss_m(&limits, p, vel, p_o, v_o) - self.r_ps;
+            let m = crate::limit::best_miss_m(&limits, p, vel, p_o, v_o) - r;
             self.margin = Some(self.margin.map_or(m, |x| x.min(m)));
         }
     }
@@ -292,7 +298,8 @@ impl crate::Observer for UavMetrics {
                 self.min_sep[i] = d;
                 self.min_sep_t[i] = t;
             }
-            if d < self.r_ps && self.first_conflict.is_none() {
+            let r = o.protected_radius_m.unwrap_or(self.r_ps);
+            if d < r && self.first_conflict.is_none() {
                 self.first_conflict = Some(t);
             }
         }

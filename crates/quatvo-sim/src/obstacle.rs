@@ -12,6 +12,8 @@ pub struct ObstacleTrack {
     pub p0_n: DVec3,
     /// Velocity v_OBS^n, m/s.
     pub v_n: DVec3,
+    /// Its own protected radius, m (`None`: the scenario's r_ps).
+    pub protected_radius_m: Option<f64>,
 }
 
 impl ObstacleTrack {
@@ -23,6 +25,7 @@ impl ObstacleTrack {
             p_n: self.p0_n + self.v_n * t_s,
             v_n: self.v_n,
             cooperative: false,
+            protected_radius_m: self.protected_radius_m,
         }
     }
 }

@@ -261,6 +261,10 @@ pub struct ObstacleSection {
     pub position: [f64; 3],
     /// Velocity v_OBS^n, m/s.
     pub velocity: [f64; 3],
+    /// Its own protected radius, m (optional; default
+    /// `avoidance.protected_radius`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub protected_radius: Option<f64>,
 }
 
 /// A whole scenario file.
@@ -352,6 +356,7 @@ impl ScenarioFile {
                 .map(|o| ObstacleTrack {
                     p0_n: DVec3::from_array(o.position),
                     v_n: DVec3::from_array(o.velocity),
+                    protected_radius_m: o.protected_radius,
                 })
                 .collect(),
         })

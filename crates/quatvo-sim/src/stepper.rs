@@ -357,6 +357,7 @@ impl Simulation {
                         p_n: k.p_n,
                         v_n: k.v_n,
                         cooperative: true,
+                        protected_radius_m: None,
                     });
                     self.index_buf.push(n_obs + j);
                 }
