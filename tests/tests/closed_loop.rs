@@ -3,21 +3,13 @@
 //! definitions of success (arrival within Λ, separation ≥ r_ps, limits
 //! respected), not recorded numbers.
 
+mod common;
+
+use common::{load_raw, scenario_path};
+
 use glam::{DQuat, DVec3};
 use quatvo_sim::scenario::{FrameKey, ModeLogicKey};
 use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run};
-use std::path::{Path, PathBuf};
-
-fn scenario_path(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(rel)
-}
-
-fn load_raw(rel: &str) -> ScenarioFile {
-    let text = std::fs::read_to_string(scenario_path(rel)).unwrap();
-    toml::from_str(&text).unwrap()
-}
 
 fn build(raw: ScenarioFile) -> SimConfig {
     SimConfig::from_file(&raw, "<test>", None).unwrap()

@@ -3,22 +3,14 @@
 //! Expected outcomes are definitions (arrival, separation ≥ r_ps) and laws
 //! (a mirror-symmetric encounter stays mirror-symmetric).
 
+mod common;
+
+use common::{load_raw, scenario_path};
+
 use glam::DVec3;
 use quatvo_sim::observe::Recorder;
 use quatvo_sim::scenario::ResponsibilityKey;
 use quatvo_sim::{ScenarioFile, SimConfig, SimError, Simulation, run};
-use std::path::{Path, PathBuf};
-
-fn scenario_path(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(rel)
-}
-
-fn load_raw(rel: &str) -> ScenarioFile {
-    let text = std::fs::read_to_string(scenario_path(rel)).unwrap();
-    toml::from_str(&text).unwrap()
-}
 
 fn build(raw: &ScenarioFile) -> Result<SimConfig, SimError> {
     SimConfig::from_file(raw, "<test>", None)

@@ -2,33 +2,17 @@
 //! kinematics (distance = speed × time) and the closed-form closest point
 //! of approach of the delay-then-switch path.
 
+mod common;
+
+use common::R_PS;
 use glam::{DQuat, DVec3};
 use quatvo_guidance::{
-    Decision, Guidance, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic, ModeReason,
-    ObstacleState, PlanePolicy, Response, Responsibility,
+    Guidance, GuidanceConfig, KinematicState, ModeReason, ObstacleState, Response, Responsibility,
 };
 
-const R_PS: f64 = 100.0;
-
 fn config(lookahead_time_s: f64, response: Response) -> GuidanceConfig {
-    GuidanceConfig {
-        goal_n: DVec3::new(10_000.0, 0.0, 0.0),
-        avoidance_enabled: true,
-        protected_radius_m: R_PS,
-        safe_distance_m: 500.0,
-        lambda_star_rad: core::f64::consts::FRAC_PI_2,
-        alpha_max_rad: core::f64::consts::FRAC_PI_2,
-        plane_policy: PlanePolicy::Updated {
-            planes_rad: vec![0.0],
-        },
-        mode_logic: ModeLogic::Latched,
-        decision: Decision::AllThreats,
-        responsibility: Responsibility::Full,
-        destination_frame: LineOfSightFrame::Level,
-        lookahead_time_s,
-        response,
-        period_s: 0.5,
-    }
+    let goal = DVec3::new(10_000.0, 0.0, 0.0);
+    common::config(goal, Responsibility::Full, lookahead_time_s, response)
 }
 
 fn own(p_n: DVec3, v_n: DVec3) -> KinematicState {

@@ -2,33 +2,14 @@
 //! point of approach of straight-line relative motion (closed form), not
 //! the guidance's own cone test.
 
+mod common;
+
+use common::R_PS;
 use glam::{DQuat, DVec3};
-use quatvo_guidance::{
-    Decision, Guidance, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic, ObstacleState,
-    PlanePolicy, Response, Responsibility,
-};
+use quatvo_guidance::{Guidance, KinematicState, ObstacleState, Response, Responsibility};
 
-const R_PS: f64 = 100.0;
-
-fn config(goal_n: DVec3, responsibility: Responsibility) -> GuidanceConfig {
-    GuidanceConfig {
-        goal_n,
-        avoidance_enabled: true,
-        protected_radius_m: R_PS,
-        safe_distance_m: 500.0,
-        lambda_star_rad: core::f64::consts::FRAC_PI_2,
-        alpha_max_rad: core::f64::consts::FRAC_PI_2,
-        plane_policy: PlanePolicy::Updated {
-            planes_rad: vec![0.0],
-        },
-        mode_logic: ModeLogic::Latched,
-        decision: Decision::AllThreats,
-        responsibility,
-        destination_frame: LineOfSightFrame::Level,
-        lookahead_time_s: 0.0,
-        response: Response::INSTANT,
-        period_s: 0.5,
-    }
+fn config(goal_n: DVec3, responsibility: Responsibility) -> quatvo_guidance::GuidanceConfig {
+    common::config(goal_n, responsibility, 0.0, Response::INSTANT)
 }
 
 /// Distance at the closest point of approach of B seen from A, with A at

@@ -53,6 +53,12 @@ const PALETTE: [RGBColor; 6] = [
 const GREY: RGBColor = RGBColor(110, 110, 110);
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
+/// A chart of distance (m) against time (s).
+type DistanceChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
 /// A projection of n-frame positions onto one plot axis, m.
 type Axis = fn(DVec3) -> f64;
 /// A named quantity of a record, for a time plot.
@@ -227,11 +233,43 @@ fn nearest_panel(
         .map(nearest_m)
         .filter(|d| d.is_finite())
         .fold(ctx.protected_radius_m * 2.0, f64::max);
+    distance_chart(
+        area,
+        ctx,
+        "distance to the nearest obstacle or UAV",
+        t_end,
+        d_max,
+        |chart| {
+            for (i, r) in runs.iter().enumerate() {
+                let color = PALETTE[i % PALETTE.len()];
+                let line = r.records.iter().map(|x| (x.t_s, nearest_m(x)));
+                chart
+                    .draw_series(LineSeries::new(
+                        line.filter(|(_, d)| d.is_finite()),
+                        color.stroke_width(2),
+                    ))?
+                    .label(r.label)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+            Ok(())
+        },
+    )
+}
+
+/// A distance-against-time chart: the axes, the caller's series, r_ps
+/// dashed and the legend.
+fn distance_chart(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    ctx: &PlotContext<'_>,
+    what: &str,
+    t_end: f64,
+    d_max: f64,
+    series: impl FnOnce(&mut DistanceChart<'_, '_>) -> Res<()>,
+) -> Res<()> {
     let mut chart = ChartBuilder::on(area)
-        .caption(
-            format!("{}: distance to the nearest obstacle or UAV", ctx.title),
-            ("sans-serif", 18),
-        )
+        .caption(format!("{}: {what}", ctx.title), ("sans-serif", 18))
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(60)
@@ -243,19 +281,7 @@ fn nearest_panel(
         .label_style(("sans-serif", 13))
         .light_line_style(RGBColor(238, 238, 238))
         .draw()?;
-    for (i, r) in runs.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
-        let line = r.records.iter().map(|x| (x.t_s, nearest_m(x)));
-        chart
-            .draw_series(LineSeries::new(
-                line.filter(|(_, d)| d.is_finite()),
-                color.stroke_width(2),
-            ))?
-            .label(r.label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-    }
+    series(&mut chart)?;
     let r = ctx.protected_radius_m;
     chart
         .draw_series(DashedLineSeries::new(
@@ -295,69 +321,38 @@ fn distance_panel(
                 .flat_map(|x| x.obstacle_distances_m.iter().copied())
         })
         .fold(ctx.protected_radius_m * 2.0, f64::max);
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            format!("{}: distance to obstacle", ctx.title),
-            ("sans-serif", 18),
-        )
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_end, 0.0..d_max * 1.05)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("distance (m)")
-        .label_style(("sans-serif", 13))
-        .light_line_style(RGBColor(238, 238, 238))
-        .draw()?;
-    for (i, r) in runs.iter().enumerate() {
-        let n_obs = r
-            .records
-            .first()
-            .map_or(0, |x| x.obstacle_distances_m.len());
-        for k in 0..n_obs {
-            // One colour per (run, obstacle) pair; later runs may also be dashed.
-            let color = PALETTE[(i * n_obs + k) % PALETTE.len()];
-            let line: Vec<(f64, f64)> = r
+    distance_chart(area, ctx, "distance to obstacle", t_end, d_max, |chart| {
+        for (i, r) in runs.iter().enumerate() {
+            let n_obs = r
                 .records
-                .iter()
-                .map(|x| (x.t_s, x.obstacle_distances_m[k]))
-                .collect();
-            let label = if n_obs > 1 {
-                format!("{} (obstacle {k})", r.label)
-            } else {
-                r.label.to_owned()
-            };
-            let style = color.stroke_width(2);
-            let s = if i >= dashed_from {
-                chart.draw_series(DashedLineSeries::new(line, 6, 4, style))?
-            } else {
-                chart.draw_series(LineSeries::new(line, style))?
-            };
-            s.label(label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+                .first()
+                .map_or(0, |x| x.obstacle_distances_m.len());
+            for k in 0..n_obs {
+                // One colour per (run, obstacle) pair; later runs may also be dashed.
+                let color = PALETTE[(i * n_obs + k) % PALETTE.len()];
+                let line: Vec<(f64, f64)> = r
+                    .records
+                    .iter()
+                    .map(|x| (x.t_s, x.obstacle_distances_m[k]))
+                    .collect();
+                let label = if n_obs > 1 {
+                    format!("{} (obstacle {k})", r.label)
+                } else {
+                    r.label.to_owned()
+                };
+                let style = color.stroke_width(2);
+                let s = if i >= dashed_from {
+                    chart.draw_series(DashedLineSeries::new(line, 6, 4, style))?
+                } else {
+                    chart.draw_series(LineSeries::new(line, style))?
+                };
+                s.label(label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            }
         }
-    }
-    let r = ctx.protected_radius_m;
-    chart
-        .draw_series(DashedLineSeries::new(
-            vec![(0.0, r), (t_end, r)],
-            3,
-            3,
-            BLACK.stroke_width(1),
-        ))?
-        .label(format!("r_ps = {r} m"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// One Fig. 10 panel: several named series against time.

@@ -1,0 +1,38 @@
+//! Helpers shared by the guidance's integration tests.
+#![allow(dead_code)] // each test binary uses its own subset
+
+use glam::DVec3;
+use quatvo_guidance::{
+    Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy, Response, Responsibility,
+};
+
+/// r_ps of these tests, m.
+pub const R_PS: f64 = 100.0;
+
+/// A guidance configuration in the horizontal plane alone, d_safe = 500 m,
+/// λ* = α_max = 90°, τ = 0.5 s.
+pub fn config(
+    goal_n: DVec3,
+    responsibility: Responsibility,
+    lookahead_time_s: f64,
+    response: Response,
+) -> GuidanceConfig {
+    GuidanceConfig {
+        goal_n,
+        avoidance_enabled: true,
+        protected_radius_m: R_PS,
+        safe_distance_m: 500.0,
+        lambda_star_rad: core::f64::consts::FRAC_PI_2,
+        alpha_max_rad: core::f64::consts::FRAC_PI_2,
+        plane_policy: PlanePolicy::Updated {
+            planes_rad: vec![0.0],
+        },
+        mode_logic: ModeLogic::Latched,
+        decision: Decision::AllThreats,
+        responsibility,
+        destination_frame: LineOfSightFrame::Level,
+        lookahead_time_s,
+        response,
+        period_s: 0.5,
+    }
+}
