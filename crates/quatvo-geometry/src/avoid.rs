@@ -128,6 +128,9 @@ pub struct Avoidance {
 #[derive(Default)]
 struct Cones {
     cones: ArrayVec<VoCone, MAX_INTRUDERS>,
+    /// Whether each cone [`blocks`] the candidate at α = 0, x̂_s·speed (the
+    /// same vector in every plane).
+    at_zero: ArrayVec<bool, MAX_INTRUDERS>,
 }
 
 impl Cones {
@@ -158,6 +161,10 @@ impl Cones {
                 .find(|o| o.is_ne())
                 .unwrap_or(core::cmp::Ordering::Equal)
         });
+        let v0 = own.frame.x * own.v_n.length();
+        for c in &self.cones {
+            self.at_zero.push(blocks(c, v0));
+        }
         Ok(())
     }
 
@@ -211,7 +218,13 @@ fn walk_out(
     for _ in 0..4 * cones.cones.len() + 8 {
         let mut moved = false;
         for (i, c) in cones.iter().enumerate() {
-            if !blocks(c, direction_t(plane, t).0 * speed) {
+            // At t = 0 every plane's candidate is x̂_s·speed: known per cone.
+            let blocked = if t == 0.0 {
+                cones.at_zero[i]
+            } else {
+                blocks(c, direction_t(plane, t).0 * speed)
+            };
+            if !blocked {
                 continue;
             }
             let s = match solved[i] {
