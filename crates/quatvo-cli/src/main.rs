@@ -17,7 +17,10 @@ Output files (in DIR, replaced as one set):
   trajectory.csv  samples at the record interval; a header with units
   guidance.csv    one row per guidance step: mode, reason, lambda, plane,
                   Fig. 5 case, selection source, v_avo
-  summary.json    metrics: arrival, minimum separation, avoidance, saturation
+  summary.json    metrics: arrival, minimum separation, avoidance, saturation,
+                  the physical limit (avoidable), every UAV (uavs)
+  trajectory-<name>.csv, guidance-<name>.csv   the same for each further
+                  UAV ([[uavs]]); the first UAV's are the two above
   trajectory.svg, distance.svg, states.svg   plots (unless --no-plots)
 
 Exit codes:

@@ -569,3 +569,49 @@ fn absurd_gains_and_speeds_are_exit_1_and_named() {
     );
     bad("vd", "speed = 40.0", "speed = 1e308", 1, "goal.speed");
 }
+
+/// Several UAVs: every UAV's CSVs in the folder, every UAV in summary.json,
+/// one line per UAV printed.
+#[test]
+fn several_uavs_write_a_csv_pair_each_and_a_summary_line_each() {
+    let dir = temp_dir("uavs");
+    let out = quatvo(&[
+        "run",
+        example("two-uavs-head-on.toml").to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "trajectory.csv",
+        "guidance.csv",
+        "trajectory-uav2.csv",
+        "guidance-uav2.csv",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let header = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert!(header.lines().next().unwrap().ends_with(",distance_uav2_m"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let names: Vec<&str> = s["uavs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|u| u["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["uav1", "uav2"]);
+    assert_eq!(s["all_arrived"], true);
+    assert_eq!(s["avoidable"], true);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("uav2") && text.contains("physical limit"),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
