@@ -131,3 +131,21 @@ fn a_single_uav_summary_lists_itself() {
     assert_eq!(u.min_separation_m, s.min_separation_m);
     assert_eq!(s.all_arrived, s.arrival_time_s.is_some());
 }
+
+/// More intruders than one decision takes (64: obstacles plus the other
+/// UAVs) is rejected at load, naming the key, rather than flown with a
+/// decision that fails at every step.
+#[test]
+fn more_than_64_intruders_per_uav_is_rejected_at_load() {
+    let mut raw = load_raw("examples/two-uavs-head-on.toml");
+    let o = quatvo_sim::scenario::ObstacleSection {
+        position: [1500.0, 800.0, -100.0],
+        velocity: [0.0, 0.0, 0.0],
+        protected_radius: None,
+    };
+    raw.obstacles = vec![o.clone(); 64];
+    let e = build(&raw).unwrap_err().to_string();
+    assert!(e.contains("`obstacles`") && e.contains("64"), "{e}");
+    raw.obstacles.truncate(63);
+    assert!(build(&raw).is_ok(), "63 obstacles and one other UAV fit");
+}

@@ -337,6 +337,21 @@ impl SimConfigBuilder {
             }
             uavs.push(UavConfig::new(u.clone()).map_err(|e| e.for_uav(i))?);
         }
+        let intruders = self.obstacles.len() + self.uavs.len() - 1;
+        let all_threats = self.uavs.iter().any(|u| {
+            u.guidance.avoidance_enabled
+                && u.guidance.decision == quatvo_guidance::Decision::AllThreats
+        });
+        if all_threats && intruders > quatvo_geometry::MAX_INTRUDERS {
+            return Err(ConfigError::relation_owned(
+                "obstacles",
+                format!(
+                    "and the other UAVs number {intruders} intruders per UAV; one decision takes at \
+                     most {} (or set avoidance.decision = \"most-urgent\")",
+                    quatvo_geometry::MAX_INTRUDERS
+                ),
+            ));
+        }
         for (i, o) in self.obstacles.iter().enumerate() {
             ConfigError::indexed(
                 "obstacles.p0_n",

@@ -121,6 +121,7 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ("sim.initial.w_b", "aircraft.body_rates", Unit::Same),
     ("sim.initial.q_nb", "aircraft.attitude", Unit::Same),
     ("sim.arrival_radius_m", "goal.arrival_radius", Unit::Same),
+    ("sim.obstacles", "obstacles", Unit::Same),
     ("sim.obstacles.p0_n", "obstacles[{i}].position", Unit::Same),
     ("sim.obstacles.v_n", "obstacles[{i}].velocity", Unit::Same),
     (
