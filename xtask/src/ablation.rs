@@ -120,14 +120,22 @@ pub fn ablation(root: &Path) -> Result<(), String> {
          peak load factor (g) | max roll (deg) | rudder clipped (% of records) |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    for v in VARIANTS.iter().filter(|v| {
-        matches!(
-            v.name,
-            "quatvo (all fixes)" | "as printed (all off)" | "no hemisphere choice"
-        )
-    }) {
+    use quatvo_guidance::LineOfSightFrame::{Level, ShortestArc};
+    let rows = VARIANTS
+        .iter()
+        .filter(|v| {
+            matches!(
+                v.name,
+                "quatvo (all fixes)" | "as printed (all off)" | "no hemisphere choice"
+            )
+        })
+        .map(|v| (v, ShortestArc))
+        .chain(VARIANTS.iter().take(1).map(|v| (v, Level)));
+    for (v, frame) in rows {
         let mut s = load(root, "scenarios/examples/no-obstacle.toml", 0.05)?;
         s.uavs[0].guidance.goal_n = quatvo_math::DVec3::new(-1500.0, 100.0, -100.0);
+        // The paper's e-frame (D26) unless the row says the level one.
+        s.uavs[0].guidance.destination_frame = frame;
         (v.apply)(&mut s);
         match run(&build(s)?) {
             Ok(r) => {
@@ -138,9 +146,13 @@ pub fn ablation(root: &Path) -> Result<(), String> {
                     .map(|x| x.t_s);
                 let goal = quatvo_math::DVec3::new(-1500.0, 100.0, -100.0);
                 let tb = quatvo_sim::analysis::turn_figures(&r.records, goal, 9.81);
+                let name = match frame {
+                    Level => format!("{}, level e-frame", v.name),
+                    ShortestArc => v.name.to_owned(),
+                };
                 println!(
                     "| {} | {:?} | {} | {} | {:.2} | {:.1} | {:.0} | {:.0} |",
-                    v.name,
+                    name,
                     r.summary.outcome,
                     r.summary
                         .arrival_time_s
