@@ -17,9 +17,13 @@ fn example(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// A fresh folder `out` inside a folder of this test's own, so that a check
+/// of the output's siblings sees only this test's (the tests run in
+/// parallel, and each run's temporary set sits beside its output).
 fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quatvo-cli-test-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let base = std::env::temp_dir().join(format!("quatvo-cli-test-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let d = base.join("out");
     std::fs::create_dir_all(&d).unwrap();
     d
 }
