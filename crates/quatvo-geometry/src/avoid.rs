@@ -172,8 +172,10 @@ impl Cones {
         self.cones.iter()
     }
 
+    /// Whether some cone holds `v` beyond the boundary's tolerance
+    /// ([`blocks`]: the same test as the walk's and the arcs' ends').
     fn blocks(&self, v: DVec3) -> bool {
-        self.iter().any(|c| c.contains(v))
+        self.iter().any(|c| blocks(c, v))
     }
 
     /// Time to the first conflict at velocity `v`, s (∞ if none).
@@ -280,7 +282,13 @@ fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f
         return free_in_plane_by_union(cones, plane, speed, alpha_max);
     };
     let alpha = |t: f64| 2.0 * t.atan();
-    match (below.map(alpha), above.map(alpha)) {
+    nearer_to_zero(below.map(alpha), above.map(alpha))
+}
+
+/// Of a free α below 0 and one above, the one nearer 0; a tie within
+/// [`TIE_RAD`] goes to +α.
+fn nearer_to_zero(below: Option<f64>, above: Option<f64>) -> Option<f64> {
+    match (below, above) {
         (Some(l), Some(h)) => Some(if -l < h - TIE_RAD { l } else { h }),
         (l, h) => l.or(h),
     }
@@ -322,13 +330,10 @@ fn free_in_plane_by_union(
     let below = (lo > -alpha_max).then_some(lo);
     let above = (hi < alpha_max).then_some(hi);
     let outside = |a: f64, dir: f64| leave_all(cones, plane, speed, a, dir, alpha_max);
-    match (
+    nearer_to_zero(
         below.and_then(|a| outside(a, -1.0)),
         above.and_then(|a| outside(a, 1.0)),
-    ) {
-        (Some(l), Some(h)) => Some(if -l < h - TIE_RAD { l } else { h }),
-        (l, h) => l.or(h),
-    }
+    )
 }
 
 /// `alpha` if its velocity is outside every cone; else the first point
