@@ -6,7 +6,7 @@
 //! (seed, index) ([`draw`]), the placement of the intruder against the
 //! ownship's unequipped path and the flight of one arm to the early end
 //! ([`encounter`]), the campaign's parallel run and summary
-//! ([`campaign`]), and the statistics ([`stats`]: Wilson intervals, the
+//! ([`campaign`]), shards and their merge ([`shard`]), and the statistics ([`stats`]: Wilson intervals, the
 //! paired risk ratio).
 //!
 //! Knows nothing about command lines or output formats beyond its own
@@ -30,6 +30,7 @@ pub mod file;
 pub mod orca;
 pub mod report;
 pub mod rows;
+pub mod shard;
 pub mod stats;
 
 pub use campaign::{ArmSummary, Row, Summary, fly_range, fnv1a64, summarise};

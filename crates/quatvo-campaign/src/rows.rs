@@ -117,10 +117,17 @@ fn column<'a, T: 'static>(b: &'a RecordBatch, name: &str) -> Result<&'a T, Strin
 
 /// Reads rows back from a parquet file (written by [`to_parquet`]).
 pub fn from_parquet(path: &std::path::Path) -> Result<Vec<Row>, String> {
-    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .and_then(|b| b.build())
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    from_parquet_bytes(bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Reads rows back from a parquet file's bytes (written by [`to_parquet`]).
+pub fn from_parquet_bytes(bytes: Vec<u8>) -> Result<Vec<Row>, String> {
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(
+        bytes::Bytes::from(bytes),
+    )
+    .and_then(|b| b.build())
+    .map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for batch in reader {
         let b = batch.map_err(|e| e.to_string())?;

@@ -2,46 +2,27 @@
 //! [--shard K/N] [--resume] [--chunk N]` and `quatvo campaign merge DIR...
 //! --out DIR`.
 //!
-//! A shard's folder is a campaign folder of its own (runs.parquet,
-//! summary.json, summary.md and plots over its encounters) plus
-//! `shard.json` (the campaign file's text and digest, and the encounter
-//! range), from which `merge` checks that the shards are of one campaign
-//! and cover its encounters once each.
+//! The shards, their folders and the merge are `quatvo_campaign::shard`'s
+//! (shared with the Python package); this file adds the command line, the
+//! thread pool, the progress bar and the checkpoints of `--resume`.
 
-use quatvo_campaign::{Campaign, fly_range, fnv1a64, report, summarise};
+use quatvo_campaign::shard::{self, Shard};
+use quatvo_campaign::{Campaign, fly_range, fnv1a64};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-/// What `shard.json` holds.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct ShardInfo {
-    /// The campaign file's text (so that a merge needs no other file).
-    file_text: String,
-    /// Where the file was (resolves its `base`).
-    file_dir: String,
-    /// Its digest.
-    digest: String,
-    /// The campaign's encounters in all.
-    encounters: u64,
-    /// This shard's encounters, [start, end).
-    range: [u64; 2],
-}
 
 fn fail(msg: impl std::fmt::Display, code: u8) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(code)
 }
 
-/// Parses `K/N` (1 ≤ K ≤ N).
-fn shard(s: &str) -> Result<(u64, u64), String> {
+/// Parses `K/N` (the range check is `shard::shard_range`'s).
+fn parse_shard(s: &str) -> Result<(u64, u64), String> {
     let (k, n) = s.split_once('/').ok_or("--shard must be K/N, as 2/8")?;
     let (k, n): (u64, u64) = (
         k.parse().map_err(|_| "--shard: K is not a whole number")?,
         n.parse().map_err(|_| "--shard: N is not a whole number")?,
     );
-    if !(1 <= k && k <= n) {
-        return Err(format!("--shard {k}/{n}: K must be from 1 to N"));
-    }
     Ok((k, n))
 }
 
@@ -65,34 +46,26 @@ pub struct RunArgs {
 
 /// `quatvo campaign FILE …`.
 pub fn run(a: &RunArgs) -> ExitCode {
-    let text = match std::fs::read_to_string(&a.file) {
-        Ok(t) => t,
-        Err(e) => return fail(format!("{}: {e}", a.file.display()), 1),
-    };
-    let origin = a.file.display().to_string();
-    let dir = a.file.parent().unwrap_or(Path::new(".")).to_owned();
-    let mut c = match Campaign::from_toml_str(&text, &origin, Some(&dir)) {
-        Ok(c) => c,
+    let (c, text, dir) = match shard::load(&a.file, a.encounters) {
+        Ok(x) => x,
+        Err(quatvo_campaign::CampaignError::Invalid { key, problem, .. })
+            if key == "encounters" && a.encounters.is_some() =>
+        {
+            return fail(format!("--encounters {problem}"), 64);
+        }
         Err(e) => return fail(e, 1),
     };
-    if let Some(n) = a.encounters {
-        if !(1..=quatvo_campaign::file::MAX_ENCOUNTERS).contains(&n) {
-            return fail(
-                format!(
-                    "--encounters must be from 1 to {}",
-                    quatvo_campaign::file::MAX_ENCOUNTERS
-                ),
-                64,
-            );
-        }
-        c.file.encounters = n;
-    }
-    let total = c.file.encounters;
-    let (k, n) = match a.shard.as_deref().map(shard).transpose() {
+    let (k, n) = match a.shard.as_deref().map(parse_shard).transpose() {
         Ok(s) => s.unwrap_or((1, 1)),
         Err(e) => return fail(e, 64),
     };
-    let range = (k - 1) * total / n..k * total / n;
+    let range = match shard::shard_range(c.file.encounters, k, n) {
+        Ok(r) => r,
+        Err(quatvo_campaign::CampaignError::Invalid { problem, .. }) => {
+            return fail(format!("--shard {problem}"), 64);
+        }
+        Err(e) => return fail(e, 64),
+    };
     if let Err(e) = quatvo_sim::output::check_target(&a.out) {
         return fail(e, 1);
     }
@@ -103,27 +76,21 @@ pub fn run(a: &RunArgs) -> ExitCode {
         Ok(p) => p,
         Err(e) => return fail(e, 64),
     };
-    let digest = fnv1a64(text.as_bytes());
-    let key = format!("{digest}-{total}-{}-{}", range.start, range.end);
+    let key = format!(
+        "{}-{}-{}-{}",
+        fnv1a64(text.as_bytes()),
+        c.file.encounters,
+        range.start,
+        range.end
+    );
     let wall = std::time::Instant::now();
     let partial = partial_dir(&a.out);
     let rows = match pool.install(|| fly_chunked(&c, range.clone(), &partial, &key, a)) {
         Ok(r) => r,
         Err(e) => return fail(e, 1),
     };
-    let summary = summarise(&c, &digest, &rows);
-    let r_ps = base_r_ps(&c);
-    let info = ShardInfo {
-        file_text: text,
-        file_dir: std::path::absolute(&dir)
-            .unwrap_or(dir)
-            .display()
-            .to_string(),
-        digest,
-        encounters: total,
-        range: [range.start, range.end],
-    };
-    if let Err(e) = write(&a.out, &summary, &rows, r_ps, &info) {
+    let s = Shard::new(&c, &text, &dir, range.clone(), rows);
+    if let Err(e) = s.write(&a.out) {
         return fail(e, 1);
     }
     let _ = std::fs::remove_dir_all(&partial);
@@ -135,7 +102,7 @@ pub fn run(a: &RunArgs) -> ExitCode {
         wall.elapsed().as_secs_f64(),
         a.out.display()
     );
-    for (name, arm) in &summary.arms {
+    for (name, arm) in &s.summary.arms {
         println!(
             "  {name:<12} LoS {:>6} ({:.4}), risk ratio {}",
             arm.los,
@@ -201,11 +168,6 @@ fn fly_chunked(
     Ok(rows)
 }
 
-fn base_r_ps(c: &Campaign) -> f64 {
-    quatvo_campaign::encounter::Base::from_path(&c.base_path)
-        .map_or(0.0, |b| b.raw.avoidance.protected_radius)
-}
-
 fn progress(n: u64) -> indicatif::ProgressBar {
     use std::io::IsTerminal;
     if !std::io::stderr().is_terminal() {
@@ -218,20 +180,6 @@ fn progress(n: u64) -> indicatif::ProgressBar {
         bar.set_style(style);
     }
     bar
-}
-
-/// The folder as one set, then `shard.json` inside it.
-fn write(
-    out: &Path,
-    summary: &quatvo_campaign::Summary,
-    rows: &[quatvo_campaign::Row],
-    r_ps: f64,
-    info: &ShardInfo,
-) -> Result<(), String> {
-    report::write_dir(out, summary, rows, r_ps).map_err(|e| e.to_string())?;
-    let json = serde_json::to_string_pretty(info).map_err(|e| e.to_string())?;
-    quatvo_sim::output::write_atomic(&out.join("shard.json"), json.as_bytes())
-        .map_err(|e| e.to_string())
 }
 
 /// `quatvo campaign merge DIR... --out DIR`.
@@ -249,66 +197,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> ExitCode {
     }
 }
 
-fn merge_inner(dirs: &[PathBuf], out: &Path) -> Result<u64, String> {
-    let mut infos = Vec::new();
-    let mut rows = Vec::new();
-    for d in dirs {
-        let text = std::fs::read_to_string(d.join("shard.json")).map_err(|e| {
-            format!(
-                "{}: {e} (not a campaign folder?)",
-                d.join("shard.json").display()
-            )
-        })?;
-        let info: ShardInfo =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", d.display()))?;
-        rows.extend(quatvo_campaign::rows::from_parquet(
-            &d.join("runs.parquet"),
-        )?);
-        infos.push(info);
-    }
-    let first = infos.first().ok_or("no folders to merge")?;
-    if infos
+fn merge_inner(dirs: &[PathBuf], out: &Path) -> Result<u64, quatvo_campaign::CampaignError> {
+    let shards = dirs
         .iter()
-        .any(|i| i.digest != first.digest || i.encounters != first.encounters)
-    {
-        return Err(
-            "the folders are of different campaigns (file digests or encounter counts differ)"
-                .into(),
-        );
-    }
-    let mut ranges: Vec<[u64; 2]> = infos.iter().map(|i| i.range).collect();
-    ranges.sort_unstable();
-    let mut next = 0;
-    for r in &ranges {
-        if r[0] != next {
-            return Err(format!(
-                "the shards do not cover encounters {next}..{} once each",
-                r[0].max(next)
-            ));
-        }
-        next = r[1];
-    }
-    if next != first.encounters {
-        return Err(format!(
-            "the shards cover encounters 0..{next} of {}",
-            first.encounters
-        ));
-    }
-    let c = Campaign::from_toml_str(
-        &first.file_text,
-        "shard.json",
-        Some(Path::new(&first.file_dir)),
-    )
-    .map_err(|e| e.to_string())?;
-    rows.sort_by_key(|r| r.draw.index);
-    let summary = summarise(&c, &first.digest, &rows);
-    let info = ShardInfo {
-        file_text: first.file_text.clone(),
-        file_dir: first.file_dir.clone(),
-        digest: first.digest.clone(),
-        encounters: first.encounters,
-        range: [0, first.encounters],
-    };
-    write(out, &summary, &rows, base_r_ps(&c), &info)?;
-    Ok(first.encounters)
+        .map(|d| Shard::read(d))
+        .collect::<Result<Vec<_>, _>>()?;
+    let whole = shard::merge(shards)?;
+    whole.write(out)?;
+    Ok(whole.info.encounters)
 }

@@ -178,23 +178,41 @@ pub const GUIDANCE_CSV_HEADER: &str = "t_s,mode_y,reason,obstacle,distance_m,lam
 in_conflict,plane_delta_deg,plane_alpha_deg,fig5_case,section_shape,selection_source,\
 v_avo_x_m_s,v_avo_y_m_s,v_avo_z_m_s";
 
-#[derive(serde::Serialize)]
-struct GuidanceRow {
-    t_s: f64,
-    mode_y: u8,
-    reason: String,
-    obstacle: Option<usize>,
-    distance_m: Option<f64>,
-    lambda_deg: Option<f64>,
-    in_conflict: u8,
-    plane_delta_deg: Option<f64>,
-    plane_alpha_deg: Option<f64>,
-    fig5_case: Option<String>,
-    section_shape: Option<String>,
-    selection_source: Option<String>,
-    v_avo_x_m_s: Option<f64>,
-    v_avo_y_m_s: Option<f64>,
-    v_avo_z_m_s: Option<f64>,
+/// One row of `guidance.csv` ([`GUIDANCE_CSV_HEADER`]'s columns): a
+/// guidance decision with angles in degrees, names for the enums, and
+/// `None` where a value does not apply (never NaN).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct GuidanceRow {
+    /// Time, s.
+    pub t_s: f64,
+    /// The mode flag Y (0 or 1).
+    pub mode_y: u8,
+    /// Why the mode is what it is.
+    pub reason: String,
+    /// The traffic index acted on (obstacles first, then the UAVs).
+    pub obstacle: Option<usize>,
+    /// Its separation, m.
+    pub distance_m: Option<f64>,
+    /// Its λ, degrees.
+    pub lambda_deg: Option<f64>,
+    /// Inside the protected sphere (0 or 1).
+    pub in_conflict: u8,
+    /// The plane δ, degrees.
+    pub plane_delta_deg: Option<f64>,
+    /// The rotation α, degrees.
+    pub plane_alpha_deg: Option<f64>,
+    /// The Fig. 5 case.
+    pub fig5_case: Option<String>,
+    /// The conic section's shape.
+    pub section_shape: Option<String>,
+    /// Which plane set the choice came from.
+    pub selection_source: Option<String>,
+    /// v_avo, north, m/s.
+    pub v_avo_x_m_s: Option<f64>,
+    /// v_avo, east, m/s.
+    pub v_avo_y_m_s: Option<f64>,
+    /// v_avo, down, m/s.
+    pub v_avo_z_m_s: Option<f64>,
 }
 
 fn name_of(x: impl std::fmt::Debug) -> String {
@@ -202,7 +220,9 @@ fn name_of(x: impl std::fmt::Debug) -> String {
 }
 
 impl GuidanceRow {
-    fn new(g: &GuidanceCommand) -> Self {
+    /// The row of decision `g`.
+    #[must_use]
+    pub fn new(g: &GuidanceCommand) -> Self {
         let fin = |v: f64| v.is_finite().then_some(v);
         let p = g.plane;
         let v = g.v_avo_n;

@@ -86,15 +86,25 @@ fn fin(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-impl serde::Serialize for Record {
-    /// One CSV row matching [`csv_header`]: numbers in full precision,
-    /// angles in degrees as the header says, flags as 0/1, and an empty
-    /// field where a value does not apply or is not finite.
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeTuple;
+/// One field of a row: a number (`None` where it does not apply or is not
+/// finite, never NaN) or a 0/1 flag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Cell {
+    /// A number, in the unit its column's name gives.
+    Number(Option<f64>),
+    /// A flag.
+    Flag(bool),
+}
+
+impl Record {
+    /// The row's fields in [`csv_header_with_uavs`]'s order, appended to
+    /// `out`: numbers in full precision, angles in degrees as the header
+    /// says. The CSV writer and the Python package both read rows this way.
+    pub fn cells(&self, out: &mut Vec<Cell>) {
         let deg = f64::to_degrees;
+        let num = |v: f64| Cell::Number(fin(v));
         let q = self.q_nb;
-        let numbers = [
+        let head = [
             self.t_s,
             self.p_n.x,
             self.p_n.y,
@@ -123,6 +133,8 @@ impl serde::Serialize for Record {
             deg(self.surfaces_rad.y),
             deg(self.surfaces_rad.z),
         ];
+        out.extend(head.map(num));
+        out.extend(self.saturated.map(Cell::Flag));
         let tail = [
             self.q_star.x,
             self.q_star.y,
@@ -133,42 +145,40 @@ impl serde::Serialize for Record {
             self.rate_error_b.y,
             self.rate_error_b.z,
         ];
-        let len = numbers.len()
-            + 4
-            + tail.len()
-            + 5
-            + 4
-            + self.obstacle_distances_m.len()
-            + self.uav_distances_m.len();
-        let mut t = ser.serialize_tuple(len)?;
-        for v in numbers {
-            t.serialize_element(&fin(v))?;
-        }
-        for b in self.saturated {
-            t.serialize_element(&u8::from(b))?;
-        }
-        for v in tail {
-            t.serialize_element(&fin(v))?;
-        }
-        t.serialize_element(&u8::from(self.avoiding))?;
+        out.extend(tail.map(num));
+        out.push(Cell::Flag(self.avoiding));
         let v_avo = self.v_avo_n.map(|v| v.to_array());
-        for i in 0..3 {
-            t.serialize_element(&v_avo.and_then(|v| fin(v[i])))?;
-        }
-        t.serialize_element(&self.plane_delta_rad.and_then(|d| fin(deg(d))))?;
-        for v in [
+        out.extend((0..3).map(|i| Cell::Number(v_avo.and_then(|v| fin(v[i])))));
+        out.push(Cell::Number(self.plane_delta_rad.and_then(|d| fin(deg(d)))));
+        let air = [
             self.wind_n.x,
             self.wind_n.y,
             self.wind_n.z,
             self.v_n.length(),
-        ] {
-            t.serialize_element(&fin(v))?;
-        }
-        for d in &self.obstacle_distances_m {
-            t.serialize_element(&fin(*d))?;
-        }
-        for d in &self.uav_distances_m {
-            t.serialize_element(&d.and_then(fin))?;
+        ];
+        out.extend(air.map(num));
+        out.extend(self.obstacle_distances_m.iter().map(|d| num(*d)));
+        out.extend(
+            self.uav_distances_m
+                .iter()
+                .map(|d| Cell::Number(d.and_then(fin))),
+        );
+    }
+}
+
+impl serde::Serialize for Record {
+    /// One CSV row matching [`csv_header`] ([`Record::cells`]): flags as
+    /// 0/1, and an empty field where a number does not apply.
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut cells = Vec::with_capacity(64);
+        self.cells(&mut cells);
+        let mut t = ser.serialize_tuple(cells.len())?;
+        for c in cells {
+            match c {
+                Cell::Number(v) => t.serialize_element(&v)?,
+                Cell::Flag(b) => t.serialize_element(&u8::from(b))?,
+            }
         }
         t.end()
     }

@@ -1,0 +1,257 @@
+//! Shards: a campaign cut into encounter ranges, each flown on its own (a
+//! process, a machine, a cluster worker), and merged back into the folder
+//! one run would have written.
+//!
+//! A shard's folder is a campaign folder of its own (runs.parquet,
+//! summary.json, summary.md and the plots over its encounters) plus
+//! `shard.json` ([`ShardInfo`]: the campaign file's text and digest, and
+//! the encounter range). [`merge`] checks that the shards are of one
+//! campaign and cover its encounters once each. The command line and the
+//! Python package both go through this module, so their folders are the
+//! same bytes.
+
+use crate::campaign::{Row, Summary, fly_range, fnv1a64, summarise};
+use crate::encounter::Base;
+use crate::file::{Campaign, CampaignError, MAX_ENCOUNTERS};
+use std::ops::Range;
+use std::path::Path;
+
+/// What `shard.json` holds.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShardInfo {
+    /// The campaign file's text (so that a merge needs no other file).
+    pub file_text: String,
+    /// Where the file was (resolves its `base`).
+    pub file_dir: String,
+    /// Its digest ([`fnv1a64`] of the text).
+    pub digest: String,
+    /// The campaign's encounters in all.
+    pub encounters: u64,
+    /// This shard's encounters, [start, end).
+    pub range: [u64; 2],
+}
+
+/// A flown shard: its description, its rows (encounter order, then arm
+/// order) and their summary.
+#[derive(Clone, Debug)]
+pub struct Shard {
+    /// `shard.json`.
+    pub info: ShardInfo,
+    /// The rows.
+    pub rows: Vec<Row>,
+    /// summary.json over these rows.
+    pub summary: Summary,
+}
+
+fn argument(name: &str, problem: String) -> CampaignError {
+    CampaignError::Invalid {
+        file: "(arguments)".into(),
+        key: name.into(),
+        problem,
+    }
+}
+
+fn merge_error(problem: impl Into<String>) -> CampaignError {
+    CampaignError::Invalid {
+        file: "(merge)".into(),
+        key: "shards".into(),
+        problem: problem.into(),
+    }
+}
+
+/// Encounters of shard `k` of `n` (1 ≤ k ≤ n) of a campaign of `total`:
+/// `[(k−1)·total/n, k·total/n)`, so the shards cover `0..total` once.
+pub fn shard_range(total: u64, k: u64, n: u64) -> Result<Range<u64>, CampaignError> {
+    if !(1 <= k && k <= n) {
+        return Err(argument("shard", format!("{k}/{n}: K must be from 1 to N")));
+    }
+    let at = |i: u64| (u128::from(i) * u128::from(total) / u128::from(n)) as u64;
+    Ok(at(k - 1)..at(k))
+}
+
+/// A campaign read from `path`, with its text (for the digest and
+/// `shard.json`) and its folder; `encounters` replaces the file's count.
+pub fn load(
+    path: &Path,
+    encounters: Option<u64>,
+) -> Result<(Campaign, String, std::path::PathBuf), CampaignError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CampaignError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
+    let mut c = Campaign::from_toml_str(&text, &path.display().to_string(), Some(&dir))?;
+    if let Some(n) = encounters {
+        if !(1..=MAX_ENCOUNTERS).contains(&n) {
+            return Err(argument(
+                "encounters",
+                format!("must be from 1 to {MAX_ENCOUNTERS}, got {n}"),
+            ));
+        }
+        c.file.encounters = n;
+    }
+    Ok((c, text, dir))
+}
+
+impl Shard {
+    /// The shard of `c` (read from `text` in `dir`) over `range`, from its
+    /// flown `rows`.
+    #[must_use]
+    pub fn new(c: &Campaign, text: &str, dir: &Path, range: Range<u64>, rows: Vec<Row>) -> Self {
+        let digest = fnv1a64(text.as_bytes());
+        let summary = summarise(c, &digest, &rows);
+        let file_dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_owned());
+        Self {
+            info: ShardInfo {
+                file_text: text.to_owned(),
+                file_dir: file_dir.display().to_string(),
+                digest,
+                encounters: c.file.encounters,
+                range: [range.start, range.end],
+            },
+            rows,
+            summary,
+        }
+    }
+
+    /// Flies shard `k` of `n` of the campaign file at `path` on the current
+    /// rayon pool, in memory (no checkpoints).
+    pub fn fly(
+        path: &Path,
+        encounters: Option<u64>,
+        k: u64,
+        n: u64,
+    ) -> Result<Self, CampaignError> {
+        let (c, text, dir) = load(path, encounters)?;
+        let range = shard_range(c.file.encounters, k, n)?;
+        let rows = fly_range(&c, range.clone(), &|| {})?;
+        Ok(Self::new(&c, &text, &dir, range, rows))
+    }
+
+    /// The campaign this shard is of, re-read from its own text.
+    pub fn campaign(info: &ShardInfo) -> Result<Campaign, CampaignError> {
+        Campaign::from_toml_str(
+            &info.file_text,
+            "shard.json",
+            Some(Path::new(&info.file_dir)),
+        )
+    }
+
+    /// Rebuilds a shard from its `shard.json` and its rows (the summary is
+    /// computed again, by the same code as when it was flown).
+    pub fn from_parts(info: ShardInfo, rows: Vec<Row>) -> Result<Self, CampaignError> {
+        let c = Self::campaign(&info)?;
+        let summary = summarise(&c, &info.digest, &rows);
+        Ok(Self {
+            info,
+            rows,
+            summary,
+        })
+    }
+
+    /// `shard.json`'s text.
+    pub fn info_json(&self) -> String {
+        serde_json::to_string_pretty(&self.info).unwrap_or_default()
+    }
+
+    /// Writes the folder `out` as one set, then `shard.json` inside it.
+    pub fn write(&self, out: &Path) -> Result<(), CampaignError> {
+        let io = |e: quatvo_sim::SimError| CampaignError::Io {
+            path: out.display().to_string(),
+            message: e.to_string(),
+        };
+        let c = Self::campaign(&self.info)?;
+        let r_ps = Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius);
+        crate::report::write_dir(out, &self.summary, &self.rows, r_ps).map_err(io)?;
+        quatvo_sim::output::write_atomic(&out.join("shard.json"), self.info_json().as_bytes())
+            .map_err(io)
+    }
+
+    /// Reads a shard's folder back.
+    pub fn read(dir: &Path) -> Result<Self, CampaignError> {
+        let path = dir.join("shard.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| CampaignError::Io {
+            path: path.display().to_string(),
+            message: format!("{e} (not a campaign folder?)"),
+        })?;
+        let info: ShardInfo = serde_json::from_str(&text).map_err(|e| CampaignError::Parse {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let rows = crate::rows::from_parquet(&dir.join("runs.parquet")).map_err(|message| {
+            CampaignError::Io {
+                path: dir.join("runs.parquet").display().to_string(),
+                message,
+            }
+        })?;
+        Self::from_parts(info, rows)
+    }
+}
+
+/// Merges shards of one campaign, in any order, into the whole: the rows in
+/// encounter order and their summary. Errors when the shards are of
+/// different campaigns or do not cover the encounters once each.
+pub fn merge(shards: Vec<Shard>) -> Result<Shard, CampaignError> {
+    let first = shards
+        .first()
+        .ok_or_else(|| merge_error("no shards to merge"))?
+        .info
+        .clone();
+    if shards
+        .iter()
+        .any(|s| s.info.digest != first.digest || s.info.encounters != first.encounters)
+    {
+        return Err(merge_error(
+            "the shards are of different campaigns (file digests or encounter counts differ)",
+        ));
+    }
+    let mut ranges: Vec<[u64; 2]> = shards.iter().map(|s| s.info.range).collect();
+    ranges.sort_unstable();
+    let mut next = 0;
+    for r in &ranges {
+        if r[0] != next {
+            return Err(merge_error(format!(
+                "they do not cover encounters {next}..{} once each",
+                r[0].max(next)
+            )));
+        }
+        next = r[1];
+    }
+    if next != first.encounters {
+        return Err(merge_error(format!(
+            "they cover encounters 0..{next} of {}",
+            first.encounters
+        )));
+    }
+    let mut rows: Vec<Row> = shards.into_iter().flat_map(|s| s.rows).collect();
+    rows.sort_by_key(|r| r.draw.index);
+    let info = ShardInfo {
+        range: [0, first.encounters],
+        ..first
+    };
+    Shard::from_parts(info, rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The ranges partition 0..total: every encounter in exactly one shard
+    /// (brute-force count over small totals and shard counts).
+    #[test]
+    fn shard_ranges_partition_the_encounters_once_each() {
+        for total in [1u64, 2, 7, 100, 101] {
+            for n in 1..=9 {
+                let mut count = vec![0u32; total as usize];
+                for k in 1..=n {
+                    for i in shard_range(total, k, n).unwrap() {
+                        count[i as usize] += 1;
+                    }
+                }
+                assert!(count.iter().all(|&c| c == 1), "{total} in {n}");
+            }
+        }
+        assert!(shard_range(10, 0, 3).is_err());
+        assert!(shard_range(10, 4, 3).is_err());
+    }
+}
