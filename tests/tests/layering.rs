@@ -1,7 +1,8 @@
 //! Tidy check: the layer rule of docs/ARCHITECTURE.md. A workspace crate may
 //! depend (normally or for builds) only on crates of strictly lower layers;
 //! control and guidance share a layer and must not depend on each other;
-//! guidance never depends on the plant (quatvo-dynamics).
+//! guidance never depends on the plant (quatvo-dynamics). The Python
+//! package (python/, quatvo-python) is of the top layer, beside the binary.
 //! Read from `cargo metadata`.
 
 use std::collections::BTreeMap;
@@ -16,7 +17,8 @@ fn layer(name: &str) -> Option<u32> {
         "quatvo-control" | "quatvo-guidance" => 4,
         "quatvo-sim" => 5,
         "quatvo-campaign" => 6,
-        "quatvo-cli" | "xtask" => 7,
+        // The top layer: the binary, the tasks and the Python package.
+        "quatvo-cli" | "xtask" | "quatvo-python" => 7,
         "quatvo-tests" | "quatvo-benches" => 8,
         _ => return None,
     })
@@ -94,8 +96,10 @@ fn crates_depend_only_on_lower_layers() {
         "quatvo-control",
         "quatvo-guidance",
         "quatvo-sim",
+        "quatvo-campaign",
         "quatvo-cli",
         "xtask",
+        "quatvo-python",
     ] {
         assert!(
             seen.contains_key(expected),

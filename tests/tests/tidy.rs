@@ -24,7 +24,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 fn every_rust_file_opens_with_a_module_doc() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let mut files = Vec::new();
-    for sub in ["crates", "xtask", "tests", "benches"] {
+    for sub in ["crates", "xtask", "tests", "benches", "python"] {
         rust_files(&root.join(sub), &mut files);
     }
     assert!(files.len() > 10);
@@ -101,7 +101,7 @@ fn functions(text: &str) -> Vec<(String, usize, usize)> {
 fn no_function_is_longer_than_one_screen() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let mut files = Vec::new();
-    for sub in ["crates", "xtask"] {
+    for sub in ["crates", "xtask", "python"] {
         rust_files(&root.join(sub), &mut files);
     }
     let mut long = Vec::new();

@@ -9,11 +9,15 @@
 //!   scenario loader; panics, non-finite outputs and contract violations
 //!   must all be 0.
 //! - `cargo xtask safety`: the closing-speed table of docs/safety.md.
+//! - `cargo xtask test`: every test: `cargo test --workspace`, then the
+//!   Python package built into a virtual environment and its pytest suite.
+//! - `cargo xtask py-bench`: `quatvo.run`'s overhead over Rust.
 
 mod ablation;
 mod calibrate;
 mod claims;
 mod fuzz;
+mod python;
 mod reproduce;
 mod safety;
 
@@ -36,9 +40,11 @@ fn main() -> ExitCode {
         Some("calibrate") => calibrate::calibrate(&root()),
         Some("fuzz") => fuzz::fuzz(&root(), &args[1..]),
         Some("safety") => safety::safety(&root()),
+        Some("test") => python::test(&root()),
+        Some("py-bench") => python::bench(&root()),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S] | safety"
+                "usage: cargo xtask reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S] | safety | test | py-bench"
             );
             return ExitCode::from(2);
         }

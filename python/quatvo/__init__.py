@@ -1,0 +1,36 @@
+"""quatvo: three-dimensional velocity-obstacle collision avoidance for
+fixed-wing UAVs, from Python.
+
+Units are SI (m, m/s, s, N); angles are radians unless the name ends in
+``_deg``. Positions and velocities are in the n-frame, NED (north, east,
+down). Column names carry their units, as in the CSV files of
+``quatvo run``.
+
+- :func:`run` flies a scenario (a path, TOML text or a dict) and returns a
+  :class:`Result` with ``.summary`` (summary.json's keys), ``.trajectory``
+  (numpy columns) and ``.guidance`` (the decisions).
+- :func:`avoid` is the avoidance geometry alone: numpy arrays in, the
+  avoidance velocity and the decision out.
+- :mod:`quatvo.campaign` flies encounter campaigns and their shards;
+  :mod:`quatvo.dask` maps the shards onto a Dask cluster; :mod:`quatvo.rerun`
+  writes a run as a ``.rrd`` recording for the rerun viewer (those two need
+  the ``dask`` and ``rerun`` extras).
+"""
+
+from ._core import MAX_INTRUDERS, CampaignError, ScenarioError, SimulationError
+from ._run import Result, run
+from ._avoid import Avoidance, avoid
+from . import campaign
+
+__all__ = [
+    "MAX_INTRUDERS",
+    "Avoidance",
+    "CampaignError",
+    "Result",
+    "ScenarioError",
+    "SimulationError",
+    "avoid",
+    "campaign",
+    "run",
+]
+__version__ = "0.1.0"

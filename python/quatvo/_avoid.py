@@ -1,0 +1,96 @@
+"""``quatvo.avoid``: one avoidance decision against every intruder, the
+geometry's entry point (``quatvo_geometry::avoid``) with numpy arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+
+ArrayLike = npt.ArrayLike
+
+
+@dataclass(frozen=True)
+class Avoidance:
+    """One decision.
+
+    ``velocity_n``: the avoidance velocity v_avo, n-frame (NED), m/s, at the
+    ownship's speed. ``delta_rad``: the avoidance plane δ. ``alpha_rad``:
+    the rotation α within it (eq. 22). ``outcome``: ``"clear"`` (the
+    velocity is outside every VO: keep it), ``"free"`` (the smallest |α|
+    outside every VO; ``source`` says from which plane set:
+    ``"configured"`` or ``"refined"``) or ``"least_bad"`` (no plane has a
+    free α within ±α_max: the candidate with the largest
+    ``time_to_conflict_s``, s).
+    """
+
+    velocity_n: np.ndarray
+    delta_rad: float
+    alpha_rad: float
+    outcome: str
+    source: Optional[str] = None
+    time_to_conflict_s: Optional[float] = None
+
+
+def _rows(name: str, a: ArrayLike) -> np.ndarray:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 1 and arr.size == 3:
+        arr = arr.reshape(1, 3)
+    if arr.size == 0:
+        arr = arr.reshape(0, 3)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"`{name}` must have shape (N, 3) or (3,), got {arr.shape}")
+    return arr
+
+
+def avoid(
+    p_own_n: ArrayLike,
+    v_own_n: ArrayLike,
+    p_intruders_n: ArrayLike,
+    v_intruders_n: ArrayLike,
+    protected_radius_m: Union[float, ArrayLike],
+    *,
+    planes_deg: Optional[Sequence[float]] = None,
+    alpha_max_deg: float = 90.0,
+    refine: bool = True,
+) -> Avoidance:
+    """The avoidance velocity of an ownship against every intruder.
+
+    ``p_own_n`` (m) and ``v_own_n`` (m/s): the ownship, shape (3,), NED.
+    ``p_intruders_n`` (m) and ``v_intruders_n`` (m/s): shape (N, 3), or (3,)
+    for one intruder; at most :data:`quatvo.MAX_INTRUDERS`.
+    ``protected_radius_m``: r_ps (r_UAV + r_OBS), one number for all or one
+    per intruder. ``planes_deg``: the candidate planes δ (default: the
+    paper's, −90° to 90° in 45° steps); ``alpha_max_deg``: the turn limit
+    α_max (Table 1: 90°); ``refine``: try the refined plane set when no
+    configured plane has a free α.
+
+    Raises ``ValueError`` naming the argument for a wrong shape, a
+    non-finite value, a zero speed, too many intruders, or an ownship
+    already inside an intruder's protected sphere.
+    """
+    p_own = np.ascontiguousarray(p_own_n, dtype=np.float64).reshape(-1)
+    v_own = np.ascontiguousarray(v_own_n, dtype=np.float64).reshape(-1)
+    p_int = _rows("p_intruders_n", p_intruders_n)
+    v_int = _rows("v_intruders_n", v_intruders_n)
+    r = np.asarray(protected_radius_m, dtype=np.float64)
+    if r.ndim == 0:
+        r = np.full(p_int.shape[0], float(r))
+    d = _core.avoid(
+        p_own,
+        v_own,
+        p_int,
+        v_int,
+        r.reshape(-1),
+        None if planes_deg is None else [float(x) for x in planes_deg],
+        float(alpha_max_deg),
+        bool(refine),
+    )
+    return Avoidance(**d)
+
+
+__all__ = ["Avoidance", "avoid"]

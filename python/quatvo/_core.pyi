@@ -1,0 +1,59 @@
+"""Type stubs of ``quatvo._core``, the native module (Rust, pyo3). Use the
+package's functions (``quatvo.run``, ``quatvo.avoid``, ``quatvo.campaign``);
+these are their native halves."""
+
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+#: The most intruders one ``avoid`` decision takes.
+MAX_INTRUDERS: int
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be flown; ``.file`` and ``.key`` name where."""
+
+    file: Optional[str]
+    key: Optional[str]
+
+class CampaignError(ValueError):
+    """A campaign file, shard or merge that is not valid (the message names
+    the key)."""
+
+class SimulationError(RuntimeError):
+    """A run that could not go on (the message names the time, s, and the
+    variable)."""
+
+def run_scenario(kind: str, scenario: Any) -> dict[str, Any]:
+    """Loads (``kind``: "path", "toml" or "dict") and flies a scenario:
+    ``summary_json``, ``uavs``, ``trajectories``, ``guidance``,
+    ``obstacles`` and ``protected_radius_m`` (m)."""
+
+def run_native(kind: str, scenario: Any) -> str:
+    """The same load and flight, returning summary.json's text only."""
+
+def avoid(
+    p_own_n: npt.NDArray[np.float64],
+    v_own_n: npt.NDArray[np.float64],
+    p_intruders_n: npt.NDArray[np.float64],
+    v_intruders_n: npt.NDArray[np.float64],
+    protected_radius_m: npt.NDArray[np.float64],
+    planes_deg: Optional[list[float]],
+    alpha_max_deg: float,
+    refine: bool,
+) -> dict[str, Any]:
+    """One avoidance decision: m, m/s, NED; planes and α_max in degrees."""
+
+def run_shard(
+    path: str, k: int, n: int, encounters: Optional[int], threads: Optional[int]
+) -> tuple[str, bytes, str]:
+    """Shard k of n: (shard.json text, runs.parquet bytes, summary.json text)."""
+
+def write_shard(info_json: str, parquet: bytes, out: str) -> None:
+    """Writes a shard's folder as one set."""
+
+def read_shard(dir: str) -> tuple[str, bytes, str]:
+    """Reads a shard's or a campaign's folder."""
+
+def merge_shards(shards: list[tuple[str, bytes]]) -> tuple[str, bytes, str]:
+    """Merges (shard.json text, runs.parquet bytes) pairs into the whole."""

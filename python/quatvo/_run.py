@@ -1,0 +1,102 @@
+"""``quatvo.run``: fly one scenario and keep everything in memory."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Union
+
+from . import _core
+
+Scenario = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class Result:
+    """What one run gives.
+
+    ``summary`` has summary.json's keys. ``trajectory`` and ``guidance`` are
+    the first UAV's columns (trajectory.csv's and guidance.csv's names,
+    units in the names: ``x_n_m`` is north in m, ``roll_deg`` degrees);
+    ``trajectories`` and ``guidance_by_uav`` hold every UAV's, by name. A
+    numeric column is a float64 ``numpy.ndarray``, or a
+    ``numpy.ma.MaskedArray`` where some values do not apply (never NaN);
+    flags are bool arrays; names (``reason``, ``fig5_case``) are lists.
+    ``obstacles`` gives each obstacle's true position at the first UAV's
+    sample times (``t_s``, ``x_n_m``, ``y_n_m``, ``z_n_m``) and its
+    ``protected_radius_m`` (None: the scenario's ``protected_radius_m``).
+    """
+
+    summary: dict[str, Any]
+    trajectory: dict[str, Any]
+    guidance: dict[str, Any]
+    uavs: list[str]
+    trajectories: dict[str, dict[str, Any]] = field(repr=False)
+    guidance_by_uav: dict[str, dict[str, Any]] = field(repr=False)
+    obstacles: list[dict[str, Any]] = field(repr=False)
+    protected_radius_m: float = 0.0
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"Result(scenario={s.get('scenario')!r}, uavs={self.uavs}, "
+            f"samples={len(self.trajectory.get('t_s', []))}, "
+            f"min_separation_m={s.get('min_separation_m')}, conflict={s.get('conflict')})"
+        )
+
+
+def _source(scenario: Scenario) -> tuple[str, Any]:
+    """(kind, text) for the native loader."""
+    if isinstance(scenario, Mapping):
+        return "dict", scenario
+    if isinstance(scenario, os.PathLike):
+        return "path", os.fspath(scenario)
+    if isinstance(scenario, str):
+        # TOML text has a `key = value` line; a path has neither '=' nor a
+        # line break.
+        if "\n" in scenario or "=" in scenario:
+            return "toml", scenario
+        return "path", scenario
+    raise TypeError(
+        f"scenario must be a path, TOML text or a dict, not {type(scenario).__name__}"
+    )
+
+
+def run(scenario: Scenario) -> Result:
+    """Fly ``scenario`` to arrival or its duration.
+
+    ``scenario`` is a path to a scenario file, the text of one (TOML), or a
+    dict of the same keys (``{"time": {"duration": 60.0, ...}, ...}``).
+    Relative paths inside text or a dict resolve from the working folder.
+
+    Raises :class:`quatvo.ScenarioError` (a ``ValueError``) for a scenario
+    that cannot be flown, with ``.file`` and ``.key`` naming where, and
+    :class:`quatvo.SimulationError` when the run itself fails.
+    """
+    kind, text = _source(scenario)
+    out = _core.run_scenario(kind, text)
+    uavs = list(out["uavs"])
+    trajectories = dict(out["trajectories"])
+    guidance = dict(out["guidance"])
+    return Result(
+        summary=json.loads(out["summary_json"]),
+        trajectory=trajectories[uavs[0]],
+        guidance=guidance[uavs[0]],
+        uavs=uavs,
+        trajectories=trajectories,
+        guidance_by_uav=guidance,
+        obstacles=list(out["obstacles"]),
+        protected_radius_m=float(out["protected_radius_m"]),
+    )
+
+
+def _native(scenario: Scenario) -> str:
+    """The same load and flight kept in Rust (summary.json's text only): the
+    baseline of the overhead measurement."""
+    kind, text = _source(scenario)
+    return _core.run_native(kind, text)
+
+
+__all__ = ["Result", "Scenario", "run"]

@@ -1,0 +1,112 @@
+"""Encounter campaigns and their shards, as ``quatvo campaign`` flies them.
+
+A :class:`Shard` is a campaign's encounters ``[start, end)`` flown in
+memory: its ``shard.json`` text, its ``runs.parquet`` bytes and its
+``summary.json`` text. It pickles, so it can come back from another
+process or a cluster worker, and :func:`merge` joins shards of one
+campaign, in any order, into the whole. Folders are written by the same
+code as the command line's, so ``run_shard(f, 1, 1).write(d)`` holds the
+same bytes as ``quatvo campaign f --out d``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Any, Iterable, Optional, Union
+
+from . import _core
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+@dataclass(frozen=True)
+class Shard:
+    """A flown shard (or a whole campaign: shard 1 of 1, or a merge)."""
+
+    info_json: str
+    parquet: bytes
+    summary_json: str
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """summary.json: per arm the losses of separation, their rate with
+        its Wilson 95 % interval, the risk ratio against ``none`` with its
+        paired-bootstrap interval, and the extra flight time (s)."""
+        return json.loads(self.summary_json)
+
+    @property
+    def info(self) -> dict[str, Any]:
+        """shard.json: the campaign file's text and digest, its encounter
+        count and this shard's ``range`` ([start, end))."""
+        return json.loads(self.info_json)
+
+    def write(self, out: PathLike) -> None:
+        """Writes the folder ``out`` as one set: runs.parquet, summary.json,
+        summary.md with its plots, and shard.json."""
+        _core.write_shard(self.info_json, self.parquet, os.fspath(out))
+
+    def rows(self) -> Any:
+        """The rows (one per encounter and arm) as a ``pyarrow.Table``
+        (needs pyarrow); ``.to_pandas()`` makes a DataFrame."""
+        import io
+
+        import pyarrow.parquet as pq
+
+        return pq.read_table(io.BytesIO(self.parquet))
+
+
+def run_shard(
+    file: PathLike,
+    k: int = 1,
+    n: int = 1,
+    *,
+    encounters: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> Shard:
+    """Flies shard ``k`` of ``n`` (1 ≤ k ≤ n) of the campaign file ``file``:
+    encounters ``[(k−1)·N/n, k·N/n)`` of its N (``encounters`` replaces the
+    file's N). ``threads``: worker threads (None: one per core).
+
+    Raises :class:`quatvo.CampaignError` naming the key for a bad file or
+    argument."""
+    info, parquet, summary = _core.run_shard(os.fspath(file), int(k), int(n), encounters, threads)
+    return Shard(info, bytes(parquet), summary)
+
+
+def read(folder: PathLike) -> Shard:
+    """Reads a shard's or a campaign's folder (as ``quatvo campaign`` or
+    :meth:`Shard.write` wrote it)."""
+    info, parquet, summary = _core.read_shard(os.fspath(folder))
+    return Shard(info, bytes(parquet), summary)
+
+
+def merge(shards: Iterable[Union[Shard, PathLike]], out: Optional[PathLike] = None) -> Shard:
+    """Merges shards of one campaign (``Shard`` objects or folders, any
+    order) into the whole, and writes it to ``out`` if given. Raises
+    :class:`quatvo.CampaignError` when they are of different campaigns or do
+    not cover the encounters once each."""
+    parts = [s if isinstance(s, Shard) else read(s) for s in shards]
+    info, parquet, summary = _core.merge_shards([(s.info_json, s.parquet) for s in parts])
+    whole = Shard(info, bytes(parquet), summary)
+    if out is not None:
+        whole.write(out)
+    return whole
+
+
+def run(
+    file: PathLike,
+    out: Optional[PathLike] = None,
+    *,
+    encounters: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> Shard:
+    """Flies the whole campaign on this machine (and writes ``out``)."""
+    whole = run_shard(file, 1, 1, encounters=encounters, threads=threads)
+    if out is not None:
+        whole.write(out)
+    return whole
+
+
+__all__ = ["Shard", "merge", "read", "run", "run_shard"]

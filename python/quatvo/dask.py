@@ -1,0 +1,58 @@
+"""Campaign shards on a Dask cluster (``dask.distributed``).
+
+:func:`run_campaign` maps shard k of n onto the client's workers, gathers
+the shards (a :class:`quatvo.campaign.Shard` pickles: text and bytes) and
+merges them on the client. Every encounter depends only on the campaign's
+seed and its index, so the result is the same, byte for byte, as
+``quatvo campaign FILE`` on one machine, whatever the number of shards or
+workers.
+
+The workers need quatvo installed and the campaign file and its base
+scenario at the same path (a shared file system, as on a Slurm cluster).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Optional
+
+from .campaign import PathLike, Shard, merge, run_shard
+
+
+def run_campaign(
+    client: Any,
+    file: PathLike,
+    shards: int,
+    *,
+    out: Optional[PathLike] = None,
+    encounters: Optional[int] = None,
+    threads_per_shard: Optional[int] = 1,
+) -> Shard:
+    """Flies the campaign ``file`` as ``shards`` shards on ``client`` (a
+    ``dask.distributed.Client``) and returns the merged whole, written to
+    ``out`` if given.
+
+    ``threads_per_shard``: the threads each shard flies on (1 by default:
+    Dask runs one task per worker thread; None: one per core of the
+    worker). ``encounters`` replaces the file's count.
+    """
+    if not isinstance(shards, int) or shards < 1:
+        raise ValueError(f"`shards` must be a whole number ≥ 1, got {shards!r}")
+    path = os.path.abspath(os.fspath(file))
+    futures = [
+        client.submit(
+            run_shard,
+            path,
+            k,
+            shards,
+            encounters=encounters,
+            threads=threads_per_shard,
+            pure=False,
+        )
+        for k in range(1, shards + 1)
+    ]
+    parts = client.gather(futures)
+    return merge(parts, out)
+
+
+__all__ = ["run_campaign"]

@@ -1,0 +1,107 @@
+//! `quatvo.avoid`'s native half: numpy arrays into
+//! `quatvo_geometry::avoid`, the decision out as a dict.
+
+use glam::DVec3;
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use quatvo_geometry::{AvoidConfig, AvoidOutcome, Intruder, MAX_INTRUDERS, Ownship};
+
+fn vec3(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<DVec3> {
+    let v = a.as_array();
+    if v.len() != 3 {
+        return Err(PyValueError::new_err(format!(
+            "`{name}` must have 3 elements (north, east, down), got {}",
+            v.len()
+        )));
+    }
+    Ok(DVec3::new(v[0], v[1], v[2]))
+}
+
+fn intruders(
+    p: &PyReadonlyArray2<'_, f64>,
+    v: &PyReadonlyArray2<'_, f64>,
+    r: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<Vec<Intruder>> {
+    let (p, v, r) = (p.as_array(), v.as_array(), r.as_array());
+    let n = p.nrows();
+    if p.ncols() != 3 || v.ncols() != 3 {
+        return Err(PyValueError::new_err(
+            "`p_intruders_n` and `v_intruders_n` must have shape (N, 3)",
+        ));
+    }
+    if v.nrows() != n || r.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "`p_intruders_n` has {n} rows, `v_intruders_n` {} and `protected_radius_m` {}: they must agree",
+            v.nrows(),
+            r.len()
+        )));
+    }
+    if n > MAX_INTRUDERS {
+        return Err(PyValueError::new_err(format!(
+            "{n} intruders given; one decision takes at most {MAX_INTRUDERS}"
+        )));
+    }
+    Ok((0..n)
+        .map(|i| Intruder {
+            p_n: DVec3::new(p[[i, 0]], p[[i, 1]], p[[i, 2]]),
+            v_n: DVec3::new(v[[i, 0]], v[[i, 1]], v[[i, 2]]),
+            protected_radius_m: r[i],
+        })
+        .collect())
+}
+
+/// One avoidance decision (the geometry's `avoid`): positions in m and
+/// velocities in m/s in the n-frame (NED), radii in m, the planes and the
+/// turn limit in degrees. Returns `velocity_n` (m/s), `delta_rad`,
+/// `alpha_rad`, `outcome` ("clear", "free" or "least_bad"), `source` (the
+/// plane set of a free choice) and `time_to_conflict_s` (of a least-bad
+/// one). Bad arguments raise `ValueError` naming the argument.
+#[pyfunction]
+#[pyo3(signature = (p_own_n, v_own_n, p_intruders_n, v_intruders_n, protected_radius_m, planes_deg, alpha_max_deg, refine))]
+#[allow(clippy::too_many_arguments)]
+pub fn avoid<'py>(
+    py: Python<'py>,
+    p_own_n: PyReadonlyArray1<'py, f64>,
+    v_own_n: PyReadonlyArray1<'py, f64>,
+    p_intruders_n: PyReadonlyArray2<'py, f64>,
+    v_intruders_n: PyReadonlyArray2<'py, f64>,
+    protected_radius_m: PyReadonlyArray1<'py, f64>,
+    planes_deg: Option<Vec<f64>>,
+    alpha_max_deg: f64,
+    refine: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let own = Ownship::new(vec3("p_own_n", &p_own_n)?, vec3("v_own_n", &v_own_n)?)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let list = intruders(&p_intruders_n, &v_intruders_n, &protected_radius_m)?;
+    let planes: Vec<f64> = match planes_deg {
+        Some(p) => p.into_iter().map(f64::to_radians).collect(),
+        None => quatvo_geometry::PAPER_PLANES_RAD.to_vec(),
+    };
+    let cfg = AvoidConfig {
+        planes_rad: &planes,
+        alpha_max_rad: alpha_max_deg.to_radians(),
+        refine,
+    };
+    let a = quatvo_geometry::avoid(&own, &list, &cfg)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    out.set_item(
+        "velocity_n",
+        PyArray1::from_vec(py, a.velocity_n.to_array().to_vec()),
+    )?;
+    out.set_item("delta_rad", a.delta_rad)?;
+    out.set_item("alpha_rad", a.alpha_rad)?;
+    let (outcome, source, ttc) = match a.outcome {
+        AvoidOutcome::Clear => ("clear", None, None),
+        AvoidOutcome::Free { source } => ("free", Some(format!("{source:?}").to_lowercase()), None),
+        AvoidOutcome::LeastBad { time_to_conflict_s } => {
+            ("least_bad", None, Some(time_to_conflict_s))
+        }
+    };
+    out.set_item("outcome", outcome)?;
+    out.set_item("source", source)?;
+    out.set_item("time_to_conflict_s", ttc.filter(|t| t.is_finite()))?;
+    Ok(out)
+}

@@ -1,0 +1,264 @@
+//! `quatvo.run`'s native half: load a scenario, fly it with every UAV's
+//! recorder and decision log, and hand the results over as columns.
+
+use crate::ScenarioError;
+use crate::columns;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use quatvo_sim::observe::{GUIDANCE_CSV_HEADER, GuidanceLog, GuidanceRow, Recorder};
+use quatvo_sim::record::csv_header_with_uavs;
+use quatvo_sim::{Metrics, SimConfig, SimError, Simulation, Summary};
+use std::path::Path;
+
+pyo3::create_exception!(
+    quatvo,
+    SimulationError,
+    pyo3::exceptions::PyRuntimeError,
+    "A run that could not go on (a non-finite state): the message names the time and the variable."
+);
+
+/// The Python exception for a quatvo error: `ScenarioError` (with `.file`
+/// and `.key`) for bad input, `SimulationError` for a failed run.
+pub fn to_py(py: Python<'_>, e: &SimError) -> PyErr {
+    if !e.is_input_error() {
+        return SimulationError::new_err(e.to_string());
+    }
+    let err = ScenarioError::new_err(e.to_string());
+    let (file, key) = match e {
+        SimError::Invalid { file, key, .. } => (Some(file.clone()), Some(key.clone())),
+        SimError::Aircraft { file, .. } => (Some(file.clone()), Some("aircraft.model".into())),
+        SimError::Parse { file, .. } => (Some(file.clone()), None),
+        SimError::Io { path, .. } => (Some(path.clone()), None),
+        SimError::Simulation { .. } => (None, None),
+    };
+    let value = err.value(py);
+    let _ = value.setattr("file", file);
+    let _ = value.setattr("key", key);
+    err
+}
+
+/// The scenario: `kind` is "path" (a file), "toml" (its text) or "dict"
+/// (TOML text written from a dict, so that every message is the file
+/// loader's). Relative paths inside text resolve from the working folder.
+fn load(kind: &str, source: &str) -> Result<SimConfig, SimError> {
+    let cwd = std::env::current_dir().ok();
+    match kind {
+        "path" => SimConfig::from_path(Path::new(source)),
+        "toml" => SimConfig::from_toml_str(source, "<string>", cwd.as_deref()),
+        "dict" => SimConfig::from_toml_str(source, "<dict>", cwd.as_deref()),
+        other => Err(SimError::Parse {
+            file: "<argument>".into(),
+            message: format!("unknown scenario kind `{other}`"),
+        }),
+    }
+}
+
+/// A dict (nested dicts, lists, str, bool, int, float) as a TOML value;
+/// `key` is where it sits (`goal.speed`, `obstacles[1]`). NaN and ±inf
+/// stay what they are, for the loader to name.
+fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, SimError> {
+    use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+    let bad = |problem: String| SimError::Invalid {
+        file: "<dict>".into(),
+        key: key.into(),
+        problem,
+    };
+    if v.is_none() {
+        return Err(bad(
+            "is None: TOML has no null; leave the key out instead".into()
+        ));
+    }
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(toml::Value::Boolean(b.is_true()));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| bad("is an integer beyond 64 bits".into()));
+    }
+    if let Ok(f) = v.cast::<PyFloat>() {
+        return Ok(toml::Value::Float(f.value()));
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        return Ok(toml::Value::String(s.to_string()));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut t = toml::Table::new();
+        for (k, x) in d.iter() {
+            let k: String = k
+                .extract()
+                .map_err(|_| bad("has a key that is not a string".into()))?;
+            let at = if key.is_empty() {
+                k.clone()
+            } else {
+                format!("{key}.{k}")
+            };
+            t.insert(k, to_toml(&x, &at)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v
+            .try_iter()
+            .map_err(|e| bad(e.to_string()))?
+            .collect::<PyResult<_>>()
+            .map_err(|e| bad(e.to_string()))?;
+        let arr = items
+            .iter()
+            .enumerate()
+            .map(|(i, x)| to_toml(x, &format!("{key}[{i}]")))
+            .collect::<Result<_, _>>()?;
+        return Ok(toml::Value::Array(arr));
+    }
+    Err(bad(format!(
+        "is a {}, not a TOML type (dict, list, str, bool, int or float)",
+        v.get_type()
+            .name()
+            .map_or_else(|_| "?".into(), |n| n.to_string())
+    )))
+}
+
+/// The scenario's text for [`load`]: a path or TOML text as given, a dict
+/// written as TOML.
+fn source_text(kind: &str, scenario: &Bound<'_, PyAny>) -> Result<String, SimError> {
+    if kind != "dict" {
+        return scenario.extract::<String>().map_err(|_| SimError::Parse {
+            file: "<argument>".into(),
+            message: "the scenario must be a str here".into(),
+        });
+    }
+    let value = to_toml(scenario, "")?;
+    toml::to_string(&value).map_err(|e| SimError::Parse {
+        file: "<dict>".into(),
+        message: e.to_string(),
+    })
+}
+
+/// Everything one run gives, per UAV in file order.
+struct Flown {
+    summary: Summary,
+    recorders: Vec<Recorder>,
+    logs: Vec<GuidanceLog>,
+}
+
+fn fly(config: &SimConfig) -> Result<Flown, SimError> {
+    let n = config.uavs().len();
+    let mut metrics = Metrics::new(config);
+    let mut recorders: Vec<Recorder> = (0..n).map(|i| Recorder::new(config, i)).collect();
+    let mut logs: Vec<GuidanceLog> = (0..n).map(GuidanceLog::new).collect();
+    {
+        let mut obs: Vec<&mut dyn quatvo_sim::Observer> = vec![&mut metrics];
+        obs.extend(
+            recorders
+                .iter_mut()
+                .map(|o| o as &mut dyn quatvo_sim::Observer),
+        );
+        obs.extend(logs.iter_mut().map(|o| o as &mut dyn quatvo_sim::Observer));
+        Simulation::new(config)?.run_until(f64::INFINITY, &mut obs)?;
+    }
+    Ok(Flown {
+        summary: metrics.summary(),
+        recorders,
+        logs,
+    })
+}
+
+fn summary_json(s: &Summary) -> PyResult<String> {
+    serde_json::to_string_pretty(s)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Loads and flies a scenario (`kind`: "path", "toml" or "dict"); returns a dict of `summary_json`, `uavs`
+/// (names), `trajectories` and `guidance` (per UAV name: column dicts, the
+/// CSVs' names and units), and `obstacles` (positions at the first UAV's
+/// sample times, n-frame, m, and protected radii, m).
+#[pyfunction]
+pub fn run_scenario<'py>(
+    py: Python<'py>,
+    kind: &str,
+    scenario: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let source = source_text(kind, scenario).map_err(|e| to_py(py, &e))?;
+    let (config, flown) = py
+        .detach(|| {
+            let config = load(kind, &source)?;
+            let flown = fly(&config)?;
+            Ok((config, flown))
+        })
+        .map_err(|e: SimError| to_py(py, &e))?;
+    let out = PyDict::new(py);
+    out.set_item("summary_json", summary_json(&flown.summary)?)?;
+    let names: Vec<&str> = config
+        .uavs()
+        .iter()
+        .map(|u| u.spec().name.as_str())
+        .collect();
+    out.set_item("uavs", names.clone())?;
+    let trajectories = PyDict::new(py);
+    let guidance = PyDict::new(py);
+    let g_names: Vec<&str> = GUIDANCE_CSV_HEADER.split(',').collect();
+    for (i, (rec, log)) in flown.recorders.iter().zip(&flown.logs).enumerate() {
+        let others: Vec<&str> = names
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .map(|(_, n)| *n)
+            .collect();
+        let header = csv_header_with_uavs(config.obstacles().len(), &others);
+        trajectories.set_item(names[i], columns::trajectory(py, &header, &rec.records)?)?;
+        let rows: Vec<GuidanceRow> = log.commands.iter().map(GuidanceRow::new).collect();
+        guidance.set_item(names[i], columns::from_rows(py, &g_names, &rows)?)?;
+    }
+    out.set_item("trajectories", trajectories)?;
+    out.set_item("guidance", guidance)?;
+    let times: Vec<f64> = flown.recorders[0].records.iter().map(|r| r.t_s).collect();
+    out.set_item("obstacles", obstacles(py, &config, &times)?)?;
+    out.set_item(
+        "protected_radius_m",
+        config.ownship().guidance().protected_radius_m,
+    )?;
+    Ok(out)
+}
+
+/// Each obstacle's true position at `times`, with its protected radius
+/// (`None`: the scenario's).
+fn obstacles<'py>(
+    py: Python<'py>,
+    config: &SimConfig,
+    times: &[f64],
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let mut out = Vec::new();
+    for o in config.obstacles() {
+        let d = PyDict::new(py);
+        let p: Vec<_> = times.iter().map(|t| o.at(*t).p_n).collect();
+        d.set_item("t_s", numpy::PyArray1::from_vec(py, times.to_vec()))?;
+        d.set_item(
+            "x_n_m",
+            numpy::PyArray1::from_vec(py, p.iter().map(|p| p.x).collect()),
+        )?;
+        d.set_item(
+            "y_n_m",
+            numpy::PyArray1::from_vec(py, p.iter().map(|p| p.y).collect()),
+        )?;
+        d.set_item(
+            "z_n_m",
+            numpy::PyArray1::from_vec(py, p.iter().map(|p| p.z).collect()),
+        )?;
+        d.set_item("protected_radius_m", o.protected_radius_m)?;
+        out.push(d);
+    }
+    Ok(out)
+}
+
+/// The same load and flight as [`run_scenario`], kept in Rust: returns only
+/// summary.json's text. The baseline of the overhead measurement
+/// (`python/bench/overhead.py`).
+#[pyfunction]
+pub fn run_native(py: Python<'_>, kind: &str, scenario: &Bound<'_, PyAny>) -> PyResult<String> {
+    let source = source_text(kind, scenario).map_err(|e| to_py(py, &e))?;
+    let flown = py
+        .detach(|| fly(&load(kind, &source)?))
+        .map_err(|e| to_py(py, &e))?;
+    summary_json(&flown.summary)
+}

@@ -1,0 +1,105 @@
+"""quatvo.avoid against independent oracles: the head-on turn 2·asin(r/d)
+(the geometry of eq. 11: the relative velocity turns by α/2), and VO
+membership (eq. 14) computed here in numpy for random encounters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quatvo
+
+
+def in_vo(p_own, v, p_obs, v_obs, r):
+    """Eq. 14 by hand: the relative velocity points into the cone of
+    half-angle asin(r/d) around the line of sight, towards the intruder."""
+    los = p_obs - p_own
+    d = np.linalg.norm(los)
+    rel = v - v_obs
+    s = np.linalg.norm(rel)
+    if s == 0.0:
+        return False
+    cos = np.dot(rel, los) / (s * d)
+    return cos > np.cos(np.arcsin(r / d))
+
+
+def test_paper_head_on_turns_by_twice_the_half_angle():
+    a = quatvo.avoid([0, 0, 0], [40, 0, 0], [[1000, 0, 0]], [[-40, 0, 0]], 100.0)
+    assert a.outcome == "free" and a.source == "configured"
+    assert abs(abs(a.alpha_rad) - 2 * np.arcsin(0.1)) < 1e-9
+    assert abs(np.linalg.norm(a.velocity_n) - 40.0) < 1e-9
+
+
+def test_nothing_ahead_is_clear_and_keeps_the_velocity():
+    a = quatvo.avoid([0, 0, 0], [40, 0, 0], np.zeros((0, 3)), np.zeros((0, 3)), 100.0)
+    assert a.outcome == "clear"
+    assert np.array_equal(a.velocity_n, [40.0, 0.0, 0.0])
+
+
+def random_encounter(rng, n):
+    p_own = rng.uniform(-100, 100, 3)
+    v_own = rng.uniform(-40, 40, 3)
+    v_own *= 40.0 / np.linalg.norm(v_own)
+    # Intruders 400–2000 m away, ahead-ish, closing.
+    dirs = rng.normal(size=(n, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    p_obs = p_own + dirs * rng.uniform(400, 2000, (n, 1))
+    v_obs = rng.uniform(-30, 30, (n, 3))
+    r = rng.uniform(50, 150, n)
+    return p_own, v_own, p_obs, v_obs, r
+
+
+def test_a_free_velocity_lies_outside_every_cone_by_eq_14():
+    rng = np.random.default_rng(20261215)
+    free = 0
+    for _ in range(300):
+        n = int(rng.integers(1, 8))
+        p_own, v_own, p_obs, v_obs, r = random_encounter(rng, n)
+        a = quatvo.avoid(p_own, v_own, p_obs, v_obs, r)
+        assert np.all(np.isfinite(a.velocity_n))
+        assert abs(np.linalg.norm(a.velocity_n) - 40.0) < 1e-6
+        if a.outcome in ("free", "clear"):
+            free += 1
+            for i in range(n):
+                # Strictly outside, up to the geometry's tie tolerance.
+                rel = a.velocity_n - v_obs[i]
+                los = p_obs[i] - p_own
+                margin = np.arccos(np.clip(np.dot(rel, los) / (np.linalg.norm(rel) * np.linalg.norm(los)), -1, 1)) - np.arcsin(r[i] / np.linalg.norm(los))
+                assert margin > -1e-7, (i, margin)
+        else:
+            assert a.outcome == "least_bad" and a.time_to_conflict_s > 0
+    assert free > 200
+
+
+def test_the_order_of_the_intruders_does_not_change_the_decision():
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        p_own, v_own, p_obs, v_obs, r = random_encounter(rng, 6)
+        a = quatvo.avoid(p_own, v_own, p_obs, v_obs, r)
+        perm = rng.permutation(6)
+        b = quatvo.avoid(p_own, v_own, p_obs[perm], v_obs[perm], r[perm])
+        assert np.array_equal(a.velocity_n, b.velocity_n)
+        assert a.outcome == b.outcome
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (([0, 0], [40, 0, 0], [[1000, 0, 0]], [[-40, 0, 0]], 100.0), "p_own_n"),
+        (([0, 0, 0], [40, 0, 0], [[1000, 0]], [[-40, 0, 0]], 100.0), "p_intruders_n"),
+        (([0, 0, 0], [40, 0, 0], [[1000, 0, 0]], [[-40, 0, 0]], [100.0, 50.0]), "protected_radius_m"),
+        (([0, 0, float("nan")], [40, 0, 0], [[1000, 0, 0]], [[-40, 0, 0]], 100.0), "p_n"),
+        (([0, 0, 0], [0, 0, 0], [[1000, 0, 0]], [[-40, 0, 0]], 100.0), "zero"),
+        (([0, 0, 0], [40, 0, 0], [[50, 0, 0]], [[-40, 0, 0]], 100.0), "conflict"),
+    ],
+)
+def test_bad_arguments_raise_value_errors_that_name_them(args, match):
+    with pytest.raises(ValueError, match=match):
+        quatvo.avoid(*args)
+
+
+def test_more_intruders_than_one_decision_takes_are_refused():
+    n = quatvo.MAX_INTRUDERS + 1
+    p = np.column_stack([np.full(n, 1000.0), np.arange(n) * 300.0, np.zeros(n)])
+    with pytest.raises(ValueError, match="at most"):
+        quatvo.avoid([0, 0, 0], [40, 0, 0], p, np.zeros((n, 3)), 100.0)

@@ -1,0 +1,74 @@
+"""quatvo.campaign: shards flown from Python give the command line's
+folders, byte for byte (the command line is the reference), and a merge
+in any order gives the whole."""
+
+from __future__ import annotations
+
+import pickle
+import random
+
+import pytest
+
+import quatvo
+from conftest import SCENARIOS, run_cli
+
+CAMPAIGN = SCENARIOS / "campaigns" / "example.toml"
+N = 12
+
+
+@pytest.fixture(scope="module")
+def cli_folder(quatvo_bin, tmp_path_factory):
+    out = tmp_path_factory.mktemp("campaign") / "cli"
+    run_cli(quatvo_bin, "campaign", str(CAMPAIGN), "--out", str(out), "--encounters", str(N))
+    return out
+
+
+@pytest.fixture(scope="module")
+def whole():
+    return quatvo.campaign.run_shard(CAMPAIGN, 1, 1, encounters=N)
+
+
+def test_one_shard_writes_the_command_lines_folder(whole, cli_folder, tmp_path):
+    whole.write(tmp_path / "py")
+    for name in ("summary.json", "runs.parquet", "shard.json", "summary.md"):
+        assert (tmp_path / "py" / name).read_bytes() == (cli_folder / name).read_bytes(), name
+    assert whole.summary_json.encode() == (cli_folder / "summary.json").read_bytes()
+
+
+def test_shards_merged_in_any_order_are_the_whole(whole, tmp_path):
+    parts = [quatvo.campaign.run_shard(CAMPAIGN, k, 3, encounters=N, threads=1) for k in (1, 2, 3)]
+    assert [p.info["range"] for p in parts] == [[0, 4], [4, 8], [8, 12]]
+    random.Random(3).shuffle(parts)
+    merged = quatvo.campaign.merge(parts, tmp_path / "merged")
+    assert merged.summary_json == whole.summary_json
+    assert merged.parquet == whole.parquet
+    # Folders merge too, and a shard survives pickling (as Dask sends it).
+    for i, p in enumerate(parts):
+        pickle.loads(pickle.dumps(p)).write(tmp_path / f"s{i}")
+    again = quatvo.campaign.merge([tmp_path / f"s{i}" for i in range(3)])
+    assert again.summary_json == whole.summary_json
+
+
+def test_the_rows_load_in_pyarrow(whole):
+    t = whole.rows()
+    assert t.num_rows == N * len(whole.summary["arms"])
+    assert set(t.column("arm").to_pylist()) == set(whole.summary["arms"])
+
+
+def test_a_merge_that_misses_encounters_names_the_gap():
+    first = quatvo.campaign.run_shard(CAMPAIGN, 1, 3, encounters=N)
+    with pytest.raises(quatvo.CampaignError, match="0..4 of 12"):
+        quatvo.campaign.merge([first])
+
+
+def test_bad_files_and_arguments_are_campaign_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(CAMPAIGN.read_text().replace("encounters = 200", "encounters = 0"))
+    with pytest.raises(quatvo.CampaignError, match="`encounters`"):
+        quatvo.campaign.run_shard(bad)
+    with pytest.raises(quatvo.CampaignError, match="K must be from 1 to N"):
+        quatvo.campaign.run_shard(CAMPAIGN, 4, 3)
+    with pytest.raises(quatvo.CampaignError, match="nowhere"):
+        quatvo.campaign.run_shard(tmp_path / "nowhere.toml")
+    with pytest.raises(ValueError, match="threads"):
+        quatvo.campaign.run_shard(CAMPAIGN, threads=0)

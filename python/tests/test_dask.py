@@ -1,0 +1,32 @@
+"""quatvo.dask on a LocalCluster of 2 worker processes: the same
+summary.json bytes as `quatvo campaign` on one machine."""
+
+from __future__ import annotations
+
+import pytest
+
+import quatvo
+from conftest import SCENARIOS, run_cli
+
+distributed = pytest.importorskip("distributed")
+import quatvo.dask  # noqa: E402
+
+CAMPAIGN = SCENARIOS / "campaigns" / "example.toml"
+N = 12
+
+
+def test_dask_local_cluster_gives_the_command_lines_bytes(quatvo_bin, tmp_path):
+    run_cli(quatvo_bin, "campaign", str(CAMPAIGN), "--out", str(tmp_path / "cli"), "--encounters", str(N))
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        with distributed.get_task_stream(client) as tasks:
+            whole = quatvo.dask.run_campaign(client, CAMPAIGN, 4, out=tmp_path / "dask", encounters=N)
+        # Four shard tasks ran, spread over both worker processes.
+        shard_tasks = [t for t in tasks.data if "run_shard" in str(t["key"])]
+        assert len(shard_tasks) == 4
+        assert len({t["worker"] for t in shard_tasks}) == 2
+    for name in ("summary.json", "runs.parquet"):
+        assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert whole.summary["encounters"] == N

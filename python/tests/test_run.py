@@ -1,0 +1,160 @@
+"""quatvo.run: the same flight as `quatvo run`, handed over as numpy
+columns. The oracles: the command line's summary.json and trajectory.csv
+(another path through the product), and kinematics (position is the
+integral of velocity)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import tomllib
+
+import numpy as np
+import pytest
+
+import quatvo
+from conftest import SCENARIOS, run_cli
+
+SIM1 = SCENARIOS / "paper" / "sim1.toml"
+
+
+@pytest.fixture(scope="module")
+def sim1():
+    return quatvo.run(SIM1)
+
+
+@pytest.fixture(scope="module")
+def sim1_cli(quatvo_bin, tmp_path_factory):
+    out = tmp_path_factory.mktemp("sim1") / "run"
+    run_cli(quatvo_bin, "run", str(SIM1), "--out", str(out), "--no-plots")
+    return out
+
+
+def test_summary_is_the_command_lines_summary_json(sim1, sim1_cli):
+    assert sim1.summary == json.loads((sim1_cli / "summary.json").read_text())
+
+
+def test_columns_are_trajectory_csv_column_for_column(sim1, sim1_cli):
+    with open(sim1_cli / "trajectory.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    assert list(sim1.trajectory) == header
+    for j, name in enumerate(header):
+        col = sim1.trajectory[name]
+        assert len(col) == len(body), name
+        for i, row in enumerate(body):
+            want = row[j]
+            got = col[i]
+            if want == "":
+                assert np.ma.is_masked(got), (name, i)
+            elif col.dtype == bool:
+                assert bool(got) == (want == "1"), (name, i)
+            else:
+                # The CSV prints shortest round-trip decimals: exact.
+                assert float(got) == float(want), (name, i)
+
+
+def test_positions_are_the_integral_of_the_velocities(sim1):
+    """Kinematics, not the code: ṗ = v^n, integrated by the trapezoid rule
+    over the 0.05 s samples (error O(dt²·a) ≪ 1 m over the run)."""
+    tr = sim1.trajectory
+    t = tr["t_s"]
+    for p, v in (("x_n_m", "vx_n_m_s"), ("y_n_m", "vy_n_m_s"), ("z_n_m", "vz_n_m_s")):
+        integral = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * (tr[v][1:] + tr[v][:-1]))])
+        assert np.max(np.abs(tr[p] - tr[p][0] - integral)) < 0.5, p
+
+
+def test_columns_reach_numpy_without_a_copy_and_hold_no_nan(sim1):
+    for name, col in sim1.trajectory.items():
+        assert isinstance(col, np.ndarray), name
+        data = np.ma.getdata(col)
+        # The array's memory is the Vec quatvo filled (owned by a Rust
+        # container object), not a buffer numpy allocated and copied into.
+        assert not data.flags["OWNDATA"], name
+        owners, base = [], data.base
+        while base is not None:
+            owners.append(type(base).__name__)
+            base = getattr(base, "base", None)
+        assert "PySliceContainer" in owners, (name, owners)
+        if data.dtype == np.float64:
+            assert np.all(np.isfinite(data)), name
+    assert sim1.trajectory["x_n_m"].dtype == np.float64
+    assert sim1.trajectory["sat_thrust"].dtype == np.bool_
+
+
+def test_guidance_decisions_are_guidance_csvs(sim1, sim1_cli):
+    with open(sim1_cli / "guidance.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    g = sim1.guidance
+    assert len(g["t_s"]) == len(rows)
+    assert [int(x) for x in g["mode_y"]] == [int(r["mode_y"]) for r in rows]
+    assert g["reason"] == [r["reason"] for r in rows]
+    on = [i for i, r in enumerate(rows) if r["mode_y"] == "1"]
+    assert on, "Simulation 1 avoids"
+    for i in on:
+        assert float(g["v_avo_x_m_s"][i]) == float(rows[i]["v_avo_x_m_s"])
+
+
+def test_a_dict_and_toml_text_fly_as_the_file_does(sim1):
+    text = SIM1.read_text()
+    as_dict = tomllib.loads(text)
+    assert quatvo.run(text).summary == sim1.summary
+    assert quatvo.run(as_dict).summary == sim1.summary
+
+
+def test_every_uav_has_its_columns_and_decisions():
+    r = quatvo.run(SCENARIOS / "examples" / "two-uavs-head-on.toml")
+    assert len(r.uavs) == 2
+    assert [u["name"] for u in r.summary["uavs"]] == r.uavs
+    for name in r.uavs:
+        assert len(r.trajectories[name]["t_s"]) > 10
+        assert len(r.guidance_by_uav[name]["t_s"]) > 10
+    other = r.uavs[1]
+    # The first UAV's distance column to the second is the distance between
+    # their recorded positions, where both fly.
+    a, b = r.trajectories[r.uavs[0]], r.trajectories[other]
+    n = min(len(a["t_s"]), len(b["t_s"]))
+    d = np.sqrt(sum((a[k][:n] - b[k][:n]) ** 2 for k in ("x_n_m", "y_n_m", "z_n_m")))
+    assert np.allclose(np.ma.getdata(a[f"distance_{other}_m"][:n]), d, atol=1e-6)
+
+
+def scenario_dict():
+    return tomllib.loads((SCENARIOS / "examples" / "head-on.toml").read_text())
+
+
+def test_an_out_of_range_value_names_its_key():
+    s = scenario_dict()
+    s["time"]["plant_step"] = -0.001
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(s)
+    assert e.value.key == "time.plant_step"
+    assert "time.plant_step" in str(e.value)
+    assert isinstance(e.value, ValueError)
+
+
+def test_an_unknown_key_and_a_missing_file_are_scenario_errors(tmp_path):
+    s = scenario_dict()
+    s["time"]["duraton"] = 5.0
+    with pytest.raises(quatvo.ScenarioError, match="duraton"):
+        quatvo.run(s)
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(tmp_path / "nowhere.toml")
+    assert e.value.file.endswith("nowhere.toml")
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), 1e300])
+def test_non_finite_and_absurd_numbers_are_refused(bad):
+    s = scenario_dict()
+    s["goal"]["speed"] = bad
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(s)
+    assert "goal.speed" in str(e.value)
+
+
+def test_a_none_value_and_a_wrong_type_are_refused():
+    s = scenario_dict()
+    s["goal"]["speed"] = None
+    with pytest.raises(quatvo.ScenarioError, match="None"):
+        quatvo.run(s)
+    with pytest.raises(TypeError):
+        quatvo.run(42)
