@@ -22,8 +22,10 @@ use std::process::Command;
 fn status(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");
     eprintln!("xtask: {shown}");
+    let start = std::time::Instant::now();
     let s = cmd.status().map_err(|e| format!("{shown}: {e}"))?;
     if s.success() {
+        eprintln!("xtask: done in {:.1} s", start.elapsed().as_secs_f64());
         Ok(())
     } else {
         Err(format!("{shown} failed ({s})"))
@@ -94,9 +96,13 @@ pub fn test(root: &Path) -> Result<(), String> {
     )?;
     let py = python_env(root)?;
     let bin = root.join("target/release/quatvo");
+    // The `pytest` script, not `python -m pytest`, which would put the
+    // working folder (python/, the package's sources without their native
+    // module) before the installed package on sys.path.
+    let venv = root.join("target/python/venv");
     status(
-        Command::new(&py)
-            .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "tests"])
+        in_venv(&venv, &venv.join("bin/pytest"))
+            .args(["-q", "-p", "no:cacheprovider", "tests"])
             .current_dir(root.join("python"))
             .env("QUATVO_BIN", &bin),
     )?;
