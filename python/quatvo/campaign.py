@@ -12,6 +12,7 @@ same bytes as ``quatvo campaign f --out d``.
 from __future__ import annotations
 
 import json
+import operator
 import os
 from dataclasses import dataclass
 from typing import Any, Iterable, Optional, Union
@@ -71,7 +72,14 @@ def run_shard(
 
     Raises :class:`quatvo.CampaignError` naming the key for a bad file or
     argument."""
-    info, parquet, summary = _core.run_shard(os.fspath(file), int(k), int(n), encounters, threads)
+    # operator.index: a whole number, never a float silently truncated.
+    info, parquet, summary = _core.run_shard(
+        os.fspath(file),
+        operator.index(k),
+        operator.index(n),
+        None if encounters is None else operator.index(encounters),
+        None if threads is None else operator.index(threads),
+    )
     return Shard(info, bytes(parquet), summary)
 
 

@@ -31,23 +31,37 @@ fn from_parts(info_json: &str, parquet: Vec<u8>) -> PyResult<Shard> {
     Shard::from_parts(info, rows).map_err(err)
 }
 
+/// A whole-number argument as u64, or an error naming it.
+fn count(name: &str, v: i64) -> PyResult<u64> {
+    u64::try_from(v).map_err(|_| err(format!("`{name}` must be a whole number ≥ 1, got {v}")))
+}
+
 /// Flies shard `k` of `n` (1 ≤ k ≤ n) of the campaign file `path` on
-/// `threads` threads (None: one per core), with the GIL released.
+/// `threads` threads (None: one per core), with the GIL released. Counts
+/// come in as i64 so that a negative one gets an error naming it; the
+/// ranges themselves are checked where they are defined (`shard_range`,
+/// the campaign file's `encounters`).
 #[pyfunction]
 #[pyo3(signature = (path, k, n, encounters, threads))]
 pub fn run_shard<'py>(
     py: Python<'py>,
     path: &str,
-    k: u64,
-    n: u64,
-    encounters: Option<u64>,
-    threads: Option<usize>,
+    k: i64,
+    n: i64,
+    encounters: Option<i64>,
+    threads: Option<i64>,
 ) -> PyResult<Parts<'py>> {
-    if threads.is_some_and(|t| !(1..=1024).contains(&t)) {
-        return Err(pyo3::exceptions::PyValueError::new_err(
-            "`threads` must be from 1 to 1024",
-        ));
-    }
+    let (k, n) = (count("k", k)?, count("n", n)?);
+    let encounters = encounters.map(|e| count("encounters", e)).transpose()?;
+    let threads = match threads {
+        None => None,
+        Some(t @ 1..=1024) => Some(t as usize),
+        Some(t) => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "`threads` must be from 1 to 1024, got {t}"
+            )));
+        }
+    };
     let shard = py.detach(|| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))

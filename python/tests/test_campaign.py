@@ -72,3 +72,11 @@ def test_bad_files_and_arguments_are_campaign_errors(tmp_path):
         quatvo.campaign.run_shard(tmp_path / "nowhere.toml")
     with pytest.raises(ValueError, match="threads"):
         quatvo.campaign.run_shard(CAMPAIGN, threads=0)
+    with pytest.raises(quatvo.CampaignError, match="`k` must be a whole number"):
+        quatvo.campaign.run_shard(CAMPAIGN, -1, 3)
+    with pytest.raises(quatvo.CampaignError, match="`encounters` must be"):
+        quatvo.campaign.run_shard(CAMPAIGN, encounters=-5)
+    with pytest.raises(quatvo.CampaignError, match="encounters"):
+        quatvo.campaign.run_shard(CAMPAIGN, encounters=0)
+    with pytest.raises(TypeError):
+        quatvo.campaign.run_shard(CAMPAIGN, 1.5, 3)
