@@ -8,24 +8,24 @@
 //! up to [`MAX_INTRUDERS`] intruders, beyond that a typed error. The result
 //! does not depend on the order of the intruders.
 
+use crate::circles::ConeOnCircles;
 use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, SFrame};
+use crate::search::{MAX_PLANES, best_free};
 use crate::select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD};
-use crate::velocity::{
-    blocked_arcs, blocks, boundary_quartic, check_alpha_max, direction_t, exit_from, roots_around,
-    step_outside,
-};
+use crate::velocity::{blocks, check_alpha_max};
 use arrayvec::ArrayVec;
 use glam::DVec3;
 
 /// The most intruders one decision takes.
 pub const MAX_INTRUDERS: usize = 64;
 
-/// Two |α| closer than this are a tie, rad (10⁻⁹): the tie goes to +α,
-/// then to the earlier plane. Without it, two mirror-image UAVs (head-on)
-/// could break an exact tie by rounding in opposite ways and turn to the
-/// same side of the world.
+/// Two |α| closer than this are a tie, rad (10⁻⁹): of the half-planes
+/// whose free |α| lies within `TIE_RAD` of the smallest, the earliest plane
+/// wins, and in it +α. Without it, two mirror-image UAVs (head-on) could
+/// break an exact tie by rounding in opposite ways and turn to the same
+/// side of the world.
 pub const TIE_RAD: f64 = 1e-9;
 
 /// Step of the least-bad sweep over α, rad (0.01°).
@@ -123,14 +123,30 @@ pub struct Avoidance {
     pub outcome: AvoidOutcome,
 }
 
-/// The cones of the intruders, in a canonical order (not the intruders').
-/// Stack storage without initialising the unused slots.
+/// The cones of the intruders, and a canonical order of them (not the
+/// intruders'). Stack storage without initialising the unused slots.
 #[derive(Default)]
-struct Cones {
+pub(crate) struct Cones {
+    /// In the intruders' order.
     cones: ArrayVec<VoCone, MAX_INTRUDERS>,
-    /// Whether each cone [`blocks`] the candidate at α = 0, x̂_s·speed (the
-    /// same vector in every plane).
-    at_zero: ArrayVec<bool, MAX_INTRUDERS>,
+    /// The canonical order: indices into `cones`.
+    order: ArrayVec<u8, MAX_INTRUDERS>,
+    /// For each cone (canonical order) that [`blocks`] the candidate at
+    /// α = 0, x̂_s·speed (the same vector in every plane), its index in
+    /// `leads`; [`NOT_A_LEAD`] for the others.
+    at_zero: ArrayVec<u8, MAX_INTRUDERS>,
+    /// The cones that block α = 0.
+    leads: ArrayVec<Lead, MAX_INTRUDERS>,
+}
+
+/// A cone that blocks α = 0.
+pub(crate) struct Lead {
+    /// Its margin there ([`VoCone::margin`]), m/s.
+    margin: f64,
+    /// The margin's gradient with respect to the velocity there (n-frame).
+    gradient: DVec3,
+    /// Its boundary quartics' shared terms.
+    pub(crate) circles: ConeOnCircles,
 }
 
 impl Cones {
@@ -146,35 +162,86 @@ impl Cones {
             self.cones
                 .push(VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?);
         }
-        // A canonical order, so that the walk below (whose last digits can
-        // depend on the order it meets the cones in) gives one answer for
-        // every order of the intruders.
-        let key = |c: &VoCone| {
-            let (r, o) = (c.relative_position_m, c.apex_m_s);
-            [r.x, r.y, r.z, o.x, o.y, o.z, c.protected_radius_m]
-        };
-        self.cones.sort_unstable_by(|a, b| {
-            key(a)
-                .iter()
-                .zip(key(b).iter())
-                .map(|(x, y)| x.total_cmp(y))
-                .find(|o| o.is_ne())
-                .unwrap_or(core::cmp::Ordering::Equal)
-        });
+        // A canonical order, so that the walk (whose last digits can depend
+        // on the order it meets the cones in) gives one answer for every
+        // order of the intruders.
+        self.order = (0..self.cones.len() as u8).collect();
+        // Insertion sort: few cones, and the first key nearly always decides.
+        for i in 1..self.order.len() {
+            let mut j = i;
+            while j > 0
+                && canonical(
+                    &self.cones[self.order[j - 1] as usize],
+                    &self.cones[self.order[j] as usize],
+                )
+                .is_gt()
+            {
+                self.order.swap(j - 1, j);
+                j -= 1;
+            }
+        }
         let v0 = own.frame.x * own.v_n.length();
-        for c in &self.cones {
-            self.at_zero.push(blocks(c, v0));
+        for &i in &self.order {
+            let c = &self.cones[i as usize];
+            let b = blocks(c, v0);
+            self.at_zero.push(if b {
+                self.leads.len() as u8
+            } else {
+                NOT_A_LEAD
+            });
+            if b {
+                self.leads.push(Lead {
+                    margin: c.margin(v0),
+                    gradient: margin_gradient(c, v0),
+                    circles: ConeOnCircles::new(c, own.frame.x, own.v_n.length()),
+                });
+            }
         }
         Ok(())
     }
 
-    fn iter(&self) -> impl Iterator<Item = &VoCone> {
-        self.cones.iter()
+    /// How many cones.
+    pub(crate) fn len(&self) -> usize {
+        self.cones.len()
+    }
+
+    /// The cones in the canonical order.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &VoCone> {
+        self.order.iter().map(|&i| &self.cones[i as usize])
+    }
+
+    /// Whether the `k`-th cone (canonical order) blocks α = 0.
+    pub(crate) fn at_zero(&self, k: usize) -> bool {
+        self.at_zero[k] != NOT_A_LEAD
+    }
+
+    /// The `k`-th cone's (canonical order) [`Lead`], if it blocks α = 0.
+    pub(crate) fn lead_of(&self, k: usize) -> Option<&Lead> {
+        self.leads.get(self.at_zero[k] as usize)
+    }
+
+    /// The cones that block α = 0, in the canonical order.
+    pub(crate) fn leads(&self) -> &[Lead] {
+        &self.leads
+    }
+
+    /// First-order estimates of the first free |α| of the two half-planes
+    /// of `plane`, (α > 0, α < 0), rad: the largest, over the cones that
+    /// block α = 0, of margin / rate of decrease along the plane (∞ where
+    /// it grows). They only order the search.
+    pub(crate) fn estimates(&self, plane: &AvoidancePlane, speed: f64) -> (f64, f64) {
+        self.leads
+            .iter()
+            .fold((0.0, 0.0), |(up, down): (f64, f64), l| {
+                let rate = speed * l.gradient.dot(plane.y);
+                let e = |r: f64| if r > 0.0 { l.margin / r } else { f64::INFINITY };
+                (up.max(e(-rate)), down.max(e(rate)))
+            })
     }
 
     /// Whether some cone holds `v` beyond the boundary's tolerance
     /// ([`blocks`]: the same test as the walk's and the arcs' ends').
-    fn blocks(&self, v: DVec3) -> bool {
+    pub(crate) fn blocks(&self, v: DVec3) -> bool {
         self.iter().any(|c| blocks(c, v))
     }
 
@@ -184,6 +251,47 @@ impl Cones {
             .map(|c| hit_time(c, v))
             .fold(f64::INFINITY, f64::min)
     }
+}
+
+/// In [`Cones::at_zero`]: the cone does not block α = 0.
+const NOT_A_LEAD: u8 = u8::MAX;
+
+impl Lead {
+    /// A first-order estimate of where this cone stops blocking the
+    /// half-plane `dir` (±1) of `plane`: margin / rate of decrease, rad
+    /// (∞ where the margin grows).
+    pub(crate) fn estimate(&self, plane: &AvoidancePlane, speed: f64, dir: f64) -> f64 {
+        let rate = -dir * speed * self.gradient.dot(plane.y);
+        if rate > 0.0 {
+            self.margin / rate
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The canonical order of two cones: by the intruder's relative position,
+/// then its velocity, then its radius (a total order on the bits).
+fn canonical(a: &VoCone, b: &VoCone) -> core::cmp::Ordering {
+    let key = |c: &VoCone| {
+        let (r, o) = (c.relative_position_m, c.apex_m_s);
+        [r.x, r.y, r.z, o.x, o.y, o.z, c.protected_radius_m]
+    };
+    let (ka, kb) = (key(a), key(b));
+    ka.iter()
+        .zip(kb.iter())
+        .map(|(x, y)| x.total_cmp(y))
+        .find(|o| o.is_ne())
+        .unwrap_or(core::cmp::Ordering::Equal)
+}
+
+/// The gradient of [`VoCone::margin`] (sine form) with respect to the
+/// velocity at `v`: `sin η k̂ − cos η ŵ⊥`, w⊥ the part of v − O across the
+/// axis (dimensionless).
+pub(crate) fn margin_gradient(c: &VoCone, v: DVec3) -> DVec3 {
+    let w = v - c.apex_m_s;
+    let across = w - c.axis * w.dot(c.axis);
+    c.axis * c.sin_half_angle - across.normalize_or_zero() * c.cos_half_angle
 }
 
 /// First time the UAV at `v` touches `c`'s sphere: the smaller root of
@@ -198,177 +306,6 @@ fn hit_time(c: &VoCone, v: DVec3) -> f64 {
         return f64::INFINITY;
     }
     ((-b - disc.sqrt()) / a).max(0.0)
-}
-
-/// The first t (= tan(α/2)) from 0 in direction `dir` (±1) that no cone
-/// blocks: from t = 0 (blocked), each cone that blocks the current t moves
-/// it to the end of its blocked arc (the nearest root of its quartic that
-/// way), until none blocks. Every point passed is blocked by the cone that
-/// moved past it, so no free point is skipped; only cones that block a
-/// point on the way are solved, and only for their nearest roots. Returns
-/// `Err(())` if a quartic vanishes or the walk does not settle (then the
-/// full union is computed instead), `Ok(None)` if the walk reaches ±α_max.
-fn walk_out(
-    cones: &Cones,
-    solved: &mut ArrayVec<Option<Solved>, MAX_INTRUDERS>,
-    plane: &AvoidancePlane,
-    speed: f64,
-    dir: f64,
-    t_max: f64,
-) -> Result<Option<f64>, ()> {
-    let mut t = 0.0;
-    for _ in 0..4 * cones.cones.len() + 8 {
-        let mut moved = false;
-        for (i, c) in cones.iter().enumerate() {
-            // At t = 0 every plane's candidate is x̂_s·speed: known per cone.
-            let blocked = if t == 0.0 {
-                cones.at_zero[i]
-            } else {
-                blocks(c, direction_t(plane, t).0 * speed)
-            };
-            if !blocked {
-                continue;
-            }
-            let s = match solved[i] {
-                Some(s) => s,
-                None => {
-                    let p = boundary_quartic(c, plane, speed).ok_or(())?;
-                    let s = Solved {
-                        p,
-                        at_zero: roots_around(&p, 0.0, t_max),
-                    };
-                    solved[i] = Some(s);
-                    s
-                }
-            };
-            // The roots around 0 serve both directions' first step.
-            let (below, above) = if t == 0.0 {
-                s.at_zero
-            } else {
-                roots_around(&s.p, t, t_max)
-            };
-            let root = if dir > 0.0 { above } else { below };
-            match exit_from(c, plane, speed, root, t, dir, t_max) {
-                Some(e) => t = e,
-                None => return Ok(None),
-            }
-            moved = true;
-        }
-        if !moved {
-            return Ok(Some(t));
-        }
-    }
-    Err(())
-}
-
-/// A cone's boundary quartic in one plane and its roots around α = 0.
-#[derive(Clone, Copy)]
-struct Solved {
-    p: [f64; 5],
-    at_zero: (Option<f64>, Option<f64>),
-}
-
-/// The free α nearest 0 in one plane, or `None`: [`walk_out`] both ways,
-/// else the full union ([`free_in_plane_by_union`]).
-fn free_in_plane(cones: &Cones, plane: &AvoidancePlane, speed: f64, alpha_max: f64) -> Option<f64> {
-    let t_max = (0.5 * alpha_max).tan();
-    let mut solved = ArrayVec::<Option<Solved>, MAX_INTRUDERS>::new();
-    for _ in cones.iter() {
-        solved.push(None);
-    }
-    let below = walk_out(cones, &mut solved, plane, speed, -1.0, t_max);
-    let above = walk_out(cones, &mut solved, plane, speed, 1.0, t_max);
-    let (Ok(below), Ok(above)) = (below, above) else {
-        return free_in_plane_by_union(cones, plane, speed, alpha_max);
-    };
-    let alpha = |t: f64| 2.0 * t.atan();
-    nearer_to_zero(below.map(alpha), above.map(alpha))
-}
-
-/// Of a free α below 0 and one above, the one nearer 0; a tie within
-/// [`TIE_RAD`] goes to +α.
-fn nearer_to_zero(below: Option<f64>, above: Option<f64>) -> Option<f64> {
-    match (below, above) {
-        (Some(l), Some(h)) => Some(if -l < h - TIE_RAD { l } else { h }),
-        (l, h) => l.or(h),
-    }
-}
-
-/// The free α nearest 0 in one plane from the union of every cone's
-/// blocked arcs, or `None`.
-fn free_in_plane_by_union(
-    cones: &Cones,
-    plane: &AvoidancePlane,
-    speed: f64,
-    alpha_max: f64,
-) -> Option<f64> {
-    const MAX_ARCS: usize = 3 * MAX_INTRUDERS;
-    let mut arcs: ArrayVec<(f64, f64), MAX_ARCS> = ArrayVec::new();
-    for c in cones.iter() {
-        for &a in blocked_arcs(c, plane, speed, alpha_max).as_slice() {
-            // At most three arcs per cone: never full.
-            let _ = arcs.try_push(a);
-        }
-    }
-    let arcs = arcs.as_mut_slice();
-    arcs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
-    // Merge the sorted arcs; keep the merged interval that contains α = 0.
-    let mut component = None;
-    let mut current: Option<(f64, f64)> = None;
-    for &(a, b) in arcs.iter() {
-        current = match current {
-            Some((l, h)) if a <= h => Some((l, h.max(b))),
-            done => {
-                component = component.or(done.filter(|&(l, h)| l <= 0.0 && 0.0 <= h));
-                Some((a, b))
-            }
-        };
-    }
-    component = component.or(current.filter(|&(l, h)| l <= 0.0 && 0.0 <= h));
-    // None: the arcs missed v_UAV by a rounding; leave from α = 0 itself.
-    let (lo, hi) = component.unwrap_or((0.0, 0.0));
-    let below = (lo > -alpha_max).then_some(lo);
-    let above = (hi < alpha_max).then_some(hi);
-    let outside = |a: f64, dir: f64| leave_all(cones, plane, speed, a, dir, alpha_max);
-    nearer_to_zero(
-        below.and_then(|a| outside(a, -1.0)),
-        above.and_then(|a| outside(a, 1.0)),
-    )
-}
-
-/// `alpha` if its velocity is outside every cone; else the first point
-/// outside in direction `dir` (±1, away from α = 0), by
-/// [`step_outside`] (the arcs' ends are polished roots, which can sit a
-/// hair inside). `None` beyond ±α_max.
-fn leave_all(
-    cones: &Cones,
-    plane: &AvoidancePlane,
-    speed: f64,
-    alpha: f64,
-    dir: f64,
-    alpha_max: f64,
-) -> Option<f64> {
-    // A hair of slack so that α = ±α_max itself can be the answer.
-    let limit = alpha_max * (1.0 + 1e-15) + f64::MIN_POSITIVE;
-    step_outside(alpha, dir, limit, |a| {
-        cones.blocks(plane.velocity(a, speed))
-    })
-}
-
-/// The smallest free |α| over `planes`: `(δ, α)`, ties ([`TIE_RAD`]) to the
-/// earlier plane.
-fn best_free(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> Option<(f64, f64)> {
-    let speed = own.v_n.length();
-    let mut best: Option<(f64, f64)> = None;
-    for &d in planes {
-        let plane = AvoidancePlane::new(&own.frame, d);
-        if let Some(a) = free_in_plane(cones, &plane, speed, alpha_max)
-            && best.is_none_or(|(_, b)| a.abs() < b.abs() - TIE_RAD)
-        {
-            best = Some((d, a));
-        }
-    }
-    best
 }
 
 /// The candidate with the largest time to the first conflict, swept at
@@ -417,6 +354,13 @@ pub fn avoid(
             problem: "must be finite",
         });
     }
+    const _: () = assert!(MAX_PLANES == 32, "the message below says 32");
+    if cfg.planes_rad.len() > MAX_PLANES {
+        return Err(GeometryError::InvalidArgument {
+            name: "planes_rad",
+            problem: "at most 32 planes",
+        });
+    }
     let frame_ok = [own.frame.x, own.frame.y, own.frame.z]
         .iter()
         .all(|a| a.is_finite())
@@ -429,7 +373,8 @@ pub fn avoid(
     }
     let mut cones = Cones::default();
     cones.fill(own, intruders)?;
-    if !cones.blocks(own.v_n) {
+    // Clear when no cone blocks x̂_s·speed (v_UAV to the last digit).
+    if cones.leads().is_empty() {
         return Ok(Avoidance {
             velocity_n: own.v_n,
             delta_rad: cfg.planes_rad.first().copied().unwrap_or(0.0),
@@ -445,30 +390,29 @@ pub fn avoid(
     ]
     .into_iter()
     .find_map(|(planes, source)| {
-        best_free(&cones, own, planes, cfg.alpha_max_rad).map(|(d, a)| (d, a, source))
+        best_free(&cones, &own.frame, speed, planes, cfg.alpha_max_rad)
+            .map(|(d, a, v)| (d, a, v, source))
     });
-    let (delta, alpha, outcome) = match found {
-        Some((d, a, source)) => (d, a, AvoidOutcome::Free { source }),
-        None => {
-            let planes = if cfg.planes_rad.is_empty() {
-                &PAPER_PLANES_RAD[..]
-            } else {
-                cfg.planes_rad
-            };
-            let (d, a, t) = least_bad(&cones, own, planes, cfg.alpha_max_rad);
-            (
-                d,
-                a,
-                AvoidOutcome::LeastBad {
-                    time_to_conflict_s: t,
-                },
-            )
-        }
+    if let Some((delta, alpha, velocity_n, source)) = found {
+        return Ok(Avoidance {
+            velocity_n,
+            delta_rad: delta,
+            alpha_rad: alpha,
+            outcome: AvoidOutcome::Free { source },
+        });
+    }
+    let planes = if cfg.planes_rad.is_empty() {
+        &PAPER_PLANES_RAD[..]
+    } else {
+        cfg.planes_rad
     };
+    let (delta, alpha, t) = least_bad(&cones, own, planes, cfg.alpha_max_rad);
     Ok(Avoidance {
         velocity_n: AvoidancePlane::new(&own.frame, delta).velocity(alpha, speed),
         delta_rad: delta,
         alpha_rad: alpha,
-        outcome,
+        outcome: AvoidOutcome::LeastBad {
+            time_to_conflict_s: t,
+        },
     })
 }

@@ -55,6 +55,7 @@ impl VoCone {
     /// `r_UAV + r_OBS` of eq. 10). The truncation is eq. 12's d_vo.
     ///
     /// `d_uo ≤ r_ps` is [`GeometryError::InConflict`].
+    #[inline]
     pub fn new(
         p_uav_n: DVec3,
         p_obs_n: DVec3,

@@ -73,9 +73,10 @@ pub struct AvoidancePlane {
 
 impl AvoidancePlane {
     /// The plane S^δ of the s-frame `frame`, δ in rad.
+    #[inline]
     #[must_use]
     pub fn new(frame: &SFrame, delta_rad: f64) -> Self {
-        let (s, c) = delta_rad.sin_cos();
+        let (s, c) = sin_cos(delta_rad);
         Self {
             delta_rad,
             x: frame.x,
@@ -91,6 +92,32 @@ impl AvoidancePlane {
     pub fn velocity(&self, alpha_rad: f64, speed_m_s: f64) -> DVec3 {
         let (s, c) = alpha_rad.sin_cos();
         (self.x * c + self.y * s) * speed_m_s
+    }
+}
+
+/// `delta_rad.sin_cos()`, from a table made once for the paper's and the
+/// refined planes (the same bits: the table is made by `sin_cos` itself),
+/// which every avoidance decision builds.
+#[inline(never)]
+fn sin_cos(delta_rad: f64) -> (f64, f64) {
+    use crate::select::{PAPER_PLANES_RAD, REFINED_PLANES_RAD};
+    const N: usize = PAPER_PLANES_RAD.len() + REFINED_PLANES_RAD.len();
+    static TABLE: std::sync::OnceLock<[(u64, f64, f64); N]> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        let mut t = [(0, 0.0, 0.0); N];
+        for (e, &d) in t
+            .iter_mut()
+            .zip(PAPER_PLANES_RAD.iter().chain(&REFINED_PLANES_RAD))
+        {
+            let (s, c) = d.sin_cos();
+            *e = (d.to_bits(), s, c);
+        }
+        t
+    });
+    let bits = delta_rad.to_bits();
+    match table.iter().find(|e| e.0 == bits) {
+        Some(&(_, s, c)) => (s, c),
+        None => delta_rad.sin_cos(),
     }
 }
 

@@ -72,17 +72,7 @@ pub(crate) fn real_roots(p: &[f64], lo: f64, hi: f64) -> Roots {
             }
         }
         _ => {
-            let mut dp = [0.0; 4];
-            for i in 1..n {
-                dp[i - 1] = p[i] * i as f64;
-            }
-            // A quartic's critical points in closed form (as in
-            // `nearest_roots`); lower degrees recurse.
-            let crit = if n == 5 {
-                cubic_roots(&[dp[0], dp[1], dp[2], dp[3]], lo, hi)
-            } else {
-                real_roots(&dp[..n - 1], lo, hi)
-            };
+            let crit = critical_points(p, lo, hi);
             let mut a = lo;
             let mut fa = eval(p, a).0;
             for &b in crit.as_slice().iter().chain(core::iter::once(&hi)) {
@@ -115,57 +105,138 @@ pub(crate) fn nearest_roots(
     hi: f64,
     rel_tol: f64,
 ) -> (Option<f64>, Option<f64>) {
-    let mut n = p.len().min(5);
-    while n > 0 && p[n - 1] == 0.0 {
-        n -= 1;
-    }
-    let p = &p[..n];
-    if n < 2 {
+    let Some(q) = Monotone::new(p, lo, hi) else {
         return (None, None);
-    }
+    };
+    (
+        q.root_from(t0, -1.0, rel_tol),
+        q.root_from(t0, 1.0, rel_tol),
+    )
+}
+
+/// The real roots in `[lo, hi]` of the derivative of `p` (degree 1 to 4,
+/// no trailing zero): a quartic's in closed form ([`cubic_roots`]), lower
+/// degrees by [`real_roots`].
+fn critical_points(p: &[f64], lo: f64, hi: f64) -> Roots {
+    let n = p.len();
     let mut dp = [0.0; 4];
     for i in 1..n {
         dp[i - 1] = p[i] * i as f64;
     }
-    let crit = if n == 5 {
+    if n == 5 {
         cubic_roots(&[dp[0], dp[1], dp[2], dp[3]], lo, hi)
     } else {
         real_roots(&dp[..n - 1], lo, hi)
-    };
-    let f0 = eval(p, t0).0;
-    // Walk the monotone pieces outwards from t0 until the sign changes.
-    let walk = |breaks: &mut dyn Iterator<Item = f64>| {
-        let (mut a, mut fa) = (t0, f0);
-        for b in breaks {
-            let fb = eval(p, b).0;
-            if fb == 0.0 {
-                return Some(b);
-            }
-            if fa * fb < 0.0 {
-                return Some(safeguarded_newton(p, a, b, fa, fb, rel_tol));
-            }
-            a = b;
-            fa = fb;
+    }
+}
+
+/// A polynomial of degree ≤ 4 on `[lo, hi]` split into monotone pieces by
+/// the roots of its derivative (closed form for a quartic's cubic).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Monotone<'a> {
+    p: &'a [f64],
+    crit: Roots,
+    lo: f64,
+    hi: f64,
+}
+
+impl<'a> Monotone<'a> {
+    /// `p` (lowest coefficient first, trailing zeros dropped) on
+    /// `[lo, hi]`; `None` below degree 1.
+    pub(crate) fn new(p: &'a [f64], lo: f64, hi: f64) -> Option<Self> {
+        let mut n = p.len().min(5);
+        while n > 0 && p[n - 1] == 0.0 {
+            n -= 1;
         }
-        None
-    };
-    let c = crit.as_slice();
-    let above = walk(
-        &mut c
-            .iter()
-            .copied()
-            .filter(|&x| x > t0)
-            .chain(core::iter::once(hi)),
-    );
-    let below = walk(
-        &mut c
-            .iter()
-            .rev()
-            .copied()
-            .filter(|&x| x < t0)
-            .chain(core::iter::once(lo)),
-    );
-    (below, above)
+        let p = &p[..n];
+        if n < 2 {
+            return None;
+        }
+        let crit = critical_points(p, lo, hi);
+        Some(Self { p, crit, lo, hi })
+    }
+
+    /// The first sign-changing root past `t0` in direction `dir` (±1),
+    /// within the interval, to `rel_tol` relative. `p(t0)` must not be zero.
+    pub(crate) fn root_from(&self, t0: f64, dir: f64, rel_tol: f64) -> Option<f64> {
+        let p = self.p;
+        let c = self.crit.as_slice();
+        let (mut a, mut fa) = (t0, eval(p, t0).0);
+        let mut step = |b: f64| {
+            let fb = eval(p, b).0;
+            let hit = if fb == 0.0 {
+                Some(b)
+            } else if fa * fb < 0.0 {
+                Some(safeguarded_newton(p, a, b, fa, fb, rel_tol))
+            } else {
+                None
+            };
+            (a, fa) = (b, fb);
+            hit
+        };
+        if dir > 0.0 {
+            let breaks = c.iter().copied().filter(|&x| x > t0);
+            breaks.chain(core::iter::once(self.hi)).find_map(&mut step)
+        } else {
+            let breaks = c.iter().rev().copied().filter(|&x| x < t0);
+            breaks.chain(core::iter::once(self.lo)).find_map(&mut step)
+        }
+    }
+}
+
+/// Whether the quartic `p` (lowest coefficient first) exceeds `thr` at
+/// every t between `t0` and `t1` (either order), by its Bernstein
+/// coefficients on that interval (the polynomial lies in their convex
+/// hull), halving the interval up to `depth` times where they do not
+/// decide. False means "not shown", not "no"; the caller's `thr` must
+/// cover the rounding of `p`'s coefficients.
+pub(crate) fn exceeds_on(p: &[f64; 5], t0: f64, t1: f64, thr: f64, depth: u32) -> bool {
+    // r(s) = p(t0 + s) by Horner's shift, then q(u) = r((t1 − t0)·u).
+    let mut a = *p;
+    if t0 != 0.0 {
+        for k in 0..4 {
+            for j in (k..4).rev() {
+                a[j] += t0 * a[j + 1];
+            }
+        }
+    }
+    let h = t1 - t0;
+    let mut hk = 1.0;
+    for x in &mut a {
+        *x *= hk;
+        hk *= h;
+    }
+    let b = [
+        a[0],
+        a[0] + 0.25 * a[1],
+        a[0] + 0.5 * a[1] + a[2] * (1.0 / 6.0),
+        a[0] + 0.75 * a[1] + 0.5 * a[2] + 0.25 * a[3],
+        a[0] + a[1] + a[2] + a[3] + a[4],
+    ];
+    bernstein_exceeds(b, thr, depth)
+}
+
+/// [`exceeds_on`] on Bernstein coefficients `b` of degree 4.
+fn bernstein_exceeds(b: [f64; 5], thr: f64, depth: u32) -> bool {
+    if b.iter().all(|&x| x > thr) {
+        return true;
+    }
+    // The ends are values of the polynomial itself: no split can help.
+    if !(b[0] > thr && b[4] > thr) || depth == 0 {
+        return false;
+    }
+    // De Casteljau at u = 1/2.
+    let mut w = b;
+    let mut left = [0.0; 5];
+    let mut right = [0.0; 5];
+    for k in 0..5 {
+        left[k] = w[0];
+        right[4 - k] = w[4 - k];
+        for j in 0..4 - k {
+            w[j] = 0.5 * (w[j] + w[j + 1]);
+        }
+    }
+    bernstein_exceeds(left, thr, depth - 1) && bernstein_exceeds(right, thr, depth - 1)
 }
 
 /// Real roots of the cubic `p` in `[lo, hi]`, ascending: the closed form
@@ -380,6 +451,26 @@ mod tests {
                     assert!((x - y).abs() < 1e-9, "{p:?}: {x} vs {y}");
                 }
             }
+        }
+    }
+
+    /// Oracle: a dense sampling of the polynomial itself (the bound may
+    /// say "not shown" where it is positive, never "shown" where it is not).
+    #[test]
+    fn bernstein_bound_never_claims_a_dip_away() {
+        // (t − 0.3)² + 0.01 dips to 0.01 at 0.3; times (1 + t²) for degree 4.
+        let p = [0.1, -0.6, 1.1, -0.6, 1.0];
+        let value = |t: f64| p.iter().rev().fold(0.0, |f, c| f * t + c);
+        for (t0, t1) in [(0.0, 1.0), (0.2, 0.4), (-0.5, 0.0), (0.9, 0.1), (0.0, 0.3)] {
+            let min = (0..=1000)
+                .map(|i| value(t0 + (t1 - t0) * i as f64 / 1000.0))
+                .fold(f64::INFINITY, f64::min);
+            for thr in [0.0, 0.005, 0.0099, min * 0.999, min * 1.001, 0.02] {
+                if exceeds_on(&p, t0, t1, thr, 3) {
+                    assert!(min > thr, "[{t0}, {t1}] thr {thr}: min {min}");
+                }
+            }
+            assert!(exceeds_on(&p, t0, t1, 0.5 * min, 6), "[{t0}, {t1}]");
         }
     }
 

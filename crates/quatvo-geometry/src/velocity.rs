@@ -12,10 +12,11 @@
 //! the blocked arcs of α. The admissible set is their complement.
 
 use crate::arcs::ArcSet;
+use crate::circles::ConeOnCircles;
 use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
 use crate::plane::AvoidancePlane;
-use crate::poly::{nearest_roots, real_roots};
+use crate::poly::{Monotone, nearest_roots, real_roots};
 use crate::section::{ConicSection, classify};
 use glam::DVec3;
 
@@ -85,35 +86,7 @@ pub(crate) fn boundary_quartic(
     plane: &AvoidancePlane,
     speed_m_s: f64,
 ) -> Option<[f64; 5]> {
-    let v = speed_m_s;
-    let k = cone.axis;
-    let o = cone.apex_m_s;
-    let (kx, ky, ok) = (plane.x.dot(k), plane.y.dot(k), o.dot(k));
-    let (ox, oy) = (o.dot(plane.x), o.dot(plane.y));
-    let c2 = cone.cos_half_angle * cone.cos_half_angle;
-    // h(α) = A c² + B cs + C s² + D c + E s + F = ((w·k)² − cos²η |w|²).
-    let a = v * v * kx * kx;
-    let b = 2.0 * v * v * kx * ky;
-    let cc = v * v * ky * ky;
-    let d = 2.0 * v * (c2 * ox - ok * kx);
-    let e = 2.0 * v * (c2 * oy - ok * ky);
-    let f = ok * ok - c2 * (v * v + o.length_squared());
-    // Times (1 + t²)² with c = (1 − t²)/(1 + t²), s = 2t/(1 + t²).
-    let mut p = [
-        a + d + f,
-        2.0 * (b + e),
-        -2.0 * a + 4.0 * cc + 2.0 * f,
-        2.0 * (e - b),
-        a - d + f,
-    ];
-    let scale = p.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    if !(scale > 0.0 && scale.is_finite()) {
-        return None;
-    }
-    for x in &mut p {
-        *x /= scale;
-    }
-    Some(p)
+    ConeOnCircles::new(cone, plane.x, speed_m_s).scaled_quartic(plane)
 }
 
 /// The unit candidate direction at `t = tan(α/2)`, without trigonometry:
@@ -225,21 +198,45 @@ fn leave_cone(
 /// Whether `cone` holds `v` beyond the boundary's tolerance: inside by less
 /// than 10⁻¹² of the cone's angular size counts as on the boundary (a miss
 /// distance within 10⁻¹²·r_ps of tangency), that is, outside.
+///
+/// A cheaper test without square roots decides first when it can: with
+/// `along = w·k̂`, `D = along² sin²η − (‖w‖² − along²) cos²η` is the
+/// margin times `along sin η + across cos η ≤ ‖w‖`, so `D` beyond
+/// `±(10⁻⁶ (along² sin²η + across² cos²η) + 10⁻¹¹ ‖w‖²)` settles the sign
+/// of the margin, and its size against the tolerance, far past any
+/// rounding of either form (about 10 ε ‖w‖²); `along ≤ 0` is outside. In
+/// between, the exact form decides.
 #[inline]
 pub(crate) fn blocks(cone: &VoCone, v: DVec3) -> bool {
-    cone.margin(v) > 1e-12 * cone.sin_half_angle * (v - cone.apex_m_s).length()
+    let w = v - cone.apex_m_s;
+    let along = w.dot(cone.axis);
+    if !(along > 0.0) {
+        return false;
+    }
+    let w2 = w.length_squared();
+    let (s, c) = (cone.sin_half_angle, cone.cos_half_angle);
+    let lhs = along * along * s * s;
+    let rhs = (w2 - along * along).max(0.0) * c * c;
+    let band = 1e-6 * (lhs + rhs) + 1e-11 * w2;
+    if lhs - rhs > band {
+        return true;
+    }
+    if rhs - lhs > band {
+        return false;
+    }
+    cone.margin(v) > 1e-12 * s * w2.sqrt()
 }
 
-/// The roots of a cone's boundary quartic `p` nearest to `t0` on either
-/// side within |t| ≤ `t_max` (loose: [`exit_from`] polishes them).
-pub(crate) fn roots_around(p: &[f64; 5], t0: f64, t_max: f64) -> (Option<f64>, Option<f64>) {
-    nearest_roots(p, t0, -t_max, t_max, 1e-6)
+/// The root of a cone's boundary quartic `p` nearest to `t0` in direction
+/// `dir` (±1) within |t| ≤ `t_max` (loose: [`exit_from`] polishes it).
+pub(crate) fn root_toward(p: &[f64; 5], t0: f64, dir: f64, t_max: f64) -> Option<f64> {
+    Monotone::new(p, -t_max, t_max)?.root_from(t0, dir, 1e-6)
 }
 
 /// For a cone that [`blocks`] the velocity at `t0` (t = tan(α/2)) in
 /// `plane`: the first t past `t0` in direction `dir` (±1) where it no
 /// longer does, from `root`, the nearest root of its boundary quartic that
-/// way ([`roots_around`]): polished and stepped outside ([`leave_cone`]).
+/// way ([`root_toward`]): polished and stepped outside ([`leave_cone`]).
 /// `None` when the cone is not left within |t| < `t_max`.
 pub(crate) fn exit_from(
     cone: &VoCone,

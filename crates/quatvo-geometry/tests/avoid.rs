@@ -95,11 +95,45 @@ fn first_conflict(intruders: &[Intruder], v: DVec3) -> f64 {
 
 const STEP: f64 = 0.01 * core::f64::consts::PI / 180.0;
 
+/// The smallest first free |α| over the paper's planes, both sides of each:
+/// a 0.01° sweep for each side's first free step, refined by bisection
+/// (50 halvings) between it and the blocked step before it; every test is
+/// a parry3d ray cast ([`enters_any`]).
+fn first_free_by_sweep(own: &Ownship, intruders: &[Intruder], alpha_max: f64) -> f64 {
+    let speed = own.v_n.length();
+    let mut best = f64::INFINITY;
+    for d in PAPER_PLANES_RAD {
+        let plane = AvoidancePlane::new(&own.frame, d);
+        for dir in [1.0, -1.0] {
+            let free = |x: f64| !enters_any(intruders, plane.velocity(dir * x, speed));
+            let mut k = 0.0;
+            while k * STEP <= alpha_max && k * STEP < best {
+                if free(k * STEP) {
+                    let (mut lo, mut hi) = (((k - 1.0) * STEP).max(0.0), k * STEP);
+                    for _ in 0..50 {
+                        if k == 0.0 {
+                            break;
+                        }
+                        let m = 0.5 * (lo + hi);
+                        if free(m) { hi = m } else { lo = m }
+                    }
+                    best = best.min(hi);
+                    break;
+                }
+                k += 1.0;
+            }
+        }
+    }
+    best
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(1000))]
 
     /// A free or clear answer lies outside every intruder's VO; a
-    /// configured-plane answer has the smallest free |α| of a 0.01° sweep.
+    /// configured-plane answer has, within 10⁻⁷ rad, the smallest first
+    /// free |α| of a 0.01° sweep refined by bisection, over every
+    /// half-plane (so no half-plane the search skipped could beat it).
     #[test]
     fn the_answer_is_outside_every_vo_and_minimal((v, intruders) in scene(), alpha_max in 0.3..3.0f64) {
         let own = Ownship::new(DVec3::ZERO, v).unwrap();
@@ -112,20 +146,8 @@ proptest! {
             AvoidOutcome::Free { source } => {
                 prop_assert!(!enters_any(&intruders, a.velocity_n), "{a:?}");
                 if source == PlaneSource::Configured {
-                    let mut best = f64::INFINITY;
-                    for d in PAPER_PLANES_RAD {
-                        let plane = AvoidancePlane::new(&own.frame, d);
-                        let mut k = 0.0;
-                        while k * STEP <= alpha_max && k * STEP < best {
-                            let free = |x: f64| !enters_any(&intruders, plane.velocity(x, v.length()));
-                            if free(k * STEP) || free(-k * STEP) {
-                                best = k * STEP;
-                                break;
-                            }
-                            k += 1.0;
-                        }
-                    }
-                    prop_assert!(a.alpha_rad.abs() <= best + 1e-9, "{} > sweep {best}", a.alpha_rad.abs());
+                    let best = first_free_by_sweep(&own, &intruders, alpha_max);
+                    prop_assert!(a.alpha_rad.abs() <= best + 1e-7, "{} > sweep {best}", a.alpha_rad.abs());
                 }
             }
             AvoidOutcome::LeastBad { .. } => {}
