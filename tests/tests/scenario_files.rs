@@ -116,7 +116,13 @@ fn new_keys_name_themselves_when_bad() {
             "sensing.filter_accel_sigma",
         ),
     ];
-    for (from, to, key) in cases {
+    let many = format!("planes_deg = [{}]", vec!["1.0"; 33].join(", "));
+    let too_many = [(
+        "planes_deg = [0.0, 45.0, -45.0, 90.0]",
+        many.as_str(),
+        "avoidance.planes_deg",
+    )];
+    for (from, to, key) in cases.into_iter().chain(too_many) {
         let e = error_of(from, to);
         assert!(
             e.contains(key) && e.contains("bad.toml"),

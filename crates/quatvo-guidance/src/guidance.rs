@@ -7,8 +7,8 @@ use crate::task::{LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput,
 use glam::{DQuat, DVec3};
 use quatvo_geometry::{
     AvoidConfig, AvoidOutcome, Avoidance, AvoidanceCase, AvoidancePlane, ConicShape, GeometryError,
-    Intruder, Ownship, PlaneSolution, PlaneSource, SFrame, VoCone, avoid, select_avoidance,
-    solve_plane,
+    Intruder, MAX_PLANES, Ownship, PlaneSolution, PlaneSource, SFrame, VoCone, avoid,
+    select_avoidance, solve_plane,
 };
 use quatvo_math::shortest_arc_from_x;
 
@@ -162,6 +162,13 @@ impl GuidanceConfig {
                     return Err(GuidanceError::Inconsistent {
                         name: "planes_rad",
                         problem: "must list at least one plane",
+                    });
+                }
+                const _: () = assert!(MAX_PLANES == 32, "the message below says 32");
+                if planes_rad.len() > MAX_PLANES {
+                    return Err(GuidanceError::Inconsistent {
+                        name: "planes_rad",
+                        problem: "must list at most 32 planes (one decision's limit)",
                     });
                 }
                 param("planes_rad", bounded(planes_rad, 2.0 * pi))?;
