@@ -8,7 +8,11 @@
 //! for 40 s of simulated time (all of them avoiding each other from t = 0)
 //! beside its first UAV flying alone for the same 40 s, both by the stepper
 //! with no observers and by `run` (with the metrics and their physical-limit
-//! assessments). Goal (issue 9): eight cost at most 8.5× one.
+//! assessments). Goal (issue 9): eight cost at most 8.5× one. Because the
+//! two are measured one after the other, a drift of the machine between
+//! them moves criterion's ratio; so the bench first prints the ratio of
+//! medians over 15 alternated pairs (one, eight), which a drift cannot
+//! bias.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quatvo_dynamics::{Controls, Plant};
@@ -51,6 +55,7 @@ fn several_uavs(c: &mut Criterion) {
     let eight = b.clone().build().unwrap();
     b.uavs.truncate(1);
     let one = b.build().unwrap();
+    alternated_ratios(&one, &eight);
     let mut group = c.benchmark_group("several_uavs");
     group.sample_size(10);
     for (name, config) in [("one_uav_40s", &one), ("eight_uavs_40s", &eight)] {
@@ -65,6 +70,42 @@ fn several_uavs(c: &mut Criterion) {
         });
     }
     group.finish();
+}
+
+/// Prints, for the stepper and for `run`, the medians of 15 alternated
+/// pairs of flights (one UAV, then eight) and their ratio.
+fn alternated_ratios(one: &SimConfig, eight: &SimConfig) {
+    let stepper = |c: &SimConfig| {
+        let mut sim = quatvo_sim::Simulation::new(black_box(c)).unwrap();
+        black_box(sim.run_until(f64::INFINITY, &mut []).unwrap());
+    };
+    let observed = |c: &SimConfig| {
+        black_box(run(black_box(c)).unwrap().summary.sim_time_s);
+    };
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    for (name, fly) in [
+        ("stepper", &stepper as &dyn Fn(&SimConfig)),
+        ("run", &observed),
+    ] {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for _ in 0..15 {
+            for (c, out) in [(one, &mut a), (eight, &mut b)] {
+                let t = std::time::Instant::now();
+                fly(c);
+                out.push(t.elapsed().as_secs_f64());
+            }
+        }
+        let (m1, m8) = (median(a), median(b));
+        eprintln!(
+            "several_uavs alternated, {name}: one {:.2} ms, eight {:.2} ms, ratio {:.2} (goal <= 8.5)",
+            m1 * 1e3,
+            m8 * 1e3,
+            m8 / m1
+        );
+    }
 }
 
 criterion_group!(benches, closed_loop, several_uavs);
