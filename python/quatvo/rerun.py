@@ -63,7 +63,7 @@ def _cone(apex: np.ndarray, centre: np.ndarray, radius: float) -> list[np.ndarra
     return strips
 
 
-def _intruder_at(result: Result, uav: str, index: int, t: float) -> tuple[np.ndarray, float] | None:
+def _intruder_at(result: Result, index: int, t: float) -> tuple[np.ndarray, float] | None:
     """Position and protected radius of traffic ``index`` (obstacles first,
     then the UAVs in file order) at time ``t``, from the recorded samples."""
     n_obs = len(result.obstacles)
@@ -132,7 +132,7 @@ def _log_decisions(rr: Any, rec: Any, result: Result, name: str, base: str, t: n
     for k, tk in enumerate(gt):
         rec.set_time("time", duration=float(tk))
         i = int(np.clip(np.searchsorted(t, tk), 0, t.size - 1))
-        seen = _intruder_at(result, name, int(obstacle[k]), float(tk)) if obstacle[k] >= 0 else None
+        seen = _intruder_at(result, int(obstacle[k]), float(tk)) if obstacle[k] >= 0 else None
         if mode[k] and seen is not None:
             strips = _cone(p[i], seen[0], seen[1])
             rec.log(f"{base}/vo_cone", rr.LineStrips3D(strips) if strips else rr.Clear(recursive=False))
