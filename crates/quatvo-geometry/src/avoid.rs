@@ -233,9 +233,10 @@ impl Cones {
         self.leads
             .iter()
             .fold((0.0, 0.0), |(up, down): (f64, f64), l| {
-                let rate = speed * l.gradient.dot(plane.y);
-                let e = |r: f64| if r > 0.0 { l.margin / r } else { f64::INFINITY };
-                (up.max(e(-rate)), down.max(e(rate)))
+                (
+                    up.max(l.estimate(plane, speed, 1.0)),
+                    down.max(l.estimate(plane, speed, -1.0)),
+                )
             })
     }
 

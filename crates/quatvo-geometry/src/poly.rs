@@ -31,7 +31,7 @@ impl Roots {
 
 /// `p[0] + p[1] t + … + p[n] tⁿ` and its derivative, by Horner's rule.
 #[inline]
-fn eval(p: &[f64], t: f64) -> (f64, f64) {
+pub(crate) fn eval(p: &[f64], t: f64) -> (f64, f64) {
     p.iter()
         .rev()
         .fold((0.0, 0.0), |(f, d), c| (f * t + c, d * t + f))
@@ -294,7 +294,7 @@ fn cubic_roots(p: &[f64; 4], lo: f64, hi: f64) -> Roots {
 
 /// `p`, `p'` and `p''` at `t`, by Horner's rule.
 #[inline]
-fn eval2(p: &[f64], t: f64) -> (f64, f64, f64) {
+pub(crate) fn eval2(p: &[f64], t: f64) -> (f64, f64, f64) {
     p.iter().rev().fold((0.0, 0.0, 0.0), |(f, d, dd), c| {
         (f * t + c, d * t + f, dd * t + d)
     })

@@ -27,6 +27,7 @@ use crate::avoid::{Cones, Lead, TIE_RAD, margin_gradient};
 use crate::circles::BoundaryQuartic;
 use crate::cone::VoCone;
 use crate::plane::{AvoidancePlane, SFrame};
+use crate::poly::{eval, eval2};
 use crate::velocity::{
     blocked_arcs, blocks, boundary_quartic, direction_t, exit_from, root_toward, step_outside,
 };
@@ -225,10 +226,11 @@ fn half_value(
 }
 
 /// For a cone that [`blocks`] the candidate at `t0` (t = tan(α/2)) in
-/// `plane`: its exit past `t0` in direction `dir` (±1), found fast. Newton
-/// on its boundary quartic from a first-order estimate (margin over its
-/// rate of decrease along the circle), polished and stepped outside
-/// ([`exit_from`]), then shown to be the first exit by a Bernstein bound:
+/// `plane`: its exit past `t0` in direction `dir` (±1), found fast.
+/// Halley's method on its boundary quartic from a first-order estimate
+/// (margin over its rate of decrease along the circle; eight samples of the
+/// quartic where that fails), polished and stepped outside ([`exit_from`]),
+/// then shown to be the first exit by a Bernstein bound:
 /// the cone blocks every candidate from `t0` to within 10⁻⁹·(1 + |t|) of
 /// it. `None` when any step fails; the caller then isolates the root in
 /// full.
@@ -288,7 +290,7 @@ fn first_order_step(cone: &VoCone, plane: &AvoidancePlane, speed: f64, t0: f64, 
 /// ±`t_max`, and false position in the first interval where `p` changes
 /// sign. `None` if it does not (the full isolation then decides).
 fn sampled_seed(p: &[f64; 5], t0: f64, dir: f64, t_max: f64) -> Option<f64> {
-    let value = |t: f64| p.iter().rev().fold(0.0, |f, &c| f * t + c);
+    let value = |t: f64| eval(p, t).0;
     let h = dir * (t_max - dir * t0) / 8.0;
     let (mut a, mut fa) = (t0, value(t0));
     for k in 1..=8 {
@@ -310,10 +312,8 @@ fn sampled_seed(p: &[f64; 5], t0: f64, dir: f64, t_max: f64) -> Option<f64> {
 /// polishes the root on the exact boundary function.
 fn newton_from(p: &[f64; 5], mut t: f64, dir: f64) -> Option<f64> {
     for _ in 0..12 {
-        // f, f' and f''/2 by Horner's rule.
-        let (f, d, dd) = p.iter().rev().fold((0.0, 0.0, 0.0), |(f, d, dd), &c| {
-            (f * t + c, d * t + f, dd * t + d)
-        });
+        // f, f' and f''/2.
+        let (f, d, dd) = eval2(p, t);
         let denom = d * d - f * dd;
         if !(denom != 0.0 && d != 0.0) {
             return None;
