@@ -26,51 +26,166 @@ pub const SEARCH_STEP_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
 /// Sampling interval of the separation, s.
 pub const SAMPLE_S: f64 = 0.02;
 
-/// The turns in one plane: the UAV flies on for `delay_s`, then turns at
-/// `rate` towards `e_hat` (perpendicular to `v_hat`) at constant speed.
-struct PlaneTurn {
+/// The UAV's place on a turn at one sample time, in the parts that are
+/// the same for every plane: before the turn, the place itself; while
+/// turning, `v̂·sin θ` and `1 − cos θ` (θ = ω(t − delay)), so that the
+/// place is `p + v̂·V·delay + (v̂·sin θ + ê·(1 − cos θ))·V/ω` for the
+/// plane's `ê`. With the intruder's place `q_n` at that time.
+#[derive(Clone, Copy)]
+struct Sample {
+    t: f64,
+    turning: bool,
+    along_n: DVec3,
+    across: f64,
+    q_n: DVec3,
+    /// While turning, v̂·cos θ and sin θ (the velocity's parts).
+    v_along: DVec3,
+    v_across: f64,
+}
+
+/// The turns of every plane, from one start: the sample times (every
+/// [`SAMPLE_S`], accumulated from 0) and the stop times of each β, with
+/// their plane-independent parts worked out once (and the samples only as
+/// far as some plane needs them).
+struct Turns {
     p: DVec3,
     v_hat: DVec3,
-    e_hat: DVec3,
     speed: f64,
     delay_s: f64,
     rate: f64,
+    p_o: DVec3,
+    v_o: DVec3,
+    /// p + v̂·V·delay, m.
+    turn_start_n: DVec3,
+    /// V/ω, m.
+    radius_m: f64,
+    samples: Vec<Sample>,
+    stops: Vec<Sample>,
 }
 
-impl PlaneTurn {
-    /// Position and velocity at `t` (s) while still turning (t ≤ delay +
-    /// π/rate).
-    fn state(&self, t: f64) -> (DVec3, DVec3) {
-        let (v, d) = (self.speed, self.delay_s);
-        if t <= d {
-            return (self.p + self.v_hat * (v * t), self.v_hat * v);
-        }
-        let r = v / self.rate;
-        let (sn, cs) = (self.rate * (t - d)).sin_cos();
-        let p = self.p + self.v_hat * (v * d) + (self.v_hat * sn + self.e_hat * (1.0 - cs)) * r;
-        (p, (self.v_hat * cs + self.e_hat * sn) * v)
+impl Turns {
+    fn new(
+        p: DVec3,
+        v_hat: DVec3,
+        speed: f64,
+        limits: &ManoeuvreLimits,
+        p_o: DVec3,
+        v_o: DVec3,
+    ) -> Self {
+        let (delay_s, rate) = (0.5 * limits.roll_in_s, limits.turn_rate_rad_s);
+        let mut turns = Self {
+            p,
+            v_hat,
+            speed,
+            delay_s,
+            rate,
+            p_o,
+            v_o,
+            turn_start_n: p + v_hat * (speed * delay_s),
+            radius_m: speed / rate,
+            samples: Vec::new(),
+            stops: Vec::new(),
+        };
+        let n_turns = (core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
+        turns.stops = (1..=n_turns)
+            .map(|k| turns.sample(delay_s + k as f64 * SEARCH_STEP_RAD / rate))
+            .collect();
+        turns
     }
 
-    /// The best miss over the turns of 5°, 10°, …, 180° in this plane, m:
-    /// for the turn stopped at β, the smaller of the closest approach while
-    /// turning (sampled every [`SAMPLE_S`], a running minimum shared by
-    /// every β) and the closed-form closest approach of the straight flight
-    /// after it.
-    fn best_miss_m(&self, p_o: DVec3, v_o: DVec3) -> f64 {
-        let n_turns = (core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
-        let gap = |t: f64| (self.state(t).0 - (p_o + v_o * t)).length();
-        let (mut running, mut t, mut best) = (f64::INFINITY, 0.0, f64::NEG_INFINITY);
-        for k in 1..=n_turns {
-            let t_k = self.delay_s + k as f64 * SEARCH_STEP_RAD / self.rate;
-            while t < t_k {
-                running = running.min(gap(t));
-                t += SAMPLE_S;
-            }
-            let (p_k, v_k) = self.state(t_k);
-            let after = cpa_m(p_k, v_k, p_o + v_o * t_k, v_o);
-            best = best.max(running.min(gap(t_k)).min(after));
+    fn sample(&self, t: f64) -> Sample {
+        let (v, d) = (self.speed, self.delay_s);
+        let q_n = self.p_o + self.v_o * t;
+        if t <= d {
+            let along_n = self.p + self.v_hat * (v * t);
+            return Sample {
+                t,
+                turning: false,
+                along_n,
+                across: 0.0,
+                q_n,
+                v_along: self.v_hat,
+                v_across: 0.0,
+            };
         }
-        best
+        let (sn, cs) = (self.rate * (t - d)).sin_cos();
+        let (along_n, across) = (self.v_hat * sn, 1.0 - cs);
+        Sample {
+            t,
+            turning: true,
+            along_n,
+            across,
+            q_n,
+            v_along: self.v_hat * cs,
+            v_across: sn,
+        }
+    }
+
+    /// Sample `j` (made, with those before it, when first asked for).
+    fn at(&mut self, j: usize) -> Sample {
+        while self.samples.len() <= j {
+            let t = self.samples.last().map_or(0.0, |s| s.t + SAMPLE_S);
+            let s = self.sample(t);
+            self.samples.push(s);
+        }
+        self.samples[j]
+    }
+
+    /// The UAV's place on the plane's turn at sample `s`, m.
+    fn place_n(&self, s: &Sample, e_hat: DVec3) -> DVec3 {
+        if s.turning {
+            self.turn_start_n + (s.along_n + e_hat * s.across) * self.radius_m
+        } else {
+            s.along_n
+        }
+    }
+
+    /// The UAV's velocity on the plane's turn at sample `s`, m/s.
+    fn velocity_n(&self, s: &Sample, e_hat: DVec3) -> DVec3 {
+        if s.turning {
+            (s.v_along + e_hat * s.v_across) * self.speed
+        } else {
+            s.v_along * self.speed
+        }
+    }
+
+    /// The best miss over the turns of 5°, 10°, …, 180° in the plane of
+    /// `e_hat` (perpendicular to v̂), m: for the turn stopped at β, the
+    /// smaller of the closest approach while turning (sampled every
+    /// [`SAMPLE_S`], a running minimum shared by every β) and the
+    /// closed-form closest approach of the straight flight after it.
+    ///
+    /// Every later β's miss is at most the running minimum, so the search
+    /// stops once that is at or below this plane's best so far (which is
+    /// then its best), or below `floor` (m), a miss already reached by
+    /// another manoeuvre (the plane's value returned may then be below its
+    /// true best, but both are at most `floor`). The maximum over planes is
+    /// therefore the same, bit for bit, as without stopping. Squared
+    /// distances are compared: the square root is monotone, so the minimum
+    /// and maximum commute with it exactly.
+    fn best_miss_m(&mut self, e_hat: DVec3, floor: f64) -> f64 {
+        // A small margin keeps the stop safe against the rounding of floor².
+        let stop2 = floor * floor * (1.0 - 1e-12);
+        let (mut running2, mut j, mut best2) = (f64::INFINITY, 0, f64::NEG_INFINITY);
+        for k in 0..self.stops.len() {
+            let stop = self.stops[k];
+            loop {
+                let s = self.at(j);
+                if s.t >= stop.t {
+                    break;
+                }
+                running2 = running2.min((self.place_n(&s, e_hat) - s.q_n).length_squared());
+                j += 1;
+            }
+            // Every later β's miss is at most the running minimum.
+            if running2 <= stop2 || running2 <= best2 {
+                break;
+            }
+            let p_k = self.place_n(&stop, e_hat);
+            let after2 = cpa2_m2(p_k, self.velocity_n(&stop, e_hat), stop.q_n, self.v_o);
+            best2 = best2.max(running2.min((p_k - stop.q_n).length_squared()).min(after2));
+        }
+        if best2 < 0.0 { best2 } else { best2.sqrt() }
     }
 }
 
@@ -87,34 +202,53 @@ pub fn best_miss_m(limits: &ManoeuvreLimits, p: DVec3, v: DVec3, p_o: DVec3, v_o
     let side = v_hat.any_orthonormal_vector();
     let up = v_hat.cross(side);
     let n_planes = (2.0 * core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
+    let first = away_plane(v_hat, side, up, cpa_miss_n(p, v, p_o, v_o), n_planes);
+    let mut turns = Turns::new(p, v_hat, speed, limits, p_o, v_o);
+    // Every plane is searched (the maximum does not depend on the order);
+    // starting with the plane that turns away from the intruder's place at
+    // the straight closest approach raises the floor early.
     (0..n_planes)
-        .map(|i| {
+        .map(|j| (first + j) % n_planes)
+        .fold(straight, |best, i| {
             let (s, c) = (i as f64 * SEARCH_STEP_RAD).sin_cos();
-            PlaneTurn {
-                p,
-                v_hat,
-                e_hat: side * c + up * s,
-                speed,
-                delay_s: 0.5 * limits.roll_in_s,
-                rate: limits.turn_rate_rad_s,
-            }
-            .best_miss_m(p_o, v_o)
+            best.max(turns.best_miss_m(side * c + up * s, best))
         })
-        .fold(straight, f64::max)
 }
 
-/// The closest approach of straight-line motion from now on, m.
-#[must_use]
-pub fn cpa_m(p: DVec3, v: DVec3, p_o: DVec3, v_o: DVec3) -> f64 {
-    let r = p_o - p;
-    let w = v_o - v;
+/// The index of the searched plane whose turn direction is nearest to
+/// the opposite of `miss` (its part across `v_hat`); 0 when it has none.
+fn away_plane(v_hat: DVec3, side: DVec3, up: DVec3, miss: DVec3, n_planes: usize) -> usize {
+    let away = -(miss - v_hat * miss.dot(v_hat));
+    let angle = away.dot(up).atan2(away.dot(side));
+    if !angle.is_finite() || away.length_squared() == 0.0 {
+        return 0;
+    }
+    let k = (angle.rem_euclid(2.0 * core::f64::consts::PI) / SEARCH_STEP_RAD).round();
+    (k as usize) % n_planes
+}
+
+/// The intruder's place relative to the UAV at the straight closest
+/// approach, m (n frame).
+fn cpa_miss_n(p: DVec3, v: DVec3, p_o: DVec3, v_o: DVec3) -> DVec3 {
+    let (r, w) = (p_o - p, v_o - v);
     let ww = w.length_squared();
     let t = if ww > 0.0 {
         (-r.dot(w) / ww).max(0.0)
     } else {
         0.0
     };
-    (r + w * t).length()
+    r + w * t
+}
+
+/// The closest approach of straight-line motion from now on, m.
+#[must_use]
+pub fn cpa_m(p: DVec3, v: DVec3, p_o: DVec3, v_o: DVec3) -> f64 {
+    cpa_miss_n(p, v, p_o, v_o).length()
+}
+
+/// The square of [`cpa_m`], m² (the same arithmetic without the root).
+fn cpa2_m2(p: DVec3, v: DVec3, p_o: DVec3, v_o: DVec3) -> f64 {
+    cpa_miss_n(p, v, p_o, v_o).length_squared()
 }
 
 #[cfg(test)]
@@ -131,6 +265,81 @@ mod tests {
             roll_rate_rad_s: 1.8,
             roll_in_s: 0.0,
         }
+    }
+
+    /// The family of the module docs searched by brute force: every plane
+    /// in order, every β, every sample, with distances (no floor, no
+    /// squares). The oracle of the stopped search below.
+    fn brute_force_best_miss_m(
+        l: &ManoeuvreLimits,
+        p: DVec3,
+        v: DVec3,
+        p_o: DVec3,
+        v_o: DVec3,
+    ) -> f64 {
+        let v_hat = v.normalize();
+        let side = v_hat.any_orthonormal_vector();
+        let up = v_hat.cross(side);
+        let mut best = cpa_m(p, v, p_o, v_o);
+        for i in 0..72 {
+            let (s, c) = (i as f64 * SEARCH_STEP_RAD).sin_cos();
+            let e_hat = side * c + up * s;
+            let (speed, d, w) = (v.length(), 0.5 * l.roll_in_s, l.turn_rate_rad_s);
+            // The module docs' manoeuvre: straight for d, then the turn.
+            let state = |t: f64| {
+                if t <= d {
+                    return (p + v_hat * (speed * t), v_hat * speed);
+                }
+                let (sn, cs) = (w * (t - d)).sin_cos();
+                let at = p + v_hat * (speed * d) + (v_hat * sn + e_hat * (1.0 - cs)) * (speed / w);
+                (at, (v_hat * cs + e_hat * sn) * speed)
+            };
+            let gap = |t: f64| (state(t).0 - (p_o + v_o * t)).length();
+            let (mut running, mut t) = (f64::INFINITY, 0.0);
+            for k in 1..=36 {
+                let t_k = d + k as f64 * SEARCH_STEP_RAD / w;
+                while t < t_k {
+                    running = running.min(gap(t));
+                    t += SAMPLE_S;
+                }
+                let (p_k, v_k) = state(t_k);
+                let after = cpa_m(p_k, v_k, p_o + v_o * t_k, v_o);
+                best = best.max(running.min(gap(t_k)).min(after));
+            }
+        }
+        best
+    }
+
+    /// Head-on, crossing and overtaking intruders at several ranges,
+    /// angles, heights and speeds, two turn rates, with and without a
+    /// roll-in delay: the
+    /// stopped, reordered search gives the brute force's miss bit for bit.
+    #[test]
+    fn stopped_search_equals_the_brute_force_bit_for_bit() {
+        let (p, v) = (DVec3::new(10.0, -20.0, -300.0), DVec3::new(39.0, 3.0, -2.0));
+        let mut n = 0;
+        for (rate, roll_in) in [(0.9, 0.0), (0.9, 0.6), (0.3, 0.6)] {
+            let mut l = limits(rate);
+            l.roll_in_s = roll_in;
+            for range in [150.0, 400.0, 700.0] {
+                for bearing_deg in (0..360).step_by(45) {
+                    for dz in [-60.0, 0.0, 35.0] {
+                        for speed in [0.0, 25.0, 80.0, 160.0] {
+                            let b = f64::from(bearing_deg).to_radians();
+                            let p_o = p + DVec3::new(b.cos(), b.sin(), 0.0) * range + DVec3::Z * dz;
+                            // Aimed at where the UAV will be in range / 120 s.
+                            let aim = p + v * (range / 120.0) - p_o;
+                            let v_o = aim.normalize_or_zero() * speed;
+                            let want = brute_force_best_miss_m(&l, p, v, p_o, v_o);
+                            let got = best_miss_m(&l, p, v, p_o, v_o);
+                            assert_eq!(got.to_bits(), want.to_bits(), "{got} vs {want}");
+                            n += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(n, 864);
     }
 
     /// A stationary intruder dead ahead at distance D, no delay: the best
