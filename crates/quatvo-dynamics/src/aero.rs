@@ -44,6 +44,8 @@ pub struct AircraftModel {
     induced_drag_factor: f64,
     exp_m_alpha0: f64,
     inv_mass: f64,
+    /// C_L,max over 0 ≤ α ≤ 45° (see [`Self::manoeuvre_limits`]).
+    c_lift_max: f64,
 }
 
 impl AircraftModel {
@@ -57,7 +59,7 @@ impl AircraftModel {
         let induced_drag_factor =
             1.0 / (std::f64::consts::PI * params.aero.oswald_efficiency * aspect_ratio);
         let exp_m_alpha0 = (params.aero.stall_blend_per_rad * params.aero.stall_alpha_rad).exp();
-        Self {
+        let mut model = Self {
             inv_mass: 1.0 / params.mass.mass_kg,
             params,
             options: ModelOptions::default(),
@@ -65,7 +67,24 @@ impl AircraftModel {
             inertia_inv: inertia.inverse(),
             induced_drag_factor,
             exp_m_alpha0,
-        }
+            c_lift_max: f64::NAN,
+        };
+        model.c_lift_max = model.scan_c_lift_max();
+        model
+    }
+
+    /// C_L,max: the largest C_L(α) of the lift model over 0 ≤ α ≤ 45°, by
+    /// a scan every 0.01° (made once, by [`Self::new`]).
+    fn scan_c_lift_max(&self) -> f64 {
+        (0..=4500)
+            .map(|k| self.lift_coefficient((k as f64 * 0.01).to_radians()))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// C_L,max of the lift model (the scan of [`Self::manoeuvre_limits`]).
+    #[must_use]
+    pub fn c_lift_max(&self) -> f64 {
+        self.c_lift_max
     }
 
     /// The same model with other switches.

@@ -1,7 +1,8 @@
 //! What the aircraft can do at a speed: [`ManoeuvreLimits`], from the model
 //! alone (its lift curve, wing, roll derivatives and structural limit).
 //!
-//! - C_L,max: the largest C_L(α) of the lift model over 0 ≤ α ≤ 45°.
+//! - C_L,max: the largest C_L(α) of the lift model over 0 ≤ α ≤ 45° (a
+//!   scan every 0.01°, made once when the model is built).
 //! - n_max = min(structural limit, ½ρV²S·C_L,max/(m g)) (the stall limit).
 //! - Level coordinated turn at n_max: lateral acceleration g√(n²−1) and
 //!   turn rate ω = g√(n²−1)/V (Beard & McLain 2012, §9.2).
@@ -49,9 +50,7 @@ impl AircraftModel {
         if !(speed_m_s > 0.0 && speed_m_s.is_finite()) {
             return Err(bad(format!("must be positive and finite, got {speed_m_s}")));
         }
-        let c_lift_max = (0..=4500)
-            .map(|k| self.lift_coefficient((k as f64 * 0.01).to_radians()))
-            .fold(f64::NEG_INFINITY, f64::max);
+        let c_lift_max = self.c_lift_max();
         let g = p.environment.gravity_m_s2;
         let qbar = 0.5 * p.environment.air_density_kg_m3 * speed_m_s * speed_m_s;
         let stall_n = qbar * p.geometry.wing_area_m2 * c_lift_max / (p.mass.mass_kg * g);
