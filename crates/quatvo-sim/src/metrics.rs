@@ -173,6 +173,10 @@ pub struct UavMetrics {
     /// Plant steps per control period (the sampling of the two above).
     steps_per_control: u64,
     max_beta: f64,
+    /// cos of `max_bank` and sin of `max_beta` (the tests that skip the
+    /// inverse functions, [`UavMetrics::sample_angles`]).
+    cos_max_bank: f64,
+    sin_max_beta: f64,
     wind: Option<WindSummary>,
     sensing: Option<crate::SensingSpec>,
     /// The ground's NED z, m (with terrain).
@@ -205,6 +209,8 @@ impl UavMetrics {
             max_bank: 0.0,
             steps_per_control: config.time().steps_per_control,
             max_beta: 0.0,
+            cos_max_bank: 1.0,
+            sin_max_beta: 0.0,
             wind: wind_summary(config.wind()),
             ground_z: u.and_then(|u| u.guidance().altitude_floor.map(|f| f.ground_z_m)),
             min_height: f64::INFINITY,
@@ -316,6 +322,38 @@ impl UavMetrics {
         }
     }
 
+    /// The bank |φ| (of `euler_zyx`) and sideslip |β| (of `aero_angles`)
+    /// into their maxima. Each inverse function is skipped when a test
+    /// shows, with a margin of 10⁻⁹ rad, that its angle is below the
+    /// maximum so far (so the maxima are the same, bit for bit):
+    /// - φ = atan2(R₃₂, R₃₃) of the attitude matrix away from gimbal lock
+    ///   (√(R₃₂² + R₃₃²) = cos θ > 10⁻³), and |φ| < M ⟺ cos φ > cos M; a
+    ///   change of 10⁻⁹ in cos is one of at least 10⁻⁹ rad;
+    /// - β = asin(v/V) and asin is increasing with slope ≥ 1, so
+    ///   |v/V| < sin M − 10⁻⁹ gives |β| < M − 10⁻⁹.
+    fn sample_angles(&mut self, v: &crate::StepView<'_>) {
+        const MARGIN: f64 = 1e-9;
+        let q = v.state.q_nb;
+        let r32 = 2.0 * (q.y * q.z + q.w * q.x);
+        let r33 = 1.0 - 2.0 * (q.x * q.x + q.y * q.y);
+        let r = r32.hypot(r33);
+        if !(r > 1e-3 && r33 / r > self.cos_max_bank + MARGIN) {
+            let bank = quatvo_math::euler_zyx(q).roll_rad.abs();
+            if bank > self.max_bank {
+                self.max_bank = bank;
+                self.cos_max_bank = bank.cos();
+            }
+        }
+        let air = quatvo_dynamics::air_velocity_b(v.state, v.wind_n);
+        if !((air.y / air.length()).abs() < self.sin_max_beta - MARGIN) {
+            let beta = quatvo_math::aero_angles(air).beta_rad.abs();
+            if beta > self.max_beta {
+                self.max_beta = beta;
+                self.sin_max_beta = beta.sin();
+            }
+        }
+    }
+
     /// The smallest separation from any obstacle or UAV so far, m, and
     /// when, s (the earliest of equal ones; obstacles first).
     fn closest(&self) -> Option<(f64, f64)> {
@@ -395,11 +433,7 @@ impl crate::Observer for UavMetrics {
         // The largest bank and sideslip, sampled every control period (a
         // roll or β reached and left within one is not a manoeuvre).
         if v.step % self.steps_per_control == 0 || v.last {
-            let bank = quatvo_math::euler_zyx(v.state.q_nb).roll_rad.abs();
-            let air = quatvo_dynamics::air_velocity_b(v.state, v.wind_n);
-            let beta = quatvo_math::aero_angles(air).beta_rad.abs();
-            self.max_bank = self.max_bank.max(bank);
-            self.max_beta = self.max_beta.max(beta);
+            self.sample_angles(v);
         }
         if let Some(z) = self.ground_z {
             self.min_height = self.min_height.min(z - v.state.p_n.z);
@@ -491,6 +525,62 @@ impl crate::Observer for Metrics {
         match self.uavs.get_mut(v.uav) {
             Some(m) => m.on_step(v),
             None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Observer, SimConfig, Simulation, StepView};
+
+    /// The brute force: |φ| and |β| of every UAV at every control period
+    /// (and the last step), by `euler_zyx` and `aero_angles` each time.
+    struct EveryAngle {
+        every: u64,
+        max: Vec<(f64, f64)>,
+    }
+
+    impl Observer for EveryAngle {
+        fn on_step(&mut self, v: &StepView<'_>) -> Result<(), crate::SimError> {
+            if v.step % self.every == 0 || v.last {
+                let bank = quatvo_math::euler_zyx(v.state.q_nb).roll_rad.abs();
+                let air = quatvo_dynamics::air_velocity_b(v.state, v.wind_n);
+                let beta = quatvo_math::aero_angles(air).beta_rad.abs();
+                let m = &mut self.max[v.uav];
+                *m = (m.0.max(bank), m.1.max(beta));
+            }
+            Ok(())
+        }
+    }
+
+    /// The largest bank and sideslip of the summary, whose inverse
+    /// functions are skipped where a bound shows they cannot raise the
+    /// maximum, equal the brute force's bit for bit: eight UAVs turning
+    /// (20 s) and a head-on encounter in a crosswind (sideslip).
+    #[test]
+    fn max_bank_and_beta_equal_the_brute_force_bit_for_bit() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/");
+        for name in ["eight-uavs-antipodal.toml", "head-on-crosswind.toml"] {
+            let path = std::path::Path::new(dir).join(name);
+            let mut b = SimConfig::from_path(&path).unwrap().to_builder();
+            b.time.duration_s = b.time.duration_s.min(20.0);
+            let config = b.build().unwrap();
+            let mut metrics = Metrics::new(&config);
+            let mut brute = EveryAngle {
+                every: config.time().steps_per_control,
+                max: vec![(0.0, 0.0); config.uavs().len()],
+            };
+            Simulation::new(&config)
+                .unwrap()
+                .run_until(f64::INFINITY, &mut [&mut metrics, &mut brute])
+                .unwrap();
+            let lines = metrics.summary().uavs;
+            for (line, (bank, beta)) in lines.iter().zip(&brute.max) {
+                assert_eq!(line.max_bank_deg.to_bits(), bank.to_degrees().to_bits());
+                assert_eq!(line.max_beta_deg.to_bits(), beta.to_degrees().to_bits());
+                assert!(*bank > 0.05 && *beta > 1e-4, "{name}: {bank} {beta}");
+            }
         }
     }
 }
