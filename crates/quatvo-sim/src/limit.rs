@@ -26,19 +26,25 @@ pub const SEARCH_STEP_RAD: f64 = 5.0 * core::f64::consts::PI / 180.0;
 /// Sampling interval of the separation, s.
 pub const SAMPLE_S: f64 = 0.02;
 
-/// The UAV's place on a turn at one sample time, in the parts that are
-/// the same for every plane: before the turn, the place itself; while
-/// turning, `v̂·sin θ` and `1 − cos θ` (θ = ω(t − delay)), so that the
-/// place is `p + v̂·V·delay + (v̂·sin θ + ê·(1 − cos θ))·V/ω` for the
-/// plane's `ê`. With the intruder's place `q_n` at that time.
+/// The UAV's place on a turn at one time, in the parts that are the same
+/// for every plane: before the turn, the place itself; while turning,
+/// `v̂·sin θ` and `1 − cos θ` (θ = ω(t − delay)), so that the place is
+/// `p + v̂·V·delay + (v̂·sin θ + ê·(1 − cos θ))·V/ω` for the plane's `ê`.
+/// With the intruder's place `q_n` at that time.
 #[derive(Clone, Copy)]
-struct Sample {
-    t: f64,
+struct Point {
     turning: bool,
     along_n: DVec3,
     across: f64,
     q_n: DVec3,
-    /// While turning, v̂·cos θ and sin θ (the velocity's parts).
+}
+
+/// A stop of the turn (after 5°, 10°, …): its time, place parts and
+/// velocity parts (v̂·cos θ and sin θ while turning).
+#[derive(Clone, Copy)]
+struct Stop {
+    t: f64,
+    at: Point,
     v_along: DVec3,
     v_across: f64,
 }
@@ -59,8 +65,12 @@ struct Turns {
     turn_start_n: DVec3,
     /// V/ω, m.
     radius_m: f64,
-    samples: Vec<Sample>,
-    stops: Vec<Sample>,
+    stops: Vec<Stop>,
+    samples: Vec<Point>,
+    /// The time of the next sample to make, s.
+    t_next: f64,
+    /// For each stop made so far, the number of samples before it.
+    ends: Vec<usize>,
 }
 
 impl Turns {
@@ -83,66 +93,81 @@ impl Turns {
             v_o,
             turn_start_n: p + v_hat * (speed * delay_s),
             radius_m: speed / rate,
-            samples: Vec::new(),
             stops: Vec::new(),
+            samples: Vec::new(),
+            t_next: 0.0,
+            ends: Vec::new(),
         };
         let n_turns = (core::f64::consts::PI / SEARCH_STEP_RAD).round() as usize;
         turns.stops = (1..=n_turns)
-            .map(|k| turns.sample(delay_s + k as f64 * SEARCH_STEP_RAD / rate))
+            .map(|k| turns.stop(delay_s + k as f64 * SEARCH_STEP_RAD / rate))
             .collect();
         turns
     }
 
-    fn sample(&self, t: f64) -> Sample {
+    /// The parts at `t` (s), with (sin θ, cos θ) while turning.
+    fn point(&self, t: f64) -> (Point, Option<(f64, f64)>) {
         let (v, d) = (self.speed, self.delay_s);
         let q_n = self.p_o + self.v_o * t;
         if t <= d {
             let along_n = self.p + self.v_hat * (v * t);
-            return Sample {
-                t,
+            let at = Point {
                 turning: false,
                 along_n,
                 across: 0.0,
                 q_n,
-                v_along: self.v_hat,
-                v_across: 0.0,
             };
+            return (at, None);
         }
         let (sn, cs) = (self.rate * (t - d)).sin_cos();
-        let (along_n, across) = (self.v_hat * sn, 1.0 - cs);
-        Sample {
-            t,
+        let at = Point {
             turning: true,
-            along_n,
-            across,
+            along_n: self.v_hat * sn,
+            across: 1.0 - cs,
             q_n,
-            v_along: self.v_hat * cs,
-            v_across: sn,
+        };
+        (at, Some((sn, cs)))
+    }
+
+    fn stop(&self, t: f64) -> Stop {
+        let (at, sc) = self.point(t);
+        let (v_along, v_across) = sc.map_or((self.v_hat, 0.0), |(sn, cs)| (self.v_hat * cs, sn));
+        Stop {
+            t,
+            at,
+            v_along,
+            v_across,
         }
     }
 
-    /// Sample `j` (made, with those before it, when first asked for).
-    fn at(&mut self, j: usize) -> Sample {
-        while self.samples.len() <= j {
-            let t = self.samples.last().map_or(0.0, |s| s.t + SAMPLE_S);
-            let s = self.sample(t);
-            self.samples.push(s);
+    /// The number of samples before stop `k` (making them, and those of the
+    /// stops before, when first asked for).
+    fn end(&mut self, k: usize) -> usize {
+        while self.ends.len() <= k {
+            let t_stop = self.stops[self.ends.len()].t;
+            while self.t_next < t_stop {
+                let at = self.point(self.t_next).0;
+                self.samples.push(at);
+                self.t_next += SAMPLE_S;
+            }
+            self.ends.push(self.samples.len());
         }
-        self.samples[j]
+        self.ends[k]
     }
 
-    /// The UAV's place on the plane's turn at sample `s`, m.
-    fn place_n(&self, s: &Sample, e_hat: DVec3) -> DVec3 {
-        if s.turning {
-            self.turn_start_n + (s.along_n + e_hat * s.across) * self.radius_m
+    /// The UAV's place on the plane's turn at `at`, m.
+    #[inline]
+    fn place_n(&self, at: &Point, e_hat: DVec3) -> DVec3 {
+        if at.turning {
+            self.turn_start_n + (at.along_n + e_hat * at.across) * self.radius_m
         } else {
-            s.along_n
+            at.along_n
         }
     }
 
-    /// The UAV's velocity on the plane's turn at sample `s`, m/s.
-    fn velocity_n(&self, s: &Sample, e_hat: DVec3) -> DVec3 {
-        if s.turning {
+    /// The UAV's velocity on the plane's turn at stop `s`, m/s.
+    fn velocity_n(&self, s: &Stop, e_hat: DVec3) -> DVec3 {
+        if s.at.turning {
             (s.v_along + e_hat * s.v_across) * self.speed
         } else {
             s.v_along * self.speed
@@ -168,22 +193,20 @@ impl Turns {
         let stop2 = floor * floor * (1.0 - 1e-12);
         let (mut running2, mut j, mut best2) = (f64::INFINITY, 0, f64::NEG_INFINITY);
         for k in 0..self.stops.len() {
-            let stop = self.stops[k];
-            loop {
-                let s = self.at(j);
-                if s.t >= stop.t {
-                    break;
-                }
-                running2 = running2.min((self.place_n(&s, e_hat) - s.q_n).length_squared());
-                j += 1;
+            let end = self.end(k);
+            for at in &self.samples[j..end] {
+                running2 = running2.min((self.place_n(at, e_hat) - at.q_n).length_squared());
             }
+            j = end;
             // Every later β's miss is at most the running minimum.
             if running2 <= stop2 || running2 <= best2 {
                 break;
             }
-            let p_k = self.place_n(&stop, e_hat);
-            let after2 = cpa2_m2(p_k, self.velocity_n(&stop, e_hat), stop.q_n, self.v_o);
-            best2 = best2.max(running2.min((p_k - stop.q_n).length_squared()).min(after2));
+            let stop = self.stops[k];
+            let p_k = self.place_n(&stop.at, e_hat);
+            let after2 = cpa2_m2(p_k, self.velocity_n(&stop, e_hat), stop.at.q_n, self.v_o);
+            let at_stop2 = (p_k - stop.at.q_n).length_squared();
+            best2 = best2.max(running2.min(at_stop2).min(after2));
         }
         if best2 < 0.0 { best2 } else { best2.sqrt() }
     }
