@@ -152,6 +152,9 @@ pub struct UavMetrics {
     /// Smallest separation from each UAV (∞ for itself), m, and when.
     min_sep_uav: Vec<f64>,
     min_sep_uav_t: Vec<f64>,
+    /// Whether the owning [`Metrics`] takes the UAV separations (each pair
+    /// once per step, [`Pair`]) instead of this.
+    pairs_elsewhere: bool,
     first_conflict: Option<f64>,
     intervals: Vec<[f64; 2]>,
     open_interval: Option<f64>,
@@ -203,6 +206,7 @@ impl UavMetrics {
             min_sep_t: vec![0.0; n],
             min_sep_uav: vec![f64::INFINITY; m],
             min_sep_uav_t: vec![0.0; m],
+            pairs_elsewhere: false,
             model: config.uavs()[uav.min(m - 1)].model().clone(),
             assessed: vec![false; n + m],
             margin: None,
@@ -414,7 +418,8 @@ impl crate::Observer for UavMetrics {
                 self.first_conflict = Some(t);
             }
         }
-        for (j, p) in v.uav_positions_n.iter().enumerate() {
+        let others = v.uav_positions_n.iter().enumerate();
+        for (j, p) in others.filter(|_| !self.pairs_elsewhere) {
             let Some(p) = p.filter(|_| j != self.uav) else {
                 continue;
             };
@@ -456,51 +461,135 @@ impl crate::Observer for UavMetrics {
     }
 }
 
+/// One pair of UAVs (a < b): their smallest separation so far, m, and when,
+/// s, and the first time it was below each one's r_ps, s.
+#[derive(Clone, Copy, Debug)]
+struct Pair {
+    min_m: f64,
+    min_t: f64,
+    r_a: f64,
+    r_b: f64,
+    first_a: Option<f64>,
+    first_b: Option<f64>,
+}
+
+impl Pair {
+    /// Their separation `d_m` (m) at `t_s` (s), with the same tests as
+    /// [`UavMetrics`] makes for each of the two.
+    #[inline]
+    fn note(&mut self, d_m: f64, t_s: f64) {
+        if d_m < self.min_m {
+            self.min_m = d_m;
+            self.min_t = t_s;
+        }
+        if d_m < self.r_a && self.first_a.is_none() {
+            self.first_a = Some(t_s);
+        }
+        if d_m < self.r_b && self.first_b.is_none() {
+            self.first_b = Some(t_s);
+        }
+    }
+}
+
 /// The observer of a whole run: one [`UavMetrics`] per UAV, and the run's
-/// [`Summary`].
+/// [`Summary`]. The UAV separations are taken once per pair and step (a
+/// UAV's own metrics would take each pair twice); every UAV's view of one
+/// step holds the same positions and ‖a − b‖ = ‖b − a‖ bit for bit, so
+/// the result is the same.
 #[derive(Clone, Debug)]
 pub struct Metrics {
     uavs: Vec<UavMetrics>,
+    /// The pairs (0, 1), (0, 2), …, (1, 2), …, row by row.
+    pairs: Vec<Pair>,
+    /// The plant step whose pairs were last taken.
+    pairs_step: Option<u64>,
 }
 
 impl Metrics {
     /// The metrics of every UAV of `config`.
     #[must_use]
     pub fn new(config: &crate::SimConfig) -> Self {
+        let mut uavs: Vec<UavMetrics> = (0..config.uavs().len())
+            .map(|i| UavMetrics::new(config, i))
+            .collect();
+        let mut pairs = Vec::new();
+        for (a, m_a) in uavs.iter().enumerate() {
+            pairs.extend(uavs[a + 1..].iter().map(|m_b| Pair {
+                min_m: f64::INFINITY,
+                min_t: 0.0,
+                r_a: m_a.r_ps,
+                r_b: m_b.r_ps,
+                first_a: None,
+                first_b: None,
+            }));
+        }
+        for m in &mut uavs {
+            m.pairs_elsewhere = true;
+        }
         Self {
-            uavs: (0..config.uavs().len())
-                .map(|i| UavMetrics::new(config, i))
-                .collect(),
+            uavs,
+            pairs,
+            pairs_step: None,
         }
     }
 
-    /// Each UAV's metrics, in file order.
+    /// Every pair of flying UAVs' separation at the step of `v`.
+    fn take_pairs(&mut self, v: &crate::StepView<'_>) {
+        let p = |i: usize| v.uav_positions_n.get(i).copied().flatten();
+        let mut pairs = self.pairs.iter_mut();
+        for a in 0..self.uavs.len() {
+            let row = pairs.by_ref().take(self.uavs.len() - 1 - a);
+            let Some(p_a) = p(a) else { continue };
+            for (pair, b) in row.zip(a + 1..) {
+                if let Some(p_b) = p(b) {
+                    pair.note((p_a - p_b).length(), v.t_s);
+                }
+            }
+        }
+    }
+
+    /// Each UAV's metrics, in file order, with its separations from the
+    /// other UAVs filled in.
     #[must_use]
-    pub fn uavs(&self) -> &[UavMetrics] {
-        &self.uavs
+    pub fn uavs(&self) -> Vec<UavMetrics> {
+        let mut uavs = self.uavs.clone();
+        let mut pairs = self.pairs.iter();
+        for a in 0..uavs.len() {
+            for (pair, b) in pairs.by_ref().take(uavs.len() - 1 - a).zip(a + 1..) {
+                for (i, j, first) in [(a, b, pair.first_a), (b, a, pair.first_b)] {
+                    let m = &mut uavs[i];
+                    m.min_sep_uav[j] = pair.min_m;
+                    m.min_sep_uav_t[j] = pair.min_t;
+                    m.first_conflict = match (m.first_conflict, first) {
+                        (Some(x), Some(y)) => Some(x.min(y)),
+                        (x, y) => x.or(y),
+                    };
+                }
+            }
+        }
+        uavs
     }
 
     /// The summary so far (complete after the last step): the first UAV's,
     /// with the separation and conflict keys over every pair.
     #[must_use]
     pub fn summary(&self) -> Summary {
-        let mut s = self.uavs[0].summary();
-        s.uavs = self.uavs.iter().map(UavMetrics::line).collect();
-        s.all_arrived = self.uavs.iter().all(|u| u.arrival.is_some());
-        let closest = self
-            .uavs
+        let uavs = self.uavs();
+        let mut s = uavs[0].summary();
+        s.uavs = uavs.iter().map(UavMetrics::line).collect();
+        s.all_arrived = uavs.iter().all(|u| u.arrival.is_some());
+        let closest = uavs
             .iter()
             .filter_map(UavMetrics::closest)
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
         s.min_separation_m = closest.map(|(d, _)| d);
         s.min_separation_time_s = closest.map(|(_, t)| t);
-        s.first_conflict_time_s = self
-            .uavs
+        s.first_conflict_time_s = uavs
             .iter()
             .filter_map(|u| u.first_conflict)
             .min_by(f64::total_cmp);
         s.conflict = s.first_conflict_time_s.is_some();
-        s.sim_time_s = self.uavs.iter().map(|u| u.t_end).fold(0.0, f64::max);
+        s.sim_time_s = uavs.iter().map(|u| u.t_end).fold(0.0, f64::max);
         if s.min_height_m.is_some() {
             let h = self
                 .uavs
@@ -522,6 +611,10 @@ impl crate::Observer for Metrics {
     }
 
     fn on_step(&mut self, v: &crate::StepView<'_>) -> Result<(), crate::SimError> {
+        if self.pairs_step != Some(v.step) {
+            self.pairs_step = Some(v.step);
+            self.take_pairs(v);
+        }
         match self.uavs.get_mut(v.uav) {
             Some(m) => m.on_step(v),
             None => Ok(()),
@@ -583,4 +676,43 @@ mod tests {
             }
         }
     }
+
+    /// The run's metrics take each UAV pair once per step; each UAV's own
+    /// metrics (the brute force) take every pair from its side. Their
+    /// summaries agree, every field bit for bit: eight UAVs (20 s), and two
+    /// UAVs started 60 m apart with r_ps of 100 and 40 m (one is in
+    /// conflict at once, the other not).
+    #[test]
+    fn pairs_taken_once_equal_each_uavs_own_separations() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/");
+        for name in ["eight-uavs-antipodal.toml", "two-uavs-head-on.toml"] {
+            let path = std::path::Path::new(dir).join(name);
+            let mut b = SimConfig::from_path(&path).unwrap().to_builder();
+            b.time.duration_s = b.time.duration_s.min(20.0);
+            if b.uavs.len() == 2 {
+                b.uavs[1].initial.p_n = b.uavs[0].initial.p_n + glam::DVec3::new(0.0, 60.0, 0.0);
+                b.uavs[1].guidance.protected_radius_m = 40.0;
+            }
+            let config = b.build().unwrap();
+            let mut metrics = Metrics::new(&config);
+            let mut own: Vec<UavMetrics> = (0..config.uavs().len())
+                .map(|i| UavMetrics::new(&config, i))
+                .collect();
+            let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics];
+            observers.extend(own.iter_mut().map(|m| m as &mut dyn Observer));
+            Simulation::new(&config)
+                .unwrap()
+                .run_until(f64::INFINITY, &mut observers)
+                .unwrap();
+            let run = metrics.uavs();
+            for (a, b) in run.iter().zip(&own) {
+                assert_eq!(format!("{:?}", a.summary()), format!("{:?}", b.summary()));
+            }
+            let conflicts: Vec<bool> = own.iter().map(|m| m.first_conflict.is_some()).collect();
+            if name.starts_with("two") {
+                assert_eq!(conflicts, [true, false], "{name}");
+            }
+        }
+    }
+
 }
