@@ -611,7 +611,7 @@ impl crate::Observer for Metrics {
     }
 
     fn on_step(&mut self, v: &crate::StepView<'_>) -> Result<(), crate::SimError> {
-        if self.pairs_step != Some(v.step) {
+        if !self.pairs.is_empty() && self.pairs_step != Some(v.step) {
             self.pairs_step = Some(v.step);
             self.take_pairs(v);
         }
