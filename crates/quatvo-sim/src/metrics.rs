@@ -418,18 +418,19 @@ impl crate::Observer for UavMetrics {
                 self.first_conflict = Some(t);
             }
         }
-        let others = v.uav_positions_n.iter().enumerate();
-        for (j, p) in others.filter(|_| !self.pairs_elsewhere) {
-            let Some(p) = p.filter(|_| j != self.uav) else {
-                continue;
-            };
-            let d = (v.state.p_n - p).length();
-            if d < self.min_sep_uav[j] {
-                self.min_sep_uav[j] = d;
-                self.min_sep_uav_t[j] = t;
-            }
-            if d < self.r_ps && self.first_conflict.is_none() {
-                self.first_conflict = Some(t);
+        if !self.pairs_elsewhere {
+            for (j, p) in v.uav_positions_n.iter().enumerate() {
+                let Some(p) = p.filter(|_| j != self.uav) else {
+                    continue;
+                };
+                let d = (v.state.p_n - p).length();
+                if d < self.min_sep_uav[j] {
+                    self.min_sep_uav[j] = d;
+                    self.min_sep_uav_t[j] = t;
+                }
+                if d < self.r_ps && self.first_conflict.is_none() {
+                    self.first_conflict = Some(t);
+                }
             }
         }
         if v.arrived && self.arrival.is_none() {
@@ -647,18 +648,24 @@ mod tests {
         }
     }
 
+    /// An example scenario cut to its first 20 s, after `edit`.
+    fn first_20_s(name: &str, edit: impl FnOnce(&mut crate::SimConfigBuilder)) -> SimConfig {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/");
+        let path = std::path::Path::new(dir).join(name);
+        let mut b = SimConfig::from_path(&path).unwrap().to_builder();
+        b.time.duration_s = b.time.duration_s.min(20.0);
+        edit(&mut b);
+        b.build().unwrap()
+    }
+
     /// The largest bank and sideslip of the summary, whose inverse
     /// functions are skipped where a bound shows they cannot raise the
     /// maximum, equal the brute force's bit for bit: eight UAVs turning
     /// (20 s) and a head-on encounter in a crosswind (sideslip).
     #[test]
     fn max_bank_and_beta_equal_the_brute_force_bit_for_bit() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/");
         for name in ["eight-uavs-antipodal.toml", "head-on-crosswind.toml"] {
-            let path = std::path::Path::new(dir).join(name);
-            let mut b = SimConfig::from_path(&path).unwrap().to_builder();
-            b.time.duration_s = b.time.duration_s.min(20.0);
-            let config = b.build().unwrap();
+            let config = first_20_s(name, |_| {});
             let mut metrics = Metrics::new(&config);
             let mut brute = EveryAngle {
                 every: config.time().steps_per_control,
@@ -684,16 +691,14 @@ mod tests {
     /// conflict at once, the other not).
     #[test]
     fn pairs_taken_once_equal_each_uavs_own_separations() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/");
         for name in ["eight-uavs-antipodal.toml", "two-uavs-head-on.toml"] {
-            let path = std::path::Path::new(dir).join(name);
-            let mut b = SimConfig::from_path(&path).unwrap().to_builder();
-            b.time.duration_s = b.time.duration_s.min(20.0);
-            if b.uavs.len() == 2 {
-                b.uavs[1].initial.p_n = b.uavs[0].initial.p_n + glam::DVec3::new(0.0, 60.0, 0.0);
-                b.uavs[1].guidance.protected_radius_m = 40.0;
-            }
-            let config = b.build().unwrap();
+            let config = first_20_s(name, |b| {
+                if b.uavs.len() == 2 {
+                    b.uavs[1].initial.p_n =
+                        b.uavs[0].initial.p_n + glam::DVec3::new(0.0, 60.0, 0.0);
+                    b.uavs[1].guidance.protected_radius_m = 40.0;
+                }
+            });
             let mut metrics = Metrics::new(&config);
             let mut own: Vec<UavMetrics> = (0..config.uavs().len())
                 .map(|i| UavMetrics::new(&config, i))
