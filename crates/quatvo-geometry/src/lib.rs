@@ -48,6 +48,7 @@ mod avoid;
 mod bound;
 mod circles;
 mod cone;
+mod cones;
 mod error;
 pub mod plane;
 mod poly;
@@ -57,15 +58,13 @@ mod select;
 mod velocity;
 
 pub use arcs::{ARC_CAPACITY, ArcSet};
-pub use avoid::{
-    AvoidConfig, AvoidOutcome, Avoidance, Intruder, LEAST_BAD_STEP_RAD, MAX_INTRUDERS, Ownship,
-    TIE_RAD, avoid,
-};
+pub use avoid::{AvoidConfig, AvoidOutcome, Avoidance, LEAST_BAD_STEP_RAD, avoid};
 pub use bound::{SafeDistanceBound, safe_distance_bound};
 pub use cone::VoCone;
+pub use cones::{Intruder, MAX_INTRUDERS, Ownship, TIE_RAD};
 pub use error::{GeometryError, MAX_COORDINATE};
-pub use plane::{AvoidancePlane, SFrame};
+pub use plane::{AvoidancePlane, PAPER_PLANES_RAD, REFINED_PLANES_RAD, SFrame};
 pub use search::MAX_PLANES;
 pub use section::{ConicSection, ConicShape, classify, section_point};
-pub use select::{PAPER_PLANES_RAD, PlaneSource, REFINED_PLANES_RAD, Selection, select_avoidance};
+pub use select::{PlaneSource, Selection, select_avoidance};
 pub use velocity::{AvoidanceCase, PlaneSolution, blocked_arcs, solve_plane};

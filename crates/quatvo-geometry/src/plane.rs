@@ -16,6 +16,26 @@
 use crate::error::{GeometryError, check_vec};
 use glam::{DQuat, DVec3};
 
+/// The refined plane set of plane selection's step 1 (`select.rs`), rad:
+/// every 15° in (−90°, 90°].
+pub const REFINED_PLANES_RAD: [f64; 12] = {
+    let mut d = [0.0; 12];
+    let mut i = 0;
+    while i < 12 {
+        d[i] = (-75.0 + 15.0 * i as f64) * core::f64::consts::PI / 180.0;
+        i += 1;
+    }
+    d
+};
+
+/// The paper's plane set 𝒜𝒢 = [0, ±π/4, π/2] (Algorithm 1, line 1), rad.
+pub const PAPER_PLANES_RAD: [f64; 4] = [
+    0.0,
+    core::f64::consts::FRAC_PI_4,
+    -core::f64::consts::FRAC_PI_4,
+    core::f64::consts::FRAC_PI_2,
+];
+
 /// The velocity frame s expressed in n: `x` along the UAV velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -100,7 +120,6 @@ impl AvoidancePlane {
 /// which every avoidance decision builds.
 #[inline(never)]
 fn sin_cos(delta_rad: f64) -> (f64, f64) {
-    use crate::select::{PAPER_PLANES_RAD, REFINED_PLANES_RAD};
     const N: usize = PAPER_PLANES_RAD.len() + REFINED_PLANES_RAD.len();
     static TABLE: std::sync::OnceLock<[(u64, f64, f64); N]> = std::sync::OnceLock::new();
     let table = TABLE.get_or_init(|| {

@@ -23,9 +23,9 @@
 //! closed-form cubic of its derivative). Conventions: n-frame, m/s, rad;
 //! t = tan(α/2).
 
-use crate::avoid::{Cones, Lead, TIE_RAD, margin_gradient};
 use crate::circles::BoundaryQuartic;
 use crate::cone::VoCone;
+use crate::cones::{Cones, Lead, TIE_RAD, margin_gradient};
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::poly::{eval, eval2};
 use crate::velocity::{
@@ -389,7 +389,7 @@ fn free_by_union(
     speed: f64,
     alpha_max: f64,
 ) -> (Option<f64>, Option<f64>) {
-    const MAX_ARCS: usize = 3 * crate::avoid::MAX_INTRUDERS;
+    const MAX_ARCS: usize = 3 * crate::cones::MAX_INTRUDERS;
     let mut arcs: ArrayVec<(f64, f64), MAX_ARCS> = ArrayVec::new();
     for c in cones.iter() {
         for &a in blocked_arcs(c, plane, speed, alpha_max).as_slice() {

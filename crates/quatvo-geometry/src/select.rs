@@ -13,31 +13,12 @@
 
 use crate::cone::VoCone;
 use crate::error::{GeometryError, check_vec};
-use crate::plane::{AvoidancePlane, SFrame};
+use crate::plane::{AvoidancePlane, PAPER_PLANES_RAD, REFINED_PLANES_RAD, SFrame};
 use crate::section::classify;
 use crate::velocity::{
     AvoidanceCase, Candidates, PlaneSolution, check_alpha_max, solve_inside, solve_plane,
 };
 use glam::DVec3;
-
-/// The refined plane set of step 1, rad: every 15° in (−90°, 90°].
-pub const REFINED_PLANES_RAD: [f64; 12] = {
-    let mut d = [0.0; 12];
-    let mut i = 0;
-    while i < 12 {
-        d[i] = (-75.0 + 15.0 * i as f64) * core::f64::consts::PI / 180.0;
-        i += 1;
-    }
-    d
-};
-
-/// The paper's plane set 𝒜𝒢 = [0, ±π/4, π/2] (Algorithm 1, line 1), rad.
-pub const PAPER_PLANES_RAD: [f64; 4] = [
-    0.0,
-    core::f64::consts::FRAC_PI_4,
-    -core::f64::consts::FRAC_PI_4,
-    core::f64::consts::FRAC_PI_2,
-];
 
 /// Where the chosen plane came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

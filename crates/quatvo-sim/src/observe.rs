@@ -14,6 +14,10 @@ use quatvo_guidance::{GuidanceCommand, Subtask};
 use quatvo_math::{aero_angles, euler_zyx};
 use std::io::Write;
 
+/// The most samples kept in memory for the plots of one run (a bounded
+/// [`Recorder`]).
+pub const PLOT_SAMPLES: usize = 20_000;
+
 /// The sample of one UAV at one step.
 #[must_use]
 pub fn sample(v: &StepView<'_>) -> Record {

@@ -11,9 +11,12 @@ use std::sync::Arc;
 /// The most samples of one path (waypoints or a recorded track).
 pub const MAX_PATH_SAMPLES: usize = 1_000_000;
 
-/// The largest speed along a path, m/s (as for a constant-velocity
-/// obstacle, [`crate::MAX_SPEED_M_S`]).
-const MAX_PATH_SPEED_M_S: f64 = crate::config::MAX_SPEED_M_S;
+/// The largest speed of anything that moves in a scenario, m/s: an
+/// obstacle, a point of a path, a UAV's initial velocity.
+pub const MAX_SPEED_M_S: f64 = 3000.0;
+
+/// The largest speed along a path, m/s.
+const MAX_PATH_SPEED_M_S: f64 = MAX_SPEED_M_S;
 
 /// Why a path cannot be flown.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

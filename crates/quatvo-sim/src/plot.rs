@@ -8,9 +8,9 @@
 //! - [`write_comparison_plots`]: several runs of one encounter together
 //!   (Fig. 11a–b): `comparison_trajectory.svg`, `comparison_distance.svg`.
 
+use crate::atomic::write_atomic;
 use crate::error::SimError;
 use crate::obstacle::ObstacleTrack;
-use crate::output::write_atomic;
 use crate::record::Record;
 use glam::DVec3;
 use plotters::coord::Shift;
@@ -468,13 +468,13 @@ pub fn write_run_plots_all(
 }
 
 /// The ownship's records of `config` flown without avoidance, when there is
-/// something to avoid (at most [`crate::output::PLOT_SAMPLES`] samples).
+/// something to avoid (at most [`crate::observe::PLOT_SAMPLES`] samples).
 pub fn no_avoidance_twin(config: &crate::SimConfig) -> Result<Option<Vec<Record>>, SimError> {
     if !config.avoids_anything() {
         return Ok(None);
     }
     let off = config.without_avoidance()?;
-    let mut rec = crate::observe::Recorder::bounded(&off, 0, crate::output::PLOT_SAMPLES);
+    let mut rec = crate::observe::Recorder::bounded(&off, 0, crate::observe::PLOT_SAMPLES);
     crate::Simulation::new(&off)?.run_until(f64::INFINITY, &mut [&mut rec])?;
     Ok(Some(rec.records))
 }
