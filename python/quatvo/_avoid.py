@@ -36,8 +36,19 @@ class Avoidance:
     time_to_conflict_s: Optional[float] = None
 
 
+def _real(name: str, a: ArrayLike) -> np.ndarray:
+    """``a`` as float64, refusing what a plain conversion would change:
+    complex values (their imaginary part would be dropped) and masked arrays
+    (their mask would be dropped)."""
+    if isinstance(a, np.ma.MaskedArray):
+        raise TypeError(f"`{name}` must not be a masked array (its mask would be ignored)")
+    if np.iscomplexobj(a):
+        raise TypeError(f"`{name}` must be real, not complex")
+    return np.asarray(a, dtype=np.float64)
+
+
 def _rows(name: str, a: ArrayLike) -> np.ndarray:
-    arr = np.asarray(a, dtype=np.float64)
+    arr = _real(name, a)
     if arr.ndim == 1 and arr.size == 3:
         arr = arr.reshape(1, 3)
     if arr.size == 0:
@@ -70,14 +81,19 @@ def avoid(
     configured plane has a free α.
 
     Raises ``ValueError`` naming the argument for a wrong shape, a
-    non-finite value, a zero speed, too many intruders, or an ownship
-    already inside an intruder's protected sphere.
+    non-finite value, a zero speed, no planes, too many intruders, or an
+    ownship already inside an intruder's protected sphere, and
+    ``TypeError`` for complex or masked arrays.
     """
-    p_own = np.ascontiguousarray(p_own_n, dtype=np.float64).reshape(-1)
-    v_own = np.ascontiguousarray(v_own_n, dtype=np.float64).reshape(-1)
+    p_own = np.ascontiguousarray(_real("p_own_n", p_own_n)).reshape(-1)
+    v_own = np.ascontiguousarray(_real("v_own_n", v_own_n)).reshape(-1)
     p_int = _rows("p_intruders_n", p_intruders_n)
     v_int = _rows("v_intruders_n", v_intruders_n)
-    r = np.asarray(protected_radius_m, dtype=np.float64)
+    r = _real("protected_radius_m", protected_radius_m)
+    if planes_deg is not None:
+        planes = _real("planes_deg", planes_deg).reshape(-1)
+        if planes.size == 0:
+            raise ValueError("`planes_deg` must list at least one plane (or be None)")
     if r.ndim == 0:
         r = np.full(p_int.shape[0], float(r))
     d = _core.avoid(
@@ -86,7 +102,7 @@ def avoid(
         p_int,
         v_int,
         r.reshape(-1),
-        None if planes_deg is None else [float(x) for x in planes_deg],
+        None if planes_deg is None else [float(x) for x in planes],
         float(alpha_max_deg),
         bool(refine),
     )

@@ -54,9 +54,9 @@ def _source(scenario: Scenario) -> tuple[str, Any]:
     if isinstance(scenario, os.PathLike):
         return "path", os.fspath(scenario)
     if isinstance(scenario, str):
-        # TOML text has a `key = value` line; a path has neither '=' nor a
-        # line break.
-        if "\n" in scenario or "=" in scenario:
+        # A scenario's text has several lines (its sections); a path has
+        # none, whatever characters it holds ('=' included).
+        if "\n" in scenario:
             return "toml", scenario
         return "path", scenario
     raise TypeError(
@@ -67,9 +67,11 @@ def _source(scenario: Scenario) -> tuple[str, Any]:
 def run(scenario: Scenario) -> Result:
     """Fly ``scenario`` to arrival or its duration.
 
-    ``scenario`` is a path to a scenario file, the text of one (TOML), or a
-    dict of the same keys (``{"time": {"duration": 60.0, ...}, ...}``).
-    Relative paths inside text or a dict resolve from the working folder.
+    ``scenario`` is a path to a scenario file, the text of one (TOML: a
+    ``str`` with line breaks), or a dict of the same keys (``{"time":
+    {"duration": 60.0, ...}, ...}``), read as typed values with no TOML text
+    in between. Relative paths inside text or a dict resolve from the
+    working folder and must stay within it.
 
     Raises :class:`quatvo.ScenarioError` (a ``ValueError``) for a scenario
     that cannot be flown, with ``.file`` and ``.key`` naming where, and

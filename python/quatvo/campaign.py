@@ -58,6 +58,16 @@ class Shard:
         return pq.read_table(io.BytesIO(self.parquet))
 
 
+def _count(name: str, v: Any) -> int:
+    """``v`` as a whole number (operator.index: never a float silently
+    truncated) that fits the native side's 64 bits; the ranges themselves
+    are checked where they are defined."""
+    i = operator.index(v)
+    if not -(2**63) <= i < 2**63:
+        raise _core.CampaignError(f"`{name}` is out of range, got {i}")
+    return i
+
+
 def run_shard(
     file: PathLike,
     k: int = 1,
@@ -72,13 +82,12 @@ def run_shard(
 
     Raises :class:`quatvo.CampaignError` naming the key for a bad file or
     argument."""
-    # operator.index: a whole number, never a float silently truncated.
     info, parquet, summary = _core.run_shard(
         os.fspath(file),
-        operator.index(k),
-        operator.index(n),
-        None if encounters is None else operator.index(encounters),
-        None if threads is None else operator.index(threads),
+        _count("k", k),
+        _count("n", n),
+        None if encounters is None else _count("encounters", encounters),
+        None if threads is None else _count("threads", threads),
     )
     return Shard(info, bytes(parquet), summary)
 

@@ -29,6 +29,7 @@ pub fn to_py(py: Python<'_>, e: &SimError) -> PyErr {
         SimError::Aircraft { file, .. } => (Some(file.clone()), Some("aircraft.model".into())),
         SimError::Parse { file, .. } => (Some(file.clone()), None),
         SimError::Io { path, .. } => (Some(path.clone()), None),
+        SimError::Input(i) => (i.path().map(str::to_owned), None),
         SimError::Simulation { .. } => (None, None),
     };
     let value = err.value(py);
@@ -37,32 +38,53 @@ pub fn to_py(py: Python<'_>, e: &SimError) -> PyErr {
     err
 }
 
-/// The scenario: `kind` is "path" (a file), "toml" (its text) or "dict"
-/// (TOML text written from a dict, so that every message is the file
-/// loader's). Relative paths inside text resolve from the working folder.
-fn load(kind: &str, source: &str) -> Result<SimConfig, SimError> {
+/// A scenario as Python gave it.
+enum Source {
+    /// A scenario file.
+    Path(String),
+    /// The text of one.
+    Toml(String),
+    /// A dict, as the typed values it holds (no TOML text in between).
+    Dict(toml::Value),
+}
+
+/// Loads `source`. Relative paths inside text or a dict resolve from the
+/// working folder (and must stay within it).
+fn load(source: Source) -> Result<SimConfig, SimError> {
     let cwd = std::env::current_dir().ok();
-    match kind {
-        "path" => SimConfig::from_path(Path::new(source)),
-        "toml" => SimConfig::from_toml_str(source, "<string>", cwd.as_deref()),
-        "dict" => SimConfig::from_toml_str(source, "<dict>", cwd.as_deref()),
-        other => Err(SimError::Parse {
-            file: "<argument>".into(),
-            message: format!("unknown scenario kind `{other}`"),
-        }),
+    match source {
+        Source::Path(p) => SimConfig::from_path(Path::new(&p)),
+        Source::Toml(t) => SimConfig::from_toml_str(&t, "<string>", cwd.as_deref()),
+        Source::Dict(v) => {
+            let raw = quatvo_sim::ScenarioFile::from_value(v, "<dict>")?;
+            SimConfig::from_file(&raw, "<dict>", cwd.as_deref())
+        }
     }
 }
+
+/// How deep a scenario dict may nest: a scenario needs 3 levels; a dict
+/// that contains itself would otherwise recurse until the stack ends.
+const MAX_DICT_DEPTH: usize = 16;
 
 /// A dict (nested dicts, lists, str, bool, int, float) as a TOML value;
 /// `key` is where it sits (`goal.speed`, `obstacles[1]`). NaN and ±inf
 /// stay what they are, for the loader to name.
-fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, SimError> {
+fn to_toml(v: &Bound<'_, PyAny>, key: &str, depth: usize) -> Result<toml::Value, SimError> {
     use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
     let bad = |problem: String| SimError::Invalid {
         file: "<dict>".into(),
-        key: key.into(),
+        key: if key.is_empty() {
+            "(top)".into()
+        } else {
+            key.into()
+        },
         problem,
     };
+    if depth > MAX_DICT_DEPTH {
+        return Err(bad(format!(
+            "nests deeper than {MAX_DICT_DEPTH} levels (does the dict contain itself?)"
+        )));
+    }
     if v.is_none() {
         return Err(bad(
             "is None: TOML has no null; leave the key out instead".into()
@@ -94,7 +116,7 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, SimError> {
             } else {
                 format!("{key}.{k}")
             };
-            t.insert(k, to_toml(&x, &at)?);
+            t.insert(k, to_toml(&x, &at, depth + 1)?);
         }
         return Ok(toml::Value::Table(t));
     }
@@ -107,7 +129,7 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, SimError> {
         let arr = items
             .iter()
             .enumerate()
-            .map(|(i, x)| to_toml(x, &format!("{key}[{i}]")))
+            .map(|(i, x)| to_toml(x, &format!("{key}[{i}]"), depth + 1))
             .collect::<Result<_, _>>()?;
         return Ok(toml::Value::Array(arr));
     }
@@ -119,20 +141,24 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, SimError> {
     )))
 }
 
-/// The scenario's text for [`load`]: a path or TOML text as given, a dict
-/// written as TOML.
-fn source_text(kind: &str, scenario: &Bound<'_, PyAny>) -> Result<String, SimError> {
-    if kind != "dict" {
-        return scenario.extract::<String>().map_err(|_| SimError::Parse {
+/// The scenario for [`load`]: `kind` is "path" (a file), "toml" (its
+/// text) or "dict".
+fn source(kind: &str, scenario: &Bound<'_, PyAny>) -> Result<Source, SimError> {
+    let text = || {
+        scenario.extract::<String>().map_err(|_| SimError::Parse {
             file: "<argument>".into(),
             message: "the scenario must be a str here".into(),
-        });
+        })
+    };
+    match kind {
+        "path" => text().map(Source::Path),
+        "toml" => text().map(Source::Toml),
+        "dict" => to_toml(scenario, "", 0).map(Source::Dict),
+        other => Err(SimError::Parse {
+            file: "<argument>".into(),
+            message: format!("unknown scenario kind `{other}`"),
+        }),
     }
-    let value = to_toml(scenario, "")?;
-    toml::to_string(&value).map_err(|e| SimError::Parse {
-        file: "<dict>".into(),
-        message: e.to_string(),
-    })
 }
 
 /// Everything one run gives, per UAV in file order.
@@ -179,10 +205,10 @@ pub fn run_scenario<'py>(
     kind: &str,
     scenario: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let source = source_text(kind, scenario).map_err(|e| to_py(py, &e))?;
+    let source = source(kind, scenario).map_err(|e| to_py(py, &e))?;
     let (config, flown) = py
         .detach(|| {
-            let config = load(kind, &source)?;
+            let config = load(source)?;
             let flown = fly(&config)?;
             Ok((config, flown))
         })
@@ -256,9 +282,9 @@ fn obstacles<'py>(
 /// (`python/bench/overhead.py`).
 #[pyfunction]
 pub fn run_native(py: Python<'_>, kind: &str, scenario: &Bound<'_, PyAny>) -> PyResult<String> {
-    let source = source_text(kind, scenario).map_err(|e| to_py(py, &e))?;
+    let source = source(kind, scenario).map_err(|e| to_py(py, &e))?;
     let flown = py
-        .detach(|| fly(&load(kind, &source)?))
+        .detach(|| fly(&load(source)?))
         .map_err(|e| to_py(py, &e))?;
     summary_json(&flown.summary)
 }

@@ -103,3 +103,17 @@ def test_more_intruders_than_one_decision_takes_are_refused():
     p = np.column_stack([np.full(n, 1000.0), np.arange(n) * 300.0, np.zeros(n)])
     with pytest.raises(ValueError, match="at most"):
         quatvo.avoid([0, 0, 0], [40, 0, 0], p, np.zeros((n, 3)), 100.0)
+
+
+def test_complex_masked_and_empty_arguments_are_refused():
+    # Before: complex values lost their imaginary part, masked arrays their
+    # mask, and planes_deg=[] was accepted though the command line refuses it.
+    own_p, own_v = np.zeros(3), np.array([40.0, 0.0, 0.0])
+    p, v = np.array([[1000.0, 0.0, 0.0]]), np.array([[-20.0, 0.0, 0.0]])
+    with pytest.raises(TypeError, match="complex"):
+        quatvo.avoid(own_p, own_v.astype(complex) + 1j, p, v, 100.0)
+    masked = np.ma.masked_array(p, mask=[[True, False, False]])
+    with pytest.raises(TypeError, match="masked"):
+        quatvo.avoid(own_p, own_v, masked, v, 100.0)
+    with pytest.raises(ValueError, match="planes_deg"):
+        quatvo.avoid(own_p, own_v, p, v, 100.0, planes_deg=[])

@@ -80,3 +80,11 @@ def test_bad_files_and_arguments_are_campaign_errors(tmp_path):
         quatvo.campaign.run_shard(CAMPAIGN, encounters=0)
     with pytest.raises(TypeError):
         quatvo.campaign.run_shard(CAMPAIGN, 1.5, 3)
+
+
+def test_a_count_beyond_64_bits_is_a_campaign_error_not_an_overflow():
+    # Before: encounters=10**20 raised OverflowError from the conversion.
+    with pytest.raises(quatvo.CampaignError, match="`encounters` is out of range"):
+        quatvo.campaign.run_shard(CAMPAIGN, encounters=10**20)
+    with pytest.raises(quatvo.CampaignError, match="`n` is out of range"):
+        quatvo.campaign.run_shard(CAMPAIGN, 1, -(10**30))

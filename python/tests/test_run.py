@@ -158,3 +158,42 @@ def test_a_none_value_and_a_wrong_type_are_refused():
         quatvo.run(s)
     with pytest.raises(TypeError):
         quatvo.run(42)
+
+
+def test_a_dict_that_contains_itself_is_refused_not_a_crash():
+    # Before: the conversion recursed until the interpreter's stack overflowed
+    # (SIGSEGV), for a dict holding itself or nested 100,000 deep.
+    s = scenario_dict()
+    s["self"] = s
+    with pytest.raises(quatvo.ScenarioError, match="deeper than"):
+        quatvo.run(s)
+    deep: dict = {}
+    cur = deep
+    for _ in range(100_000):
+        cur["x"] = {}
+        cur = cur["x"]
+    with pytest.raises(quatvo.ScenarioError, match="deeper than"):
+        quatvo.run(deep)
+
+
+def test_a_path_with_an_equals_sign_is_a_path(tmp_path):
+    # Before: any str holding '=' was taken as TOML text.
+    d = tmp_path / "a=b"
+    d.mkdir()
+    p = d / "head-on.toml"
+    p.write_text((SCENARIOS / "examples" / "head-on.toml").read_text())
+    assert quatvo.run(str(p)).summary == quatvo.run(SCENARIOS / "examples" / "head-on.toml").summary
+
+
+def test_a_dict_reaches_the_schema_with_no_toml_text_and_errors_name_the_key():
+    # The key path comes from the typed schema itself (serde_path_to_error).
+    s = scenario_dict()
+    s["goal"]["speed"] = "fast"
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(s)
+    assert e.value.key == "goal.speed"
+    s = scenario_dict()
+    s["aircraft"]["position"] = [0.0, 0.0, -100.0, 1.0]
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(s)
+    assert e.value.key == "aircraft.position" and "exactly 3" in str(e.value)

@@ -34,10 +34,7 @@ pub struct Base {
 impl Base {
     /// The base scenario at `path`.
     pub fn from_path(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = quatvo_sim::input::read_text(path)?;
         let mut raw = ScenarioFile::from_toml_str(&text, &path.display().to_string())?;
         raw.obstacles.clear();
         raw.uavs.clear();

@@ -168,7 +168,7 @@ impl Campaign {
     /// Reads and validates a campaign file.
     pub fn from_path(path: &Path) -> Result<Self, CampaignError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CampaignError::Io {
+        let text = quatvo_sim::input::read_text(path).map_err(|e| CampaignError::Io {
             path: origin.clone(),
             message: e.to_string(),
         })?;
@@ -213,7 +213,9 @@ impl Campaign {
             ));
         }
         check_geometry(&file.geometry).map_err(|(k, p)| bad(&format!("geometry.{k}"), p))?;
-        let base_path = dir.unwrap_or(Path::new(".")).join(&file.base);
+        // The base must lie in the campaign file's folder.
+        let base_path = quatvo_sim::input::resolve(&file.base, dir, dir.is_some())
+            .map_err(|e| bad("base", e.to_string()))?;
         Ok(Self {
             file,
             origin: origin.to_owned(),

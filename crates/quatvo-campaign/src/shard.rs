@@ -75,12 +75,17 @@ pub fn load(
     path: &Path,
     encounters: Option<u64>,
 ) -> Result<(Campaign, String, std::path::PathBuf), CampaignError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CampaignError::Io {
+    let text = quatvo_sim::input::read_text(path).map_err(|e| CampaignError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
     let mut c = Campaign::from_toml_str(&text, &path.display().to_string(), Some(&dir))?;
+    // The base is checked here, before any output or checkpoint exists.
+    Base::from_path(&c.base_path).map_err(|e| CampaignError::Base {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })?;
     if let Some(n) = encounters {
         if !(1..=MAX_ENCOUNTERS).contains(&n) {
             return Err(argument(
@@ -170,7 +175,7 @@ impl Shard {
     /// Reads a shard's folder back.
     pub fn read(dir: &Path) -> Result<Self, CampaignError> {
         let path = dir.join("shard.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| CampaignError::Io {
+        let text = quatvo_sim::input::read_text(&path).map_err(|e| CampaignError::Io {
             path: path.display().to_string(),
             message: format!("{e} (not a campaign folder?)"),
         })?;
@@ -209,10 +214,17 @@ pub fn merge(shards: Vec<Shard>) -> Result<Shard, CampaignError> {
     ranges.sort_unstable();
     let mut next = 0;
     for r in &ranges {
-        if r[0] != next {
+        if r[0] < next {
             return Err(merge_error(format!(
-                "they do not cover encounters {next}..{} once each",
-                r[0].max(next)
+                "encounters {}..{} are in more than one shard",
+                r[0],
+                next.min(r[1])
+            )));
+        }
+        if r[0] > next {
+            return Err(merge_error(format!(
+                "encounters {next}..{} are in no shard",
+                r[0]
             )));
         }
         next = r[1];

@@ -66,7 +66,10 @@ pub fn run(a: &RunArgs) -> ExitCode {
         }
         Err(e) => return fail(e, 64),
     };
-    if let Err(e) = quatvo_sim::output::check_target(&a.out) {
+    let checked = quatvo_sim::output::check_target(&a.out).and_then(|()| {
+        quatvo_sim::output::check_not_input(&a.out, &[a.file.as_path(), c.base_path.as_path()])
+    });
+    if let Err(e) = checked {
         return fail(e, 1);
     }
     let pool = match rayon::ThreadPoolBuilder::new()
@@ -197,7 +200,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> ExitCode {
     }
 }
 
-fn merge_inner(dirs: &[PathBuf], out: &Path) -> Result<u64, quatvo_campaign::CampaignError> {
+fn merge_inner(dirs: &[PathBuf], out: &Path) -> Result<u64, String> {
+    for (i, d) in dirs.iter().enumerate() {
+        let same = |e: &PathBuf| std::fs::canonicalize(e).ok() == std::fs::canonicalize(d).ok();
+        if dirs[..i].iter().any(same) {
+            return Err(format!("{}: is given twice", d.display()));
+        }
+    }
+    let inputs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    quatvo_sim::output::check_target(out)
+        .and_then(|()| quatvo_sim::output::check_not_input(out, &inputs))
+        .map_err(|e| e.to_string())?;
+    merge_shards(dirs, out).map_err(|e| e.to_string())
+}
+
+fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<u64, quatvo_campaign::CampaignError> {
     let shards = dirs
         .iter()
         .map(|d| Shard::read(d))

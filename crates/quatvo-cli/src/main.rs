@@ -16,7 +16,7 @@
 mod campaign;
 
 use clap::{Arg, ArgAction, Command};
-use quatvo_sim::{ScenarioFile, SimConfig, SimError, Summary, output};
+use quatvo_sim::{ScenarioFile, SimConfig, SimError, Summary, input, output};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -39,6 +39,14 @@ Exit codes:
   1   bad input (the message names the file, the key and the problem)
   2   the simulation failed (the message names the time and the variable)
   64  usage error";
+
+/// `--allow-outside`: read the files a scenario names outside its folder.
+fn allow_outside() -> Arg {
+    Arg::new("allow-outside")
+        .long("allow-outside")
+        .help("Read aircraft files and tracks outside the scenario's folder too")
+        .action(ArgAction::SetTrue)
+}
 
 /// The command line (clap's builder API: no derive macro, so the build
 /// needs no second major version of syn).
@@ -73,6 +81,7 @@ fn cli() -> Command {
                         .help("Skip the SVG plots")
                         .action(ArgAction::SetTrue),
                 )
+                .arg(allow_outside())
                 .arg(
                     Arg::new("daa")
                         .long("daa")
@@ -113,7 +122,8 @@ fn cli() -> Command {
         .subcommand(
             Command::new("validate")
                 .about("Check a scenario file and print what is wrong with it")
-                .arg(scenario()),
+                .arg(scenario())
+                .arg(allow_outside()),
         )
 }
 
@@ -307,91 +317,149 @@ placed in the NED frame at the ownship's first latitude and longitude,
 height 0 (WGS-84). The units rows are honoured (deg, ft, nmi, m, knot, fpm,
 m/s, s, ms, ...).";
 
-/// `quatvo import-daa`: the scenario and its tracks, validated, then
-/// written (tracks first, the scenario last).
+/// `quatvo import-daa`: the scenario, its tracks and (when the template
+/// names an aircraft file) a copy of that file, written into a temporary
+/// folder beside `out`, validated there, then moved into place; nothing is
+/// left behind when anything fails.
 fn import_daa(
     daa: &std::path::Path,
     template: &std::path::Path,
     out: &std::path::Path,
 ) -> ExitCode {
-    let io = |path: &std::path::Path, e: std::io::Error| SimError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let text = match std::fs::read_to_string(daa) {
-        Ok(t) => t,
-        Err(e) => return exit_for(&io(daa, e)),
-    };
-    let parsed = match quatvo_sim::daa::read_daa(&text) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: {}: {e}", daa.display());
-            return ExitCode::from(1);
+    match import_daa_inner(daa, template, out) {
+        Ok(lines) => {
+            for l in lines {
+                println!("{l}");
+            }
+            ExitCode::SUCCESS
         }
-    };
-    let tpl = match std::fs::read_to_string(template)
-        .map_err(|e| io(template, e))
-        .and_then(|t| ScenarioFile::from_toml_str(&t, &template.display().to_string()))
-    {
-        Ok(t) => t,
-        Err(e) => return exit_for(&e),
-    };
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The body of [`import_daa`]: the lines to print, or the error.
+fn import_daa_inner(
+    daa: &std::path::Path,
+    template: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<Vec<String>, String> {
+    output::check_not_input(out, &[daa, template]).map_err(|e| e.to_string())?;
+    refuse_link(out)?;
+    let text = input::read_text(daa).map_err(|e| e.to_string())?;
+    let parsed = quatvo_sim::daa::read_daa(&text).map_err(|e| format!("{}: {e}", daa.display()))?;
+    let tpl_text = input::read_text(template).map_err(|e| e.to_string())?;
+    let tpl = ScenarioFile::from_toml_str(&tpl_text, &template.display().to_string())
+        .map_err(|e| e.to_string())?;
     let stem = out
         .file_stem()
         .map_or("imported".into(), |s| s.to_string_lossy().into_owned());
-    let mut imp = match quatvo_sim::daa::to_scenario(&parsed, &tpl, &stem) {
-        Ok(i) => i,
-        Err(e) => {
-            eprintln!("error: {}: {e}", daa.display());
-            return ExitCode::from(1);
-        }
-    };
+    let mut imp = quatvo_sim::daa::to_scenario(&parsed, &tpl, &stem)
+        .map_err(|e| format!("{}: {e}", daa.display()))?;
     imp.scenario.name = stem.clone();
     imp.scenario.description = format!(
         "Imported from {} with the template {}",
         daa.display(),
         template.display()
     );
-    // The template's relative aircraft path is relative to its own folder.
+    let mut files = imp.tracks.clone();
+    // The template's aircraft file goes beside the new scenario, so that
+    // the scenario names only files in its own folder.
     if imp.scenario.aircraft.model.ends_with(".toml") {
-        let p = template
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .join(&imp.scenario.aircraft.model);
-        imp.scenario.aircraft.model = std::path::absolute(&p).unwrap_or(p).display().to_string();
+        let from = input::resolve(&imp.scenario.aircraft.model, template.parent(), false)
+            .and_then(|p| input::read_text(&p))
+            .map_err(|e| format!("{}: `aircraft.model`: {e}", template.display()))?;
+        let name = format!("{stem}-aircraft.toml");
+        imp.scenario.aircraft.model.clone_from(&name);
+        files.push((name, from));
     }
+    let toml = imp.scenario.to_toml_string().map_err(|e| e.to_string())?;
     let dir = out
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(std::path::Path::new("."));
-    for (name, csv) in &imp.tracks {
-        if let Err(e) = output::write_atomic(&dir.join(name), csv.as_bytes()) {
-            return exit_for(&e);
-        }
+    for (name, _) in &files {
+        let target = dir.join(name);
+        output::check_not_input(&target, &[daa, template]).map_err(|e| e.to_string())?;
+        refuse_link(&target)?;
     }
-    let toml = match imp.scenario.to_toml_string() {
-        Ok(t) => t,
-        Err(e) => return exit_for(&e),
-    };
-    let file = out.display().to_string();
-    if let Err(e) = SimConfig::from_file(&imp.scenario, &file, Some(dir)) {
-        return exit_for(&e);
-    }
-    if let Err(e) = output::write_atomic(out, toml.as_bytes()) {
-        return exit_for(&e);
-    }
-    for n in &imp.notes {
-        println!("note: {n}");
-    }
-    println!(
+    let file_name = out
+        .file_name()
+        .map(std::ffi::OsStr::to_os_string)
+        .unwrap_or_default();
+    files.push((file_name.to_string_lossy().into_owned(), toml));
+    write_validated_set(dir, &files, &imp.scenario, &out.display().to_string())?;
+    let mut lines: Vec<String> = imp.notes.iter().map(|n| format!("note: {n}")).collect();
+    lines.push(format!(
         "{}: {} aircraft from {} ({} recorded track(s)); ownship `{}`",
         out.display(),
         parsed.names().len(),
         daa.display(),
         imp.tracks.len(),
         parsed.ownship()
-    );
-    ExitCode::SUCCESS
+    ));
+    Ok(lines)
+}
+
+/// Refuses an output path that is a symbolic link (it would be replaced).
+fn refuse_link(path: &std::path::Path) -> Result<(), String> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(format!(
+            "{}: is a symbolic link; name the file itself (the link would be replaced)",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Writes `files` (name, text) into a temporary folder in `dir`, checks
+/// that `scenario` loads from there, then moves each file into `dir`.
+fn write_validated_set(
+    dir: &std::path::Path,
+    files: &[(String, String)],
+    scenario: &ScenarioFile,
+    shown: &str,
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let tmp = tempfile_dir(dir)?;
+    for (name, text) in files {
+        std::fs::write(tmp.path().join(name), text).map_err(|e| format!("{name}: {e}"))?;
+    }
+    SimConfig::from_file(scenario, shown, Some(tmp.path())).map_err(|e| e.to_string())?;
+    for (name, _) in files {
+        std::fs::rename(tmp.path().join(name), dir.join(name))
+            .map_err(|e| format!("{}: {e}", dir.join(name).display()))?;
+    }
+    Ok(())
+}
+
+fn tempfile_dir(dir: &std::path::Path) -> Result<tempfile::TempDir, String> {
+    tempfile::Builder::new()
+        .prefix(".quatvo-import-")
+        .tempdir_in(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))
+}
+
+/// Reads and validates `scenario`, with the files it names (they must lie
+/// in its folder unless `allow_outside`), and returns them for the output
+/// checks.
+fn load(
+    scenario: &std::path::Path,
+    allow_outside: bool,
+) -> Result<(SimConfig, Vec<PathBuf>), SimError> {
+    let shown = scenario.display().to_string();
+    let text = input::read_text(scenario)?;
+    let raw = ScenarioFile::from_toml_str(&text, &shown)?;
+    let at = quatvo_sim::scenario::InputDir {
+        dir: scenario.parent(),
+        allow_outside,
+    };
+    let config = SimConfig::from_file_in(&raw, &shown, at)?;
+    let mut inputs = raw.input_paths(scenario.parent());
+    inputs.push(scenario.to_owned());
+    Ok((config, inputs))
 }
 
 fn run(
@@ -399,13 +467,26 @@ fn run(
     out: Option<String>,
     no_plots: bool,
     daa: Option<PathBuf>,
+    allow_outside: bool,
 ) -> ExitCode {
-    let config = match SimConfig::from_path(scenario) {
+    let (config, inputs) = match load(scenario, allow_outside) {
         Ok(s) => s,
         Err(e) => return exit_for(&e),
     };
+    let inputs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
     let dir = out.map_or_else(|| PathBuf::from("out").join(config.name()), PathBuf::from);
-    if let Err(e) = output::check_target(&dir) {
+    let checked = output::check_target(&dir)
+        .and_then(|()| output::check_not_input(&dir, &inputs))
+        .and_then(|()| match &daa {
+            Some(d) => output::check_not_input(d, &inputs).and_then(|()| {
+                refuse_link(d).map_err(|message| SimError::Io {
+                    path: d.display().to_string(),
+                    message,
+                })
+            }),
+            None => Ok(()),
+        });
+    if let Err(e) = checked {
         return exit_for(&e);
     }
     let wall = std::time::Instant::now();
@@ -449,8 +530,8 @@ fn main() -> ExitCode {
     match matches.subcommand() {
         Some(("validate", m)) => {
             let scenario = path(m);
-            match SimConfig::from_path(&scenario) {
-                Ok(s) => {
+            match load(&scenario, m.get_flag("allow-outside")) {
+                Ok((s, _)) => {
                     println!(
                         "{}: ok ({}, {} obstacle(s))",
                         scenario.display(),
@@ -467,6 +548,7 @@ fn main() -> ExitCode {
             m.get_one::<String>("out").cloned(),
             m.get_flag("no-plots"),
             m.get_one::<PathBuf>("daa").cloned(),
+            m.get_flag("allow-outside"),
         ),
         Some(("campaign", m)) => campaign_cmd(m),
         Some(("import-daa", m)) => {

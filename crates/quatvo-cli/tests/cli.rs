@@ -838,3 +838,201 @@ fn campaign_resumes_after_a_kill_to_the_same_result() {
     assert_eq!(read("whole", "runs.parquet"), read("cut", "runs.parquet"));
     assert!(!partial.exists(), "checkpoints removed at the end");
 }
+
+/// A copy of the head-on example in a fresh folder of its own.
+fn head_on_copy(tag: &str) -> (PathBuf, PathBuf) {
+    let dir = temp_dir(tag);
+    let scn = dir.join("h.toml");
+    std::fs::copy(example("head-on.toml"), &scn).unwrap();
+    (dir, scn)
+}
+
+fn err_of(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Before: `run h.toml --daa h.toml` replaced the scenario with the
+/// traffic, `--out .` failed only after the whole run ("Device or resource
+/// busy"), an `--out` folder holding the scenario would have been replaced
+/// with it inside, and `--out LINK` replaced the link.
+#[test]
+fn run_refuses_outputs_that_are_or_hold_its_inputs() {
+    let (dir, scn) = head_on_copy("out-is-input");
+    let before = std::fs::read(&scn).unwrap();
+    let s = scn.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["run", s, "--daa", s], "is an input"),
+        (
+            vec!["run", s, "--out", dir.to_str().unwrap()],
+            "holds an input",
+        ),
+        (vec!["run", s, "--out", "."], "`.`, `..` or a root"),
+        (vec!["run", s, "--out", "/"], "`.`, `..` or a root"),
+    ] {
+        let o = quatvo(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", err_of(&o));
+        assert!(err_of(&o).contains(needle), "{args:?}: {}", err_of(&o));
+    }
+    assert_eq!(
+        std::fs::read(&scn).unwrap(),
+        before,
+        "the scenario is intact"
+    );
+    #[cfg(unix)]
+    {
+        let target = dir.join("real");
+        std::fs::create_dir(&target).unwrap();
+        let link = dir.join("link");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let o = quatvo(&["run", s, "--out", link.to_str().unwrap(), "--no-plots"]);
+        assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+        assert!(err_of(&o).contains("symbolic link"), "{}", err_of(&o));
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+    }
+}
+
+/// Before: `import-daa x.daa --template T --out x.daa` replaced the input
+/// with the TOML (exit 0), and `--out T` the template.
+#[test]
+fn import_daa_refuses_to_write_over_its_inputs() {
+    let dir = temp_dir("import-over");
+    let daa = dir.join("x.daa");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    std::fs::copy(root.join("daa/head-on-turning.daa"), &daa).unwrap();
+    let tpl = dir.join("t.toml");
+    std::fs::copy(example("head-on.toml"), &tpl).unwrap();
+    let (d, t) = (daa.to_str().unwrap(), tpl.to_str().unwrap());
+    for out in [d, t] {
+        let o = quatvo(&["import-daa", d, "--template", t, "--out", out]);
+        assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+        assert!(err_of(&o).contains("is an input"), "{}", err_of(&o));
+    }
+    assert_eq!(
+        std::fs::read(&daa).unwrap(),
+        std::fs::read(root.join("daa/head-on-turning.daa")).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(&tpl).unwrap(),
+        std::fs::read(example("head-on.toml")).unwrap()
+    );
+}
+
+/// Before: a failed import of a file with many aircraft left the tracks
+/// already written behind. Here the scenario fails its checks (a template
+/// with one decision for more intruders than it takes).
+#[test]
+fn a_failed_import_leaves_nothing_behind() {
+    let dir = temp_dir("import-fails");
+    let mut daa =
+        String::from("NAME sx sy sz vx vy vz time\n[none] [m] [m] [m] [m/s] [m/s] [m/s] [s]\n");
+    for t in [0, 1] {
+        daa.push_str(&format!("own 0 {} 100 0 40 0 {t}\n", 40 * t));
+        for i in 0..70 {
+            daa.push_str(&format!("a{i} {} 3000 100 0 -20 0 {t}\n", 30 * i));
+        }
+    }
+    let file = dir.join("many.daa");
+    std::fs::write(&file, daa).unwrap();
+    let out = dir.join("sub").join("many.toml");
+    let o = quatvo(&[
+        "import-daa",
+        file.to_str().unwrap(),
+        "--template",
+        example("head-on.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+    assert!(err_of(&o).contains("intruders"), "{}", err_of(&o));
+    let left: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .map(|r| r.flatten().map(|e| e.file_name()).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+/// A run killed outright leaves its temporary folder beside the output
+/// (nothing can clean up after SIGKILL); the next run into the same folder
+/// removes it. Before: the folders stayed for ever.
+#[test]
+fn the_next_run_removes_a_killed_runs_temporary_folder() {
+    let base = temp_dir("stale");
+    // A pid that no process has: above the kernel's pid_max (at most 2^22).
+    let stale = base.join(".quatvo-out-99999999-abc");
+    std::fs::create_dir_all(stale.join("x")).unwrap();
+    std::fs::write(stale.join("x/trajectory.csv"), "t_s\n").unwrap();
+    let ours = base.join(format!(".quatvo-out-{}-live", std::process::id()));
+    std::fs::create_dir_all(&ours).unwrap();
+    let ex = example("head-on.toml");
+    let o = quatvo(&[
+        "run",
+        ex.to_str().unwrap(),
+        "--out",
+        base.join("run").to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", err_of(&o));
+    assert!(!stale.exists(), "the dead process's folder stays");
+    assert!(ours.exists(), "a live process's folder was removed");
+}
+
+#[test]
+fn merging_one_shard_twice_names_it() {
+    let dir = temp_dir("merge-twice");
+    let camp = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/campaigns/example.toml");
+    let s1 = dir.join("s1");
+    let o = quatvo(&[
+        "campaign",
+        camp.to_str().unwrap(),
+        "--out",
+        s1.to_str().unwrap(),
+        "--encounters",
+        "4",
+        "--shard",
+        "1/2",
+    ]);
+    assert!(o.status.success(), "{}", err_of(&o));
+    let s = s1.to_str().unwrap();
+    let o = quatvo(&[
+        "campaign",
+        "merge",
+        s,
+        s,
+        "--out",
+        dir.join("m").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+    assert!(err_of(&o).contains("given twice"), "{}", err_of(&o));
+}
+
+/// Before: a campaign whose base scenario failed its checks left a
+/// `.partial` checkpoint folder beside the output.
+#[test]
+fn a_campaign_with_a_bad_base_leaves_no_partial_folder() {
+    let dir = temp_dir("bad-base");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/campaigns");
+    let camp = std::fs::read_to_string(root.join("example.toml")).unwrap();
+    let base = std::fs::read_to_string(root.join("base-head-on.toml"))
+        .unwrap()
+        .replacen("protected_radius = 100.0", "protected_radius = -1.0", 1);
+    assert!(base.contains("-1.0"));
+    std::fs::write(dir.join("base-head-on.toml"), base).unwrap();
+    std::fs::write(dir.join("c.toml"), camp).unwrap();
+    let out = dir.join("res");
+    let o = quatvo(&[
+        "campaign",
+        dir.join("c.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--encounters",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+    assert!(err_of(&o).contains("protected_radius"), "{}", err_of(&o));
+    assert!(!dir.join("res.partial").exists());
+    assert!(!out.exists());
+}

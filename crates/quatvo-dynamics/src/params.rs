@@ -10,7 +10,6 @@
 use crate::error::DynamicsError;
 use glam::{DMat3, DVec3};
 use serde::{Deserialize, Deserializer};
-use std::path::Path;
 
 /// The built-in aircraft, compiled in so `model = "<name>"` works from any
 /// directory: `(name, TOML text)`.
@@ -41,6 +40,7 @@ pub struct MassProperties {
     pub mass_kg: f64,
     /// Inertia matrix about the centre of mass in the body frame (FRD),
     /// kg·m², rows as written in the file. Must be symmetric positive-definite.
+    #[serde(deserialize_with = "quatvo_math::exact::matrix")]
     pub inertia_kg_m2: [[f64; 3]; 3],
 }
 
@@ -186,16 +186,6 @@ impl AircraftParams {
         })?;
         p.validate(origin)?;
         Ok(p)
-    }
-
-    /// Reads, parses and validates an aircraft file.
-    pub fn from_path(path: &Path) -> Result<Self, DynamicsError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DynamicsError::Io {
-            path: origin.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_toml_str(&text, &origin)
     }
 
     /// A built-in aircraft by name (see [`BUILTIN_AIRCRAFT`]).

@@ -101,9 +101,3 @@ fn zero_area_is_rejected() {
     let e = err(&GOOD.replace("wing_area_m2 = 0.840889", "wing_area_m2 = 0.0"));
     assert!(e.contains("geometry.wing_area_m2"), "{e}");
 }
-
-#[test]
-fn missing_file_is_an_io_error_naming_the_path() {
-    let e = AircraftParams::from_path("/nonexistent/plane.toml".as_ref()).unwrap_err();
-    assert!(e.to_string().contains("/nonexistent/plane.toml"));
-}

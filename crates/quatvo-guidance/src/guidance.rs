@@ -77,6 +77,20 @@ impl Response {
         turn_rate_rad_s: 0.0,
     };
 
+    /// Checks both terms: zero or positive, and at most 10³.
+    pub fn validate(&self) -> Result<(), GuidanceError> {
+        use quatvo_math::require::{bounded, non_negative};
+        param(
+            "response.delay_s",
+            non_negative(self.delay_s).and_then(|_| bounded(&[self.delay_s], 1e3)),
+        )?;
+        param(
+            "response.turn_rate_rad_s",
+            non_negative(self.turn_rate_rad_s).and_then(|_| bounded(&[self.turn_rate_rad_s], 1e3)),
+        )?;
+        Ok(())
+    }
+
     /// δ(α), s.
     #[must_use]
     pub fn delay_for_s(&self, alpha_rad: f64) -> f64 {
@@ -144,15 +158,7 @@ impl GuidanceConfig {
             non_negative(self.lookahead_time_s)
                 .and_then(|_| bounded(&[self.lookahead_time_s], 1e4)),
         )?;
-        let r = &self.response;
-        param(
-            "response.delay_s",
-            non_negative(r.delay_s).and_then(|_| bounded(&[r.delay_s], 1e3)),
-        )?;
-        param(
-            "response.turn_rate_rad_s",
-            non_negative(r.turn_rate_rad_s).and_then(|_| bounded(&[r.turn_rate_rad_s], 1e3)),
-        )?;
+        self.response.validate()?;
         let pi = core::f64::consts::PI;
         param("lambda_star_rad", in_range(self.lambda_star_rad, 0.0, pi))?;
         param("alpha_max_rad", in_open_range(self.alpha_max_rad, 0.0, pi))?;

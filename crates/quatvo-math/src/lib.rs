@@ -5,8 +5,9 @@
 //! (§2.1), shortest-arc quaternions (eqs. 27–28 and 35–36), quaternion
 //! kinematics, the attitude-error matrix D_q (eqs. 47–52), the Rz·Ry cone
 //! rotation of eq. 13, aerodynamic angles (α, β), Euler angles for reports,
-//! and the range checks every layer validates its parameters with
-//! ([`require`]).
+//! the range checks every layer validates its parameters with
+//! ([`require`]), and (feature `serde`) fixed-length arrays that refuse
+//! extra elements when read (`exact`).
 //!
 //! **Knows nothing about:** aircraft, obstacles, time stepping, files.
 //!
@@ -26,6 +27,8 @@ mod aero_angles;
 mod angle;
 mod arc;
 mod error_kinematics;
+#[cfg(feature = "serde")]
+pub mod exact;
 pub mod require;
 mod rotation;
 mod skew;

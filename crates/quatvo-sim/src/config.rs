@@ -4,7 +4,7 @@
 //! no-avoidance twin, an ablation variant) go through the same builder.
 
 use crate::error::ConfigError;
-use crate::obstacle::{Motion, ObstacleTrack};
+use crate::obstacle::{MAX_SPEED_M_S, Motion, ObstacleTrack};
 use crate::sensing::SensingSpec;
 use crate::wind::WindSpec;
 use glam::DVec3;
@@ -17,9 +17,6 @@ use quatvo_math::require::{bounded, positive};
 /// at today's 0.36 µs per closed-loop step). A longer run is rejected at
 /// load, so no run allocates or loops without bound.
 pub const MAX_PLANT_STEPS: u64 = 1_000_000_000;
-
-/// The largest speed of an obstacle or of the UAV's initial velocity, m/s.
-pub const MAX_SPEED_M_S: f64 = 3000.0;
 
 /// The largest steady wind component, m/s (beyond any wind a small UAV
 /// could fly in).
@@ -224,9 +221,7 @@ impl UavConfig {
     }
 
     fn new(mut spec: UavSpec) -> Result<Self, ConfigError> {
-        check_name(&spec.name).map_err(|_| {
-            ConfigError::relation("uav.name", "must be a plain, non-empty file name")
-        })?;
+        check_name(&spec.name).map_err(|_| ConfigError::relation("uav.name", NAME_RULE))?;
         let s = &mut spec.initial;
         ConfigError::sim("initial.p_n", bounded(&s.p_n.to_array(), MAX_POSITION_M))?;
         ConfigError::sim("initial.v_b", bounded(&s.v_b.to_array(), MAX_SPEED_M_S))?;
@@ -253,14 +248,22 @@ impl UavConfig {
         let model = AircraftModel::new(spec.params.clone());
         if let Some(b) = spec.guidance.bank_to_turn.as_mut() {
             b.gravity_m_s2 = spec.params.environment.gravity_m_s2;
+        }
+        // Every guidance parameter is checked before the bank limit and the
+        // response are used (a NaN bank limit once reached `clamp`).
+        spec.guidance.validate().map_err(ConfigError::Guidance)?;
+        if let Some(b) = &spec.guidance.bank_to_turn {
             let n_bank = 1.0 / b.max_bank_rad.cos();
             let n_max = spec.params.limits.max_load_factor;
-            if n_bank.is_finite() && n_bank > n_max {
+            if n_bank > n_max {
+                let most_deg = (1.0 / n_max).acos().to_degrees();
                 return Err(ConfigError::relation_owned(
                     "max_bank_deg",
                     format!(
-                        "implies a load factor of {n_bank:.2} in a level turn, beyond the \
-                         aircraft's limit of {n_max:.2}"
+                        "must be in (0, {most_deg:.2}] deg for this aircraft: {:.2} deg implies \
+                         a load factor of {n_bank:.2} in a level turn, beyond its limit of \
+                         {n_max:.2}",
+                        b.max_bank_rad.to_degrees()
                     ),
                 ));
             }
@@ -285,7 +288,10 @@ impl UavConfig {
                 turn_rate_rad_s,
             };
         }
-        spec.guidance.validate().map_err(ConfigError::Guidance)?;
+        spec.guidance
+            .response
+            .validate()
+            .map_err(ConfigError::Guidance)?;
         Ok(Self {
             model,
             spec,
@@ -328,21 +334,27 @@ pub struct SimConfig {
     steps_per_sensing: Option<u64>,
 }
 
+/// The longest name of a scenario or UAV, bytes: it names output files
+/// (`trajectory-<name>.csv`), which most file systems keep to 255 bytes.
+pub const MAX_NAME_BYTES: usize = 64;
+
 fn check_name(name: &str) -> Result<(), ConfigError> {
     let bad = name.is_empty()
+        || name.len() > MAX_NAME_BYTES
         || name == "."
         || name == ".."
         || name
             .chars()
             .any(|c| matches!(c, '/' | '\\' | '\0') || c.is_control());
     if bad {
-        return Err(ConfigError::relation(
-            "name",
-            "must be a plain, non-empty file name (no `/`, `\\`, `.` or `..`)",
-        ));
+        return Err(ConfigError::relation("name", NAME_RULE));
     }
     Ok(())
 }
+
+const NAME_RULE: &str =
+    "must be a plain, non-empty file name of at most 64 bytes (no `/`, `\\`, `.` or `..`)";
+const _: () = assert!(MAX_NAME_BYTES == 64, "NAME_RULE says 64");
 
 impl SimConfigBuilder {
     /// Validates everything and builds the configuration.
@@ -507,6 +519,15 @@ fn check_sensing(s: &SensingSpec, time: &TimeConfig) -> Result<u64, ConfigError>
         return Err(ConfigError::relation_owned(
             "sensing.period_s",
             format!("must be a whole number (at least 1) of plant steps, got {r:.6} of them"),
+        ));
+    }
+    if s.latency_s >= time.spec.duration_s {
+        return Err(ConfigError::relation_owned(
+            "sensing.latency_s",
+            format!(
+                "must be shorter than time.duration ({} s): no measurement would arrive",
+                time.spec.duration_s
+            ),
         ));
     }
     Ok(n as u64)

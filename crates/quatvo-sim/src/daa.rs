@@ -50,6 +50,14 @@ pub enum DaaError {
     /// No aircraft rows.
     #[error("no aircraft rows")]
     Empty,
+    /// The units row does not give one unit per column.
+    #[error("units row: lists {units} units, the header names {columns} columns")]
+    UnitCount {
+        /// Units listed.
+        units: usize,
+        /// Columns named.
+        columns: usize,
+    },
 }
 
 /// One aircraft's state at one time: n-frame (NED), m, m/s, s.
@@ -93,20 +101,11 @@ impl DaaFile {
         out
     }
 
-    /// One aircraft's states, in time order (a later row at the same time
-    /// replaces an earlier one).
+    /// One aircraft's states, in time order ([`read_daa`] refuses a file
+    /// whose times go back or repeat an aircraft's time).
     #[must_use]
     pub fn track(&self, name: &str) -> Vec<&DaaState> {
-        let mut out: Vec<&DaaState> = self.states.iter().filter(|s| s.name == name).collect();
-        out.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-        out.dedup_by(|later, earlier| {
-            let same = later.t_s == earlier.t_s;
-            if same {
-                *earlier = *later;
-            }
-            same
-        });
-        out
+        self.states.iter().filter(|s| s.name == name).collect()
     }
 }
 
@@ -229,8 +228,11 @@ fn is_units(f: &[&str]) -> bool {
         })
 }
 
-/// Reads `.daa` text into the n-frame.
+/// Reads `.daa` text into the n-frame. Rows must come in time order (as
+/// DAIDALUS's file walker reads them: all aircraft at one time, then the
+/// next), with one row per aircraft and time.
 pub fn read_daa(text: &str) -> Result<DaaFile, DaaError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()
@@ -246,10 +248,22 @@ pub fn read_daa(text: &str) -> Result<DaaFile, DaaError> {
         Some((_, f)) if is_units(f) => Some(rows.remove(0).1),
         _ => None,
     };
+    if let Some(u) = &units {
+        // `unitless` alone stands for every column.
+        let all_unitless = u.len() == 1 && !u[0].starts_with('[');
+        if u.len() != header.len() && !all_unitless {
+            return Err(DaaError::UnitCount {
+                units: u.len(),
+                columns: header.len(),
+            });
+        }
+    }
     let lay = layout(&header, units.as_deref())?;
     let mut raw = Vec::with_capacity(rows.len());
     for (line, f) in &rows {
-        raw.push(parse_row(*line, f, &header, &lay)?);
+        let row = parse_row(*line, f, &header, &lay)?;
+        check_order(*line, &row, &raw, &rows)?;
+        raw.push(row);
     }
     let origin = match raw.first().ok_or(DaaError::Empty)?.1 {
         Position::Geodetic(g) => Some(Geodetic { height_m: 0.0, ..g }),
@@ -273,6 +287,38 @@ pub fn read_daa(text: &str) -> Result<DaaFile, DaaError> {
         })
         .collect();
     Ok(DaaFile { states, origin })
+}
+
+/// Refuses a row earlier than the one before it, or a second row of one
+/// aircraft at one time.
+fn check_order(
+    line: usize,
+    row: &(String, Position, DVec3, f64),
+    before: &[(String, Position, DVec3, f64)],
+    rows: &[(usize, Vec<&str>)],
+) -> Result<(), DaaError> {
+    let bad = |problem: String| DaaError::Row { line, problem };
+    if let Some(last) = before.last()
+        && row.3 < last.3
+    {
+        return Err(bad(format!(
+            "time {} s is earlier than the row before (rows must be in time order)",
+            row.3
+        )));
+    }
+    // Rows of one time are together, so a repeat is among the last ones.
+    let mut same_time = before
+        .iter()
+        .enumerate()
+        .rev()
+        .take_while(|(_, r)| r.3 == row.3);
+    if let Some((k, _)) = same_time.find(|(_, r)| r.0 == row.0) {
+        return Err(bad(format!(
+            "repeats aircraft `{}` at time {} s (line {})",
+            row.0, row.3, rows[k].0
+        )));
+    }
+    Ok(())
 }
 
 /// A row's position as written.
@@ -320,6 +366,9 @@ fn parse_row(
     if lay.geodetic {
         if x[0].abs() > core::f64::consts::FRAC_PI_2 {
             return Err(bad("latitude beyond ±90°".into()));
+        }
+        if x[1].abs() > core::f64::consts::PI {
+            return Err(bad("longitude beyond ±180°".into()));
         }
         let g = Geodetic {
             lat_rad: x[0],

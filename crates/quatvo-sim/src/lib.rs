@@ -34,10 +34,12 @@
 //! ```
 
 pub mod analysis;
+pub mod atomic;
 pub mod config;
 pub mod daa;
 mod error;
 pub mod geodesy;
+pub mod input;
 pub mod limit;
 pub mod metrics;
 pub mod observe;
@@ -52,13 +54,13 @@ pub mod stepper;
 pub mod wind;
 
 pub use config::{
-    CommandHold, FIRST_UAV_NAME, Gains, MAX_PLANT_STEPS, MAX_SPEED_M_S, SimConfig,
-    SimConfigBuilder, TimeConfig, TimeSpec, UavConfig, UavSpec,
+    CommandHold, FIRST_UAV_NAME, Gains, MAX_PLANT_STEPS, SimConfig, SimConfigBuilder, TimeConfig,
+    TimeSpec, UavConfig, UavSpec,
 };
 pub use error::SimError;
 pub use metrics::{Metrics, Outcome, RECONVERGED_RAD, Summary, UavMetrics, UavSummary};
 pub use observe::{RunResult, run, run_with};
-pub use obstacle::{MAX_PATH_SAMPLES, Motion, ObstacleTrack, TrackError};
+pub use obstacle::{MAX_PATH_SAMPLES, MAX_SPEED_M_S, Motion, ObstacleTrack, TrackError};
 pub use scenario::ScenarioFile;
 pub use sensing::{SensingSpec, Sensor, TrackFilter};
 pub use stepper::{Observer, Simulation, StepView, Stop};

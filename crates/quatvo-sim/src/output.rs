@@ -1,60 +1,26 @@
 //! Writing outputs so that a reader never sees half of them: a single file
-//! through a uniquely named temporary sibling and a rename
-//! ([`write_atomic`]), and a run's whole folder through a temporary folder
+//! through [`write_atomic`] (`atomic.rs`), and a run's whole folder through a temporary folder
 //! beside it that replaces the old one as one set ([`OutputSet`],
 //! [`fly_to_dir`]).
 
+pub use crate::atomic::write_atomic;
+use crate::atomic::{io_at, parent_of};
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::metrics::{Metrics, Summary};
+pub use crate::observe::PLOT_SAMPLES;
 use crate::observe::{CsvGuidance, CsvTrajectory, Recorder};
 use crate::stepper::{Observer, Simulation};
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-
-fn io_at(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
-    move |e| SimError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-fn parent_of(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
-
-/// Writes `bytes` to `path` through a uniquely named temporary sibling and
-/// a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
-    let io = io_at(path);
-    let dir = parent_of(path);
-    std::fs::create_dir_all(dir).map_err(&io)?;
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".quatvo-")
-        .tempfile_in(dir)
-        .map_err(&io)?;
-    tmp.write_all(bytes).map_err(&io)?;
-    // tempfile creates 0600; an output is as readable as any other file.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(&io)?;
-    }
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
-}
 
 /// An output folder being written: files go into a temporary folder beside
 /// the target, and [`OutputSet::commit`] puts it in the target's place. If
 /// it is dropped uncommitted, the temporary folder is removed and the
 /// target is untouched. A process killed outright (SIGKILL) cannot clean
-/// up: the target is still untouched, and a hidden `.quatvo-out-*` folder
-/// stays beside it.
+/// up: the target is still untouched, and a hidden `.quatvo-out-<pid>-*`
+/// folder stays beside it until the next set begun in the same folder
+/// removes it ([`remove_stale`]).
 pub struct OutputSet {
     target: PathBuf,
     tmp: tempfile::TempDir,
@@ -66,8 +32,9 @@ impl OutputSet {
         check_target(target)?;
         let parent = parent_of(target);
         std::fs::create_dir_all(parent).map_err(io_at(parent))?;
+        remove_stale(parent);
         let tmp = tempfile::Builder::new()
-            .prefix(".quatvo-out-")
+            .prefix(&format!("{TMP_PREFIX}{}-", std::process::id()))
             .tempdir_in(parent)
             .map_err(io_at(parent))?;
         Ok(Self {
@@ -87,7 +54,7 @@ impl OutputSet {
         let io = io_at(&self.target);
         let parent = parent_of(&self.target);
         let old = tempfile::Builder::new()
-            .prefix(".quatvo-old-")
+            .prefix(&format!("{OLD_PREFIX}{}-", std::process::id()))
             .tempdir_in(parent)
             .map_err(&io)?;
         if self.target.exists() {
@@ -103,26 +70,101 @@ impl OutputSet {
     }
 }
 
-/// Fails if `target` exists and is not a folder (checked before a run, so
-/// the run is not wasted).
-pub fn check_target(target: &Path) -> Result<(), SimError> {
-    if target.as_os_str().is_empty() {
-        return Err(SimError::Io {
-            path: "\"\"".into(),
-            message: "the output folder name is empty".into(),
-        });
+/// The prefix of an output set's temporary folder: `.quatvo-out-<pid>-`.
+const TMP_PREFIX: &str = ".quatvo-out-";
+/// The prefix of the folder an old set is moved to before it is removed.
+const OLD_PREFIX: &str = ".quatvo-old-";
+
+/// Removes the temporary folders in `parent` left by quatvo processes that
+/// no longer run (killed before they could clean up). A folder is stale
+/// when its name carries a process id that `/proc` does not list; where
+/// there is no `/proc`, nothing is removed.
+pub fn remove_stale(parent: &Path) {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return;
     }
-    if target.exists() && !target.is_dir() {
-        return Err(SimError::Io {
-            path: target.display().to_string(),
-            message: "exists and is not a folder".into(),
-        });
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let rest = name
+            .strip_prefix(TMP_PREFIX)
+            .or_else(|| name.strip_prefix(OLD_PREFIX));
+        let pid = rest.and_then(|r| r.split_once('-')).map(|(p, _)| p);
+        if let Some(pid) = pid.filter(|p| p.parse::<u32>().is_ok())
+            && !proc.join(pid).exists()
+            && e.file_type().is_ok_and(|t| t.is_dir())
+        {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
+
+/// Fails unless `target` can be replaced as one output folder: it must be
+/// named (not empty, `.`, `..` or a root), must not be a symbolic link, and
+/// must be a folder if it exists. Checked before a run, so the run is not
+/// wasted.
+pub fn check_target(target: &Path) -> Result<(), SimError> {
+    let bad = |message: &str| SimError::Io {
+        path: if target.as_os_str().is_empty() {
+            "\"\"".into()
+        } else {
+            target.display().to_string()
+        },
+        message: message.to_owned(),
+    };
+    if target.as_os_str().is_empty() {
+        return Err(bad("the output folder name is empty"));
+    }
+    let last = target.components().next_back();
+    if !matches!(last, Some(std::path::Component::Normal(_))) {
+        return Err(bad(
+            "cannot be replaced as an output folder (`.`, `..` or a root): name a folder inside it",
+        ));
+    }
+    let meta = std::fs::symlink_metadata(target);
+    if meta.as_ref().is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(bad(
+            "is a symbolic link; name the folder itself (the link would be replaced)",
+        ));
+    }
+    if meta.is_ok_and(|m| !m.is_dir()) {
+        return Err(bad("exists and is not a folder"));
     }
     Ok(())
 }
 
-/// The most samples kept in memory for the plots of one run.
-pub const PLOT_SAMPLES: usize = 20_000;
+/// Fails if writing `target` would overwrite or remove one of `inputs`
+/// (the files a command reads) or the working folder: `target` is one of
+/// them, or a folder that holds one. Paths are compared after `..` and
+/// symbolic links are resolved; a target that does not exist yet holds
+/// nothing.
+pub fn check_not_input(target: &Path, inputs: &[&Path]) -> Result<(), SimError> {
+    let Ok(t) = std::fs::canonicalize(target) else {
+        return Ok(());
+    };
+    let cwd = std::env::current_dir().ok();
+    let inputs = inputs.iter().copied().chain(cwd.as_deref());
+    for input in inputs {
+        let Ok(i) = std::fs::canonicalize(input) else {
+            continue;
+        };
+        if i.starts_with(&t) {
+            let what = if i == t { "is" } else { "holds" };
+            return Err(SimError::Io {
+                path: target.display().to_string(),
+                message: format!(
+                    "{what} an input ({}); writing the output here would replace it",
+                    input.display()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
 
 /// The CSV file names of UAV `i` named `name`: `trajectory.csv` and
 /// `guidance.csv` for the first, `trajectory-<name>.csv` and

@@ -9,6 +9,7 @@ use crate::config::{
     CommandHold, FIRST_UAV_NAME, Gains, SimConfig, SimConfigBuilder, TimeSpec, UavSpec, law_options,
 };
 use crate::error::SimError;
+use crate::input;
 use crate::obstacle::{Motion, ObstacleTrack, TrackError};
 use crate::sensing::{SensingSpec, TrackFilter};
 use crate::wind::{Turbulence, WindSpec};
@@ -54,12 +55,16 @@ pub struct AircraftSection {
     /// aircraft file relative to the scenario file.
     pub model: String,
     /// Initial position p^n, NED, m.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub position: [f64; 3],
     /// Initial body velocity v^b, m/s.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub velocity_body: [f64; 3],
     /// Initial attitude q_nb, scalar first (normalised at load).
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub attitude: [f64; 4],
     /// Initial body rates ω^b, rad/s.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub body_rates: [f64; 3],
 }
 
@@ -68,6 +73,7 @@ pub struct AircraftSection {
 #[serde(deny_unknown_fields)]
 pub struct GoalSection {
     /// Destination p_d^n, NED, m.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub position: [f64; 3],
     /// Arrival radius Λ, m.
     pub arrival_radius: f64,
@@ -296,6 +302,7 @@ pub struct ControlSection {
     /// κ₂ of the attitude law.
     pub kappa2: f64,
     /// Diagonal of K_s.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub ks: [f64; 3],
     /// Thrust limit, N; replaces the aircraft file's.
     pub max_thrust: f64,
@@ -323,14 +330,26 @@ fn default_command_hold() -> CommandHold {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSection {
     /// Initial position p_OBS^n, NED, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "quatvo_math::exact::option"
+    )]
     pub position: Option<[f64; 3]>,
     /// Velocity v_OBS^n, m/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "quatvo_math::exact::option"
+    )]
     pub velocity: Option<[f64; 3]>,
     /// Timed waypoints `[t, n, e, d]` (s, m, NED), flown piecewise
     /// linearly.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "quatvo_math::exact::option_rows"
+    )]
     pub waypoints: Option<Vec<[f64; 4]>>,
     /// With `waypoints`: fly-by coordinated turns at this rate, °/s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -358,12 +377,7 @@ impl ObstacleSection {
 
     /// Its motion; `dir` resolves a relative track file. Errors name the
     /// key (`obstacles[i].…`).
-    fn to_track(
-        &self,
-        i: usize,
-        file: &str,
-        dir: Option<&Path>,
-    ) -> Result<ObstacleTrack, SimError> {
+    fn to_track(&self, i: usize, file: &str, at: InputDir) -> Result<ObstacleTrack, SimError> {
         let invalid = |key: &str, problem: String| SimError::Invalid {
             file: file.to_owned(),
             key: format!("obstacles[{i}].{key}"),
@@ -379,7 +393,11 @@ impl ObstacleSection {
                 turn_rate_rad_s: self.turn_rate_deg_s.map(f64::to_radians),
             },
             (None, None, None, Some(t)) => Motion::Recorded {
-                samples: read_track(&resolve(t, dir)).map_err(|e| invalid("track", e))?,
+                samples: at
+                    .resolve(t)
+                    .map_err(|e| e.to_string())
+                    .and_then(|p| read_track(&p))
+                    .map_err(|e| invalid("track", e))?,
             },
             _ => {
                 return Err(invalid(
@@ -408,20 +426,20 @@ impl ObstacleSection {
 /// The header of a recorded track file.
 pub const TRACK_HEADER: [&str; 4] = ["t_s", "n_m", "e_m", "d_m"];
 
-/// Reads a recorded track (CSV, header [`TRACK_HEADER`]); the message
-/// names the file and the line.
+/// Reads a recorded track (CSV, header [`TRACK_HEADER`]; at most
+/// [`input::MAX_TEXT_BYTES`]); the message names the file and the line, and
+/// never quotes the file.
 pub fn read_track(path: &Path) -> Result<Vec<[f64; 4]>, String> {
     let name = path.display();
+    let text = input::read_text(path).map_err(|e| e.to_string())?;
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| format!("{name}: {e}"))?;
+        .from_reader(text.as_bytes());
     let header = r.headers().map_err(|e| format!("{name}: {e}"))?;
     if header.iter().ne(TRACK_HEADER) {
         return Err(format!(
-            "{name}: the header must be `{}` (s, m, NED), got `{}`",
-            TRACK_HEADER.join(","),
-            header.iter().collect::<Vec<_>>().join(",")
+            "{name}: the first line must be the header `{}` (s, m, NED)",
+            TRACK_HEADER.join(",")
         ));
     }
     let mut out = Vec::new();
@@ -445,13 +463,30 @@ pub fn read_track(path: &Path) -> Result<Vec<[f64; 4]>, String> {
     Ok(out)
 }
 
-/// A path relative to the scenario's folder.
-fn resolve(p: &str, dir: Option<&Path>) -> PathBuf {
-    let p = PathBuf::from(p);
-    if p.is_absolute() {
-        p
-    } else {
-        dir.unwrap_or(Path::new(".")).join(p)
+/// Where a scenario's relative paths (aircraft files, tracks) are taken
+/// from, and whether the files they name must stay within that folder.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct InputDir<'a> {
+    /// The scenario's folder (`None`: the working folder, and nothing is
+    /// confined: a scenario built in memory).
+    pub dir: Option<&'a Path>,
+    /// Read files outside `dir` too (the command line's `--allow-outside`).
+    pub allow_outside: bool,
+}
+
+impl<'a> InputDir<'a> {
+    /// Paths relative to `dir`, confined to it.
+    #[must_use]
+    pub fn confined(dir: Option<&'a Path>) -> Self {
+        Self {
+            dir,
+            allow_outside: false,
+        }
+    }
+
+    /// The file `p` names ([`input::resolve`]).
+    pub fn resolve(&self, p: &str) -> Result<PathBuf, input::InputError> {
+        input::resolve(p, self.dir, self.dir.is_some() && !self.allow_outside)
     }
 }
 
@@ -568,7 +603,7 @@ impl SensingSection {
 #[serde(deny_unknown_fields)]
 pub struct WindSection {
     /// Steady wind (the air mass's velocity), NED, m/s (default none).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "quatvo_math::exact::array")]
     pub steady: [f64; 3],
     /// `"none"` (default), `"light"`, `"moderate"` or `"severe"`.
     #[serde(default)]
@@ -597,6 +632,40 @@ impl ScenarioFile {
         })
     }
 
+    /// The files this scenario names (aircraft files and recorded tracks),
+    /// as taken from the folder `dir`; built-in aircraft name none.
+    #[must_use]
+    pub fn input_paths(&self, dir: Option<&Path>) -> Vec<PathBuf> {
+        let base = dir.unwrap_or(Path::new("."));
+        let models = std::iter::once(&self.aircraft.model)
+            .chain(self.uavs.iter().map(|u| &u.aircraft.model));
+        let files = models
+            .filter(|m| is_aircraft_path(m))
+            .chain(self.obstacles.iter().filter_map(|o| o.track.as_ref()));
+        files.map(|f| base.join(f)).collect()
+    }
+
+    /// A scenario from typed values (a Python dict, a generated table),
+    /// with no TOML text in between; an error names the key path.
+    pub fn from_value(value: toml::Value, file: &str) -> Result<Self, SimError> {
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            let key = e.path().to_string();
+            let problem = e.into_inner().message().trim_end().to_owned();
+            if key == "." {
+                SimError::Parse {
+                    file: file.to_owned(),
+                    message: problem,
+                }
+            } else {
+                SimError::Invalid {
+                    file: file.to_owned(),
+                    key,
+                    problem,
+                }
+            }
+        })
+    }
+
     /// The file as TOML text (a generated scenario can be written back).
     pub fn to_toml_string(&self) -> Result<String, SimError> {
         toml::to_string(self).map_err(|e| SimError::Parse {
@@ -609,7 +678,12 @@ impl ScenarioFile {
     /// relative aircraft path. Nothing is validated here but the aircraft
     /// file itself: [`SimConfigBuilder::build`] validates the rest.
     pub fn to_builder(&self, file: &str, dir: Option<&Path>) -> Result<SimConfigBuilder, SimError> {
-        let first = self.uav_spec(FIRST_UAV_NAME, &self.aircraft, &self.goal, dir);
+        self.to_builder_in(file, InputDir::confined(dir))
+    }
+
+    /// [`ScenarioFile::to_builder`] with the paths taken from `at`.
+    pub fn to_builder_in(&self, file: &str, at: InputDir) -> Result<SimConfigBuilder, SimError> {
+        let first = self.uav_spec(FIRST_UAV_NAME, &self.aircraft, &self.goal, at);
         let mut uavs = vec![first.map_err(|e| match e {
             UavModelError::Aircraft(source) => SimError::Aircraft {
                 file: file.to_owned(),
@@ -618,7 +692,7 @@ impl ScenarioFile {
             UavModelError::Other(e) => e,
         })?];
         for (i, u) in self.uavs.iter().enumerate() {
-            let spec = self.uav_spec(&u.name, &u.aircraft, &u.goal, dir);
+            let spec = self.uav_spec(&u.name, &u.aircraft, &u.goal, at);
             uavs.push(spec.map_err(|e| match e {
                 UavModelError::Aircraft(source) => SimError::Invalid {
                     file: file.to_owned(),
@@ -645,7 +719,7 @@ impl ScenarioFile {
                 .obstacles
                 .iter()
                 .enumerate()
-                .map(|(i, o)| o.to_track(i, file, dir))
+                .map(|(i, o)| o.to_track(i, file, at))
                 .collect::<Result<_, _>>()?,
             wind: self.wind.as_ref().map_or(WindSpec::CALM, WindSection::spec),
             sensing: self.sensing.as_ref().map(|s| s.spec(t.guidance_period)),
@@ -658,9 +732,9 @@ impl ScenarioFile {
         name: &str,
         a: &AircraftSection,
         goal: &GoalSection,
-        dir: Option<&Path>,
+        at: InputDir,
     ) -> Result<UavSpec, UavModelError> {
-        let mut params = resolve_aircraft(&a.model, dir).map_err(UavModelError::Aircraft)?;
+        let mut params = resolve_aircraft(&a.model, at).map_err(UavModelError::Aircraft)?;
         let c = &self.control;
         params.limits.max_thrust_n = c.max_thrust;
         params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
@@ -751,14 +825,23 @@ impl ScenarioFile {
 }
 
 impl SimConfig {
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file; the files it names must lie
+    /// within its folder.
     pub fn from_path(path: &Path) -> Result<Self, SimError> {
+        Self::load(path, false)
+    }
+
+    /// [`SimConfig::from_path`], reading the files the scenario names
+    /// outside its folder too when `allow_outside` is set.
+    pub fn load(path: &Path, allow_outside: bool) -> Result<Self, SimError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: file.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_toml_str(&text, &file, path.parent())
+        let text = input::read_text(path)?;
+        let raw = ScenarioFile::from_toml_str(&text, &file)?;
+        let at = InputDir {
+            dir: path.parent(),
+            allow_outside,
+        };
+        Self::from_file_in(&raw, &file, at)
     }
 
     /// Parses and validates scenario text; `file` names it in errors and
@@ -767,8 +850,14 @@ impl SimConfig {
         Self::from_file(&ScenarioFile::from_toml_str(text, file)?, file, dir)
     }
 
-    /// Validates a parsed scenario.
+    /// Validates a parsed scenario; the files it names must lie within
+    /// `dir`.
     pub fn from_file(raw: &ScenarioFile, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
+        Self::from_file_in(raw, file, InputDir::confined(dir))
+    }
+
+    /// [`SimConfig::from_file`] with the paths taken from `at`.
+    pub fn from_file_in(raw: &ScenarioFile, file: &str, at: InputDir) -> Result<Self, SimError> {
         let fix_file = |e: SimError| match e {
             SimError::Invalid { key, problem, .. } => SimError::Invalid {
                 file: file.to_owned(),
@@ -777,7 +866,7 @@ impl SimConfig {
             },
             other => other,
         };
-        raw.to_builder(file, dir).map_err(fix_file)?.build()
+        raw.to_builder_in(file, at).map_err(fix_file)?.build()
     }
 }
 
@@ -789,14 +878,24 @@ enum UavModelError {
     Other(SimError),
 }
 
+/// Whether `aircraft.model` names a file rather than a built-in model.
+fn is_aircraft_path(model: &str) -> bool {
+    model.ends_with(".toml") || model.contains('/') || model.contains('\\')
+}
+
 /// A built-in name, or a path relative to the scenario's folder.
 fn resolve_aircraft(
     model: &str,
-    dir: Option<&Path>,
+    at: InputDir,
 ) -> Result<AircraftParams, quatvo_dynamics::DynamicsError> {
-    let looks_like_path = model.ends_with(".toml") || model.contains('/') || model.contains('\\');
-    if !looks_like_path {
+    if !is_aircraft_path(model) {
         return AircraftParams::builtin(model);
     }
-    AircraftParams::from_path(&resolve(model, dir))
+    let io = |e: input::InputError| quatvo_dynamics::DynamicsError::Io {
+        path: model.to_owned(),
+        message: e.to_string(),
+    };
+    let path = at.resolve(model).map_err(io)?;
+    let text = input::read_text(&path).map_err(io)?;
+    AircraftParams::from_toml_str(&text, &path.display().to_string())
 }
