@@ -3,9 +3,7 @@
 //! early end leaves the minimum separation unchanged, and the rows do not
 //! depend on the thread count or the split of the encounters.
 
-mod common;
-
-use common::scenario_path;
+use crate::common::scenario_path;
 use quatvo_campaign::encounter::{Base, fly, place};
 use quatvo_campaign::{Arm, Campaign, draw, fly_range};
 

@@ -3,9 +3,7 @@
 //! definitions of success (arrival within Λ, separation ≥ r_ps, limits
 //! respected), not recorded numbers.
 
-mod common;
-
-use common::{load_raw, scenario_path};
+use crate::common::{load_raw, scenario_path};
 
 use glam::{DQuat, DVec3};
 use quatvo_sim::scenario::{FrameKey, ModeLogicKey};

@@ -3,9 +3,7 @@
 //! and the same ownship start as the first, within the exported file's
 //! precision (four decimals of a metre).
 
-mod common;
-
-use common::{load_raw, scenario_path};
+use crate::common::{load_raw, scenario_path};
 use quatvo_sim::daa::{DaaTraffic, Imported, read_daa, to_scenario};
 use quatvo_sim::{Observer, SimConfig, Simulation};
 use std::path::Path;

@@ -18,7 +18,7 @@ fn layer(name: &str) -> Option<u32> {
         "quatvo-sim" => 5,
         "quatvo-campaign" => 6,
         // The top layer: the binary, the tasks and the Python package.
-        "quatvo-cli" | "xtask" | "quatvo-python" => 7,
+        "quatvo-cli" | "xtask" | "xtask-lab" | "quatvo-python" => 7,
         "quatvo-tests" | "quatvo-benches" => 8,
         _ => return None,
     })
@@ -99,6 +99,7 @@ fn crates_depend_only_on_lower_layers() {
         "quatvo-campaign",
         "quatvo-cli",
         "xtask",
+        "xtask-lab",
         "quatvo-python",
     ] {
         assert!(

@@ -3,9 +3,7 @@
 //! the guidance saw, and a short detection range delays the avoidance until
 //! the intruder is within it.
 
-mod common;
-
-use common::load_raw;
+use crate::common::load_raw;
 use quatvo_sim::scenario::{FilterKey, SensingSection};
 use quatvo_sim::{RunResult, SimConfig, run};
 

@@ -3,9 +3,7 @@
 //! Expected outcomes are definitions (arrival, separation ≥ r_ps) and laws
 //! (a mirror-symmetric encounter stays mirror-symmetric).
 
-mod common;
-
-use common::{load_raw, scenario_path};
+use crate::common::{load_raw, scenario_path};
 
 use glam::DVec3;
 use quatvo_sim::observe::Recorder;

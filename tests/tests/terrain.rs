@@ -3,9 +3,7 @@
 //! ground and how low it came. The oracle is the geometry of the ground
 //! plane: height = ground altitude's z − z.
 
-mod common;
-
-use common::load_raw;
+use crate::common::load_raw;
 use quatvo_sim::scenario::TerrainSection;
 use quatvo_sim::{SimConfig, run};
 

@@ -3,9 +3,7 @@
 //! spectral densities of MIL-F-8785C (a Welch estimate of a long gust
 //! record), and determinism by seed.
 
-mod common;
-
-use common::load_raw;
+use crate::common::load_raw;
 use glam::DVec3;
 use quatvo_dynamics::{AircraftModel, AircraftParams, air_velocity_b, rk4_step_in_wind, trim};
 use quatvo_sim::{Dryden, DrydenParams, SimConfig, Turbulence, run};

@@ -1,25 +1,18 @@
 //! `cargo xtask`: project automation.
 //!
-//! - `cargo xtask reproduce`: the project's main job (see docs/reproduction.md).
-//! - `cargo xtask ablation`: the measured effect of each deviation from the
-//!   printed laws (docs/deviations.md).
-//! - `cargo xtask calibrate`: the C_D0 for which Simulation 1 takes the
-//!   paper's 41.35 s (docs/reproduction.md).
-//! - `cargo xtask fuzz`: 10⁶ seeded cases over the geometry and the
-//!   scenario loader; panics, non-finite outputs and contract violations
-//!   must all be 0.
-//! - `cargo xtask safety`: the closing-speed table of docs/safety.md.
 //! - `cargo xtask test`: every test: `cargo test --workspace`, then the
-//!   Python package built into a virtual environment and its pytest suite.
+//!   Python package built into a virtual environment and its pytest suite
+//!   (`python.rs`).
 //! - `cargo xtask py-bench`: `quatvo.run`'s overhead over Rust.
+//! - `cargo xtask reproduce [--check]`, `ablation`, `calibrate [--sweep]`,
+//!   `fuzz [--cases N] [--seed S]`, `safety`: the tasks that fly the
+//!   simulator, which this runs as `xtask-lab` (`xtask/lab/`) in release.
+//!
+//! This package has no dependencies, so that `cargo xtask test` on a
+//! fresh clone builds it in seconds and then compiles only what the tests
+//! need, once (docs/performance.md).
 
-mod ablation;
-mod calibrate;
-mod claims;
-mod fuzz;
 mod python;
-mod reproduce;
-mod safety;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -31,20 +24,36 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
+/// The subcommands `xtask-lab` runs.
+const LAB: [&str; 5] = ["reproduce", "ablation", "calibrate", "fuzz", "safety"];
+
+/// Runs `xtask-lab ARGS` in release, with its exit code.
+fn lab(args: &[String]) -> ExitCode {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .args(["run", "--release", "-q", "-p", "xtask-lab", "--"])
+        .args(args)
+        .current_dir(root())
+        .status();
+    match status {
+        Ok(s) if s.success() => ExitCode::SUCCESS,
+        Ok(s) => ExitCode::from(u8::try_from(s.code().unwrap_or(1)).unwrap_or(1)),
+        Err(e) => {
+            eprintln!("error: cargo run -p xtask-lab: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("reproduce") => reproduce::reproduce(&root(), args.iter().any(|a| a == "--check")),
-        Some("ablation") => ablation::ablation(&root()),
-        Some("calibrate") if args.iter().any(|a| a == "--sweep") => calibrate::sweep(&root()),
-        Some("calibrate") => calibrate::calibrate(&root()),
-        Some("fuzz") => fuzz::fuzz(&root(), &args[1..]),
-        Some("safety") => safety::safety(&root()),
+        Some(task) if LAB.contains(&task) => return lab(&args),
         Some("test") => python::test(&root()),
         Some("py-bench") => python::bench(&root()),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S] | safety | test | py-bench"
+                "usage: cargo xtask test | py-bench | reproduce [--check] | ablation | calibrate [--sweep] | fuzz [--cases N] [--seed S] | safety"
             );
             return ExitCode::from(2);
         }

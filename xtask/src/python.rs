@@ -1,18 +1,27 @@
 //! `cargo xtask test`: every test, the Rust ones and the Python package's.
 //!
-//! 1. `cargo test --workspace`;
-//! 2. the release `quatvo` binary, the reference the Python tests compare
-//!    with (`QUATVO_BIN`);
-//! 3. a virtual environment in `target/python/venv` with
+//! 1. `cargo test --workspace` (but the benches, which have no tests),
+//!    which also builds the `quatvo` binary
+//!    (`target/debug/quatvo`) that the Python tests compare with
+//!    (`QUATVO_BIN`);
+//! 2. a virtual environment in `target/python/venv` with
 //!    `python/requirements.lock` (installed again only when the lock file
 //!    changes), and the package itself by `pip install ./python`, the
-//!    README's way;
-//! 4. pytest over `python/tests`, then `python/examples/campaign.py` on a
+//!    README's way, built with the same `dev` profile as the tests
+//!    (`MATURIN_PEP517_ARGS=--profile dev`), so that it reuses the
+//!    workspace crates step 1 compiled instead of compiling them again in
+//!    release;
+//! 3. pytest over `python/tests`, then `python/examples/campaign.py` on a
 //!    few encounters.
+//!
+//! One profile for all three is what keeps a cold `cargo xtask test` short
+//! (docs/performance.md). The profile changes no result: Rust does not
+//! reorder floating-point arithmetic at any optimisation level, so the
+//! debug binary and the debug wheel give the same bytes as release ones.
 //!
 //! `cargo xtask py-bench` measures `quatvo.run`'s overhead over the same
 //! flight kept in Rust (`python/bench/overhead.py`), into
-//! `target/python/overhead.json`.
+//! `target/python/overhead.json`, with the package built in release.
 //!
 //! The interpreter is `$QUATVO_PYTHON`, else `python3`.
 
@@ -49,8 +58,9 @@ fn in_venv(venv: &Path, program: &Path) -> Command {
     cmd
 }
 
-/// The venv's interpreter, with the lock installed and the package built.
-fn python_env(root: &Path) -> Result<PathBuf, String> {
+/// The venv's interpreter, with the lock installed and the package built
+/// with the cargo profile `profile`.
+fn python_env(root: &Path, profile: &str) -> Result<PathBuf, String> {
     let dir = root.join("target/python");
     let venv = dir.join("venv");
     let py = venv.join("bin/python");
@@ -81,21 +91,23 @@ fn python_env(root: &Path) -> Result<PathBuf, String> {
             .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
             .args(["--no-build-isolation", "--force-reinstall", "--no-deps"])
             .arg(root.join("python"))
-            .env("CARGO_TARGET_DIR", root.join("target")),
+            .env("CARGO_TARGET_DIR", root.join("target"))
+            .env("MATURIN_PEP517_ARGS", format!("--profile {profile}")),
     )?;
     Ok(py)
 }
 
 /// `cargo xtask test`.
 pub fn test(root: &Path) -> Result<(), String> {
-    status(cargo().args(["test", "--workspace"]).current_dir(root))?;
+    // The benches have no tests; leaving them out keeps criterion's
+    // features out of the resolution the wheel must match.
     status(
         cargo()
-            .args(["build", "--release", "-q", "-p", "quatvo-cli"])
+            .args(["test", "--workspace", "--exclude", "quatvo-benches"])
             .current_dir(root),
     )?;
-    let py = python_env(root)?;
-    let bin = root.join("target/release/quatvo");
+    let py = python_env(root, "dev")?;
+    let bin = root.join("target/debug/quatvo");
     // The `pytest` script, not `python -m pytest`, which would put the
     // working folder (python/, the package's sources without their native
     // module) before the installed package on sys.path.
@@ -119,7 +131,7 @@ pub fn test(root: &Path) -> Result<(), String> {
 
 /// `cargo xtask py-bench`.
 pub fn bench(root: &Path) -> Result<(), String> {
-    let py = python_env(root)?;
+    let py = python_env(root, "release")?;
     status(
         Command::new(&py)
             .arg(root.join("python/bench/overhead.py"))

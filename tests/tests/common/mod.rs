@@ -1,6 +1,6 @@
 //! Helpers shared by the cross-crate tests: the shipped scenarios, by path
 //! under `scenarios/`.
-#![allow(dead_code)] // each test binary uses its own subset
+#![allow(dead_code)] // not every helper is used by every build of the tests
 
 use quatvo_sim::ScenarioFile;
 use std::path::{Path, PathBuf};

@@ -9,28 +9,12 @@
 //! is shown rather than asserted; it rewrites the sweep table of
 //! docs/reproduction.md (between its `sweep:begin` and `sweep:end` marks).
 
-use quatvo_dynamics::AircraftParams;
+use crate::aircraft::{UNCALIBRATED_CD0, with_uncalibrated};
 use quatvo_sim::{SimConfig, run};
 use std::path::Path;
 
 /// The paper's Simulation 1 flight time, s (§6).
 pub const PAPER_SIM1_FLIGHT_TIME_S: f64 = 41.35;
-
-/// The set's own parasitic drag, kept in `paper-uav-uncalibrated`.
-pub const UNCALIBRATED_CD0: f64 = 0.0437;
-
-/// `s` flown with `paper-uav-uncalibrated` and C_D0 = `cd0` (the
-/// scenario's limits kept).
-pub fn with_uncalibrated(s: &SimConfig, cd0: f64) -> Result<SimConfig, String> {
-    let mut p = AircraftParams::builtin("paper-uav-uncalibrated").map_err(|e| e.to_string())?;
-    p.aero.c_drag_0 = cd0;
-    let mut b = s.to_builder();
-    for u in &mut b.uavs {
-        p.limits = u.params.limits;
-        u.params = p.clone();
-    }
-    b.build().map_err(|e| e.to_string())
-}
 
 /// Simulation 1's arrival time with C_D0 = `cd0`.
 pub fn sim1_arrival(root: &Path, cd0: f64) -> Result<Option<f64>, String> {

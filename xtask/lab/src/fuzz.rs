@@ -1,7 +1,7 @@
 //! `cargo xtask fuzz [--cases N] [--seed S]`: a seeded random search over
-//! the geometry (VO cone, plane selection) and the scenario loader. It
-//! counts panics, non-finite outputs and contract violations; all three
-//! must be 0. The tests run a short version of the same code. With
+//! the geometry (VO cone, plane selection) and the loaders of scenario
+//! files, campaign files and DAIDALUS `.daa` files. It counts panics,
+//! non-finite outputs and contract violations; all three must be 0. The tests run a short version of the same code. With
 //! `QUATVO_FUZZ_SHOW=1` in the environment, each violation is printed.
 //!
 //! Contracts checked on every geometry case:
@@ -17,6 +17,12 @@
 //! panic, and what loads must have finite, bounded derived values. One
 //! accepted file in 50 is also flown for 2,000 plant steps: no panic, and
 //! finite metrics (a run may still fail with its typed error).
+//!
+//! Campaign cases do the same to a shipped campaign file; what loads must
+//! draw 20 encounters with finite values. `.daa` cases replace a field of
+//! a shipped `.daa` file with an absurd token, or drop, repeat or swap a
+//! line; what reads must hold finite states, and turning it into a
+//! scenario (with the head-on example as template) must not panic.
 
 use glam::DVec3;
 use parry3d_f64::math::Pose;
@@ -165,9 +171,20 @@ const ABSURD: [&str; 12] = [
     "2.3283064365386963e-10",
 ];
 
-/// One scenario case: a shipped scenario with one number replaced.
-fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
-    let text = &texts[rng.random_range(0..texts.len())];
+/// The shipped files the loaders are fuzzed from.
+#[derive(Clone, Debug, Default)]
+pub struct Corpus {
+    /// Scenario texts (paper and examples).
+    pub scenarios: Vec<String>,
+    /// Campaign file texts.
+    pub campaigns: Vec<String>,
+    /// `.daa` texts.
+    pub daas: Vec<String>,
+}
+
+/// `text` with one `key = value` line's value replaced by an absurd one
+/// (a line without ` = ` is dropped): `(the new text, the line changed)`.
+fn mutate_toml(rng: &mut StdRng, text: &str) -> (String, usize) {
     let lines: Vec<&str> = text.lines().collect();
     let i = rng.random_range(0..lines.len());
     let mut out = String::with_capacity(text.len() + 32);
@@ -187,6 +204,14 @@ fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
         out.push_str(l);
         out.push('\n');
     }
+    (out, i)
+}
+
+/// One scenario case: a shipped scenario with one number replaced.
+fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
+    let text = &texts[rng.random_range(0..texts.len())];
+    let lines: Vec<&str> = text.lines().collect();
+    let (out, i) = mutate_toml(rng, text);
     match quatvo_sim::SimConfig::from_toml_str(&out, "<fuzz>", None) {
         Ok(c) => {
             let t = c.time();
@@ -224,6 +249,66 @@ fn scenario_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
     }
 }
 
+/// One campaign case: a shipped campaign file with one number replaced.
+/// What loads must draw 20 encounters with finite values.
+fn campaign_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
+    let text = &texts[rng.random_range(0..texts.len())];
+    let (out, _) = mutate_toml(rng, text);
+    match quatvo_campaign::Campaign::from_toml_str(&out, "<fuzz>", None) {
+        Ok(c) => {
+            let nf = (0..20).any(|i| {
+                let d = quatvo_campaign::draw::draw(&c.file.geometry, c.file.seed, i);
+                format!("{d:?}").contains("NaN") || format!("{d:?}").contains("inf")
+            });
+            (nf, false)
+        }
+        Err(e) => (false, e.to_string().is_empty()),
+    }
+}
+
+/// Tokens a `.daa` field is replaced with.
+const DAA_TOKENS: [&str; 10] = [
+    "nan", "inf", "-1e400", "1e300", "", "x", "[m]", "0x10", "-0", "1e-320",
+];
+
+/// One `.daa` case: a field replaced, or a line dropped, repeated or
+/// swapped with the next. What reads must hold finite states.
+fn daa_case(
+    rng: &mut StdRng,
+    texts: &[String],
+    template: &quatvo_sim::ScenarioFile,
+) -> (bool, bool) {
+    let text = &texts[rng.random_range(0..texts.len())];
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let i = rng.random_range(0..lines.len());
+    match rng.random_range(0..4) {
+        0 => {
+            let mut f: Vec<String> = lines[i].split([',', ' ']).map(str::to_owned).collect();
+            let k = rng.random_range(0..f.len());
+            f[k] = DAA_TOKENS[rng.random_range(0..DAA_TOKENS.len())].to_owned();
+            lines[i] = f.join(" ");
+        }
+        1 => {
+            lines.remove(i);
+        }
+        2 => lines.insert(i, lines[i].clone()),
+        _ if i + 1 < lines.len() => lines.swap(i, i + 1),
+        _ => {}
+    }
+    let out = lines.join("\n");
+    match quatvo_sim::daa::read_daa(&out) {
+        Ok(f) => {
+            let nf = f
+                .states
+                .iter()
+                .any(|s| !(s.t_s.is_finite() && s.p_n.is_finite() && s.v_n.is_finite()));
+            let _ = quatvo_sim::daa::to_scenario(&f, template, "fuzz");
+            (nf, false)
+        }
+        Err(e) => (false, e.to_string().is_empty()),
+    }
+}
+
 /// Flies `c` for at most 2,000 plant steps: `(a metric is not finite, it
 /// failed at the very first step)`.
 fn fly_briefly(c: &quatvo_sim::SimConfig) -> (bool, bool) {
@@ -248,19 +333,28 @@ fn fly_briefly(c: &quatvo_sim::SimConfig) -> (bool, bool) {
     (!finite, false)
 }
 
-/// Runs `cases` cases (half geometry, half scenarios) from `seed`.
-pub fn fuzz_cases(cases: u64, seed: u64, scenario_texts: &[String]) -> Findings {
+/// Runs `cases` cases from `seed`: half geometry, a quarter scenario
+/// files, an eighth each campaign files and `.daa` files (a kind whose
+/// corpus is empty is replaced by geometry).
+pub fn fuzz_cases(cases: u64, seed: u64, corpus: &Corpus) -> Findings {
     let mut rng = StdRng::seed_from_u64(seed);
     let mut f = Findings::default();
+    let template = corpus
+        .scenarios
+        .iter()
+        .find_map(|t| quatvo_sim::ScenarioFile::from_toml_str(t, "<template>").ok());
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
     for n in 0..cases {
-        let r = catch_unwind(AssertUnwindSafe(|| {
-            if n % 2 == 0 || scenario_texts.is_empty() {
-                geometry_case(&mut rng)
-            } else {
-                scenario_case(&mut rng, scenario_texts)
+        // Of every 8 cases: 4 geometry, 2 scenario files, 1 campaign file,
+        // 1 `.daa` file.
+        let r = catch_unwind(AssertUnwindSafe(|| match (n % 8, &template) {
+            (1 | 5, _) if !corpus.scenarios.is_empty() => {
+                scenario_case(&mut rng, &corpus.scenarios)
             }
+            (3, _) if !corpus.campaigns.is_empty() => campaign_case(&mut rng, &corpus.campaigns),
+            (7, Some(t)) if !corpus.daas.is_empty() => daa_case(&mut rng, &corpus.daas, t),
+            _ => geometry_case(&mut rng),
         }));
         f.cases += 1;
         match r {
@@ -275,10 +369,11 @@ pub fn fuzz_cases(cases: u64, seed: u64, scenario_texts: &[String]) -> Findings 
     f
 }
 
-/// The shipped scenarios' texts (paper and examples).
-pub fn shipped_scenarios(root: &std::path::Path) -> Vec<String> {
+/// The texts of the files in `scenarios/<sub>/` (each of `subs`) that end
+/// in `.<ext>`, in name order.
+fn texts(root: &std::path::Path, subs: &[&str], ext: &str) -> Vec<String> {
     let mut out = Vec::new();
-    for sub in ["paper", "examples"] {
+    for sub in subs {
         let Ok(rd) = std::fs::read_dir(root.join("scenarios").join(sub)) else {
             continue;
         };
@@ -286,7 +381,7 @@ pub fn shipped_scenarios(root: &std::path::Path) -> Vec<String> {
         files.sort();
         for p in files
             .iter()
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .filter(|p| p.extension().is_some_and(|x| x == ext))
         {
             if let Ok(t) = std::fs::read_to_string(p) {
                 out.push(t);
@@ -294,6 +389,20 @@ pub fn shipped_scenarios(root: &std::path::Path) -> Vec<String> {
         }
     }
     out
+}
+
+/// The shipped files: scenarios (paper and examples), campaign files, and
+/// `.daa` samples.
+pub fn shipped(root: &std::path::Path) -> Corpus {
+    let campaigns = texts(root, &["campaigns"], "toml")
+        .into_iter()
+        .filter(|t| t.contains("arms"))
+        .collect();
+    Corpus {
+        scenarios: texts(root, &["paper", "examples"], "toml"),
+        campaigns,
+        daas: texts(root, &["daa"], "daa"),
+    }
 }
 
 #[allow(dead_code)] // used by xtask's main, not by the test that includes this file
@@ -309,12 +418,13 @@ pub fn fuzz(root: &std::path::Path, args: &[String]) -> Result<(), String> {
         }
     };
     let (cases, seed) = (arg("--cases", 1_000_000)?, arg("--seed", 1)?);
-    let texts = shipped_scenarios(root);
+    let corpus = shipped(root);
     let start = std::time::Instant::now();
-    let f = fuzz_cases(cases, seed, &texts);
+    let f = fuzz_cases(cases, seed, &corpus);
     println!(
-        "fuzz: {} cases (seed {seed}; half geometry, half scenario loader) in {:.1} s: \
-         {} panics, {} non-finite, {} contract violations",
+        "fuzz: {} cases (seed {seed}; half geometry, a quarter scenario files, an eighth \
+         each campaign and .daa files) in {:.1} s: {} panics, {} non-finite, {} contract \
+         violations",
         f.cases,
         start.elapsed().as_secs_f64(),
         f.panics,

@@ -8,7 +8,7 @@
 //! fails on any change, in either direction: a claim newly reproduced must
 //! be recorded too.
 
-use crate::calibrate::{UNCALIBRATED_CD0, with_uncalibrated};
+use crate::aircraft::{UNCALIBRATED_CD0, with_uncalibrated};
 use crate::claims::{
     CheckResult, ClaimResult, Flown, Runs, Verdict, evaluate, evaluate_checks, fmt_opt,
 };

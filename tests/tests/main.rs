@@ -1,0 +1,21 @@
+//! The cross-crate integration, property and tidy tests of quatvo, as one
+//! test binary: each file of this folder is a module, so the workspace's
+//! crates are linked into one test executable instead of one per file (the
+//! cold build's link time: docs/performance.md).
+
+mod bad_input;
+mod campaign;
+mod closed_loop;
+mod common;
+mod daa;
+mod fuzz_short;
+mod layering;
+mod math_properties;
+mod physical_limit;
+mod scenario_files;
+mod sensing;
+mod several_uavs;
+mod terrain;
+mod third_subtask;
+mod tidy;
+mod wind;
