@@ -9,8 +9,11 @@
 //! ([`campaign`]), shards and their merge ([`shard`]), and the statistics ([`stats`]: Wilson intervals, the
 //! paired risk ratio).
 //!
+//! With the default feature `outputs`: the campaign folder (runs.parquet,
+//! summary.md and its plots: [`report`], [`rows`]) and shards ([`shard`]).
+//!
 //! Knows nothing about command lines or output formats beyond its own
-//! summary's schema.
+//! summary's schema and folder.
 //!
 //! Invariants: encounter i depends only on (seed, i); results come in
 //! encounter order whatever the thread count; every arm flies the same
@@ -28,8 +31,11 @@ pub mod draw;
 pub mod encounter;
 pub mod file;
 pub mod orca;
+#[cfg(feature = "outputs")]
 pub mod report;
+#[cfg(feature = "outputs")]
 pub mod rows;
+#[cfg(feature = "outputs")]
 pub mod shard;
 pub mod stats;
 
