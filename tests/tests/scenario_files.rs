@@ -130,3 +130,19 @@ fn new_keys_name_themselves_when_bad() {
         );
     }
 }
+
+#[test]
+fn the_default_scenario_is_the_head_on_example_without_its_obstacle() {
+    // The oracle is the shipped file: ScenarioFile::default() documents
+    // itself as head-on.toml without its obstacle.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/examples/head-on.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut file = ScenarioFile::from_toml_str(&text, "head-on.toml").unwrap();
+    file.obstacles.clear();
+    let d = ScenarioFile {
+        name: file.name.clone(),
+        description: file.description.clone(),
+        ..ScenarioFile::default()
+    };
+    assert_eq!(d, file);
+}

@@ -25,6 +25,12 @@
 //!   the state stops being finite. Outputs never hold NaN; an output folder
 //!   is replaced as one set.
 //!
+//! A scenario can come from a file, as below, or be built in code from
+//! [`ScenarioFile::default`] (its documentation flies one without any
+//! file). Every user file is read through [`input`]: size caps, regular
+//! files only, and paths kept within the folder of the file that names
+//! them.
+//!
 //! ```
 //! use quatvo_sim::{SimConfig, run};
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/head-on.toml");

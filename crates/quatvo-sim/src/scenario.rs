@@ -530,6 +530,103 @@ pub struct ScenarioFile {
     pub terrain: Option<TerrainSection>,
 }
 
+/// The head-on example's settings without its obstacle
+/// (`scenarios/examples/head-on.toml`): Table 1's guidance and gains, the
+/// paper's loop rates, the paper UAV at 100 m flying north at 40 m/s to a
+/// goal 3 km away, and quatvo's safe defaults for every key the paper does
+/// not have. Build a scenario in code from it:
+///
+/// ```
+/// use quatvo_sim::scenario::{ObstacleSection, ScenarioFile};
+/// use quatvo_sim::{SimConfig, run};
+///
+/// let mut s = ScenarioFile {
+///     name: "in-memory".into(),
+///     ..ScenarioFile::default()
+/// };
+/// s.time.duration = 100.0;
+/// // An intruder 1.8 km ahead, coming straight at the UAV at 20 m/s.
+/// s.obstacles
+///     .push(ObstacleSection::constant([1800.0, 0.0, -100.0], [-20.0, 0.0, 0.0]));
+/// let config = SimConfig::from_file(&s, "<memory>", None).unwrap();
+/// let summary = run(&config).unwrap().summary;
+/// assert!(summary.min_separation_m.unwrap() > summary.protected_radius_m);
+/// ```
+impl Default for ScenarioFile {
+    fn default() -> Self {
+        Self {
+            name: "scenario".into(),
+            description: String::new(),
+            time: TimeSection {
+                duration: 150.0,
+                plant_step: 0.001,
+                control_period: 0.01,
+                guidance_period: 0.5,
+                record_interval: default_record_interval(),
+            },
+            aircraft: AircraftSection {
+                model: "paper-uav".into(),
+                position: [0.0, 0.0, -100.0],
+                velocity_body: [40.0, 0.0, 0.0],
+                attitude: [1.0, 0.0, 0.0, 0.0],
+                body_rates: [0.0; 3],
+            },
+            goal: GoalSection {
+                position: [3000.0, 0.0, -100.0],
+                arrival_radius: 5.0,
+                speed: 40.0,
+            },
+            avoidance: AvoidanceSection::default(),
+            control: ControlSection::default(),
+            guidance: GuidanceSection::default(),
+            obstacles: Vec::new(),
+            uavs: Vec::new(),
+            wind: None,
+            sensing: None,
+            terrain: None,
+        }
+    }
+}
+
+impl Default for AvoidanceSection {
+    /// Table 1 (r_ps 100 m, d_safe 500 m, λ* = α_max = 90°, the paper's
+    /// planes, updated every τ), with quatvo's defaults for the rest.
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            protected_radius: 100.0,
+            safe_distance: 500.0,
+            lambda_star_deg: 90.0,
+            alpha_max_deg: 90.0,
+            planes_deg: vec![0.0, 45.0, -45.0, 90.0],
+            plane_mode: PlaneMode::Updated,
+            fixed_plane_deg: None,
+            mode_logic: ModeLogicKey::default(),
+            decision: DecisionKey::default(),
+            responsibility: ResponsibilityKey::default(),
+            lookahead_time: DEFAULT_LOOKAHEAD_TIME_S,
+            kinodynamic: true,
+        }
+    }
+}
+
+impl Default for ControlSection {
+    /// Table 1's gains (all 2), 250 N of thrust and 15° of deflection.
+    fn default() -> Self {
+        Self {
+            k1: 2.0,
+            k2: 2.0,
+            kappa1: 2.0,
+            kappa2: 2.0,
+            ks: [2.0; 3],
+            max_thrust: 250.0,
+            max_deflection_deg: 15.0,
+            variant: LawVariant::default(),
+            command_hold: default_command_hold(),
+        }
+    }
+}
+
 /// `[sensing]`: what each UAV's guidance sees of the traffic.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
