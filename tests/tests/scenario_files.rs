@@ -146,3 +146,170 @@ fn the_default_scenario_is_the_head_on_example_without_its_obstacle() {
     };
     assert_eq!(d, file);
 }
+
+/// Writes `text` to `path` when it differs, then fails: a generated file
+/// that was not up to date (run the tests again, and commit it).
+fn ensure_file(path: &Path, text: &str) {
+    let old = std::fs::read_to_string(path).unwrap_or_default();
+    if old != text {
+        std::fs::write(path, text).unwrap();
+        panic!(
+            "{} was not up to date with the schema; it has been written again: commit it",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn the_json_schema_and_the_key_reference_are_up_to_date() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let schema = quatvo_sim::scenario::json_schema();
+    let json = serde_json::to_string_pretty(&schema).unwrap() + "\n";
+    ensure_file(&root.join("scenarios/scenario.schema.json"), &json);
+    ensure_file(&root.join("docs/scenarios.md"), &key_reference(&schema));
+}
+
+/// The schema's `$defs` entry that `v` refers to, if it is a reference
+/// (or an optional one: `anyOf` of a reference and null).
+fn referred<'a>(
+    schema: &'a serde_json::Value,
+    v: &serde_json::Value,
+) -> Option<&'a serde_json::Value> {
+    let r = v.get("$ref").or_else(|| {
+        v.get("anyOf")?
+            .as_array()?
+            .iter()
+            .find_map(|x| x.get("$ref"))
+    })?;
+    let name = r.as_str()?.strip_prefix("#/$defs/")?;
+    schema.get("$defs")?.get(name)
+}
+
+/// A type as a person reads it: `number`, `[number; 3]`, `"a" | "b"`.
+fn type_name(schema: &serde_json::Value, v: &serde_json::Value) -> String {
+    if let Some(d) = referred(schema, v) {
+        if let Some(values) = d.get("enum").and_then(|e| e.as_array()) {
+            return values
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(" \\| ");
+        }
+        if let Some(one) = d.get("oneOf").and_then(|e| e.as_array()) {
+            let consts: Vec<String> = one
+                .iter()
+                .filter_map(|x| x.get("const").or_else(|| x.get("enum")?.get(0)))
+                .map(|x| x.to_string())
+                .collect();
+            return consts.join(" \\| ");
+        }
+        return "table".into();
+    }
+    let ty = match v.get("type") {
+        Some(serde_json::Value::String(s)) => s.clone(),
+        Some(serde_json::Value::Array(a)) => a
+            .iter()
+            .filter_map(|x| x.as_str())
+            .filter(|x| *x != "null")
+            .collect::<Vec<_>>()
+            .join(" or "),
+        _ => "value".into(),
+    };
+    if ty == "array" {
+        let item = v
+            .get("items")
+            .map_or("value".into(), |i| type_name(schema, i));
+        return match v.get("minItems").zip(v.get("maxItems")) {
+            Some((a, b)) if a == b => format!("[{item}; {a}]"),
+            _ => format!("[{item}, …]"),
+        };
+    }
+    ty
+}
+
+/// The first paragraph of a description, on one line.
+fn first_paragraph(v: &serde_json::Value) -> String {
+    let d = v.get("description").and_then(|d| d.as_str()).unwrap_or("");
+    d.split("\n\n")
+        .next()
+        .unwrap_or("")
+        .replace('\n', " ")
+        .replace('|', "\\|")
+}
+
+/// docs/scenarios.md: every key of a scenario file, by table, with its
+/// type, default and meaning, from the schema.
+fn key_reference(schema: &serde_json::Value) -> String {
+    let mut out = String::from(
+        "# Scenario files: the key reference\n\n\
+         <!-- Generated from the typed schema (quatvo_sim::scenario::json_schema) by\n\
+         tests/tests/scenario_files.rs; edit the doc comments in\n\
+         crates/quatvo-sim/src/scenario.rs, not this file. -->\n\n\
+         Every key of a scenario file (`scenarios/paper/*.toml`,\n\
+         `scenarios/examples/*.toml`, a campaign's base), by table: its type,\n\
+         its default (`required`: the file must give it; —: absent means\n\
+         none) and what it means, with its unit. Unknown keys are an error, and every error names the file, the\n\
+         key and the problem. The same schema, as JSON Schema, is\n\
+         [`scenarios/scenario.schema.json`](../scenarios/scenario.schema.json):\n\
+         `.taplo.toml` points taplo and Even Better TOML at it, so an editor\n\
+         checks a scenario as it is typed. Paths a scenario names (aircraft\n\
+         files, tracks) are taken from its folder and must stay within it\n\
+         (`quatvo run --allow-outside` lifts that).\n",
+    );
+    let props = schema["properties"].as_object().unwrap();
+    let required = |s: &serde_json::Value, k: &str| {
+        s.get("required")
+            .and_then(|r| r.as_array())
+            .is_some_and(|r| r.iter().any(|x| x == k))
+    };
+    let mut top = String::from(
+        "\n## The top level\n\n| key | type | default | meaning |\n|---|---|---|---|\n",
+    );
+    let mut tables = String::new();
+    for (key, v) in props {
+        let section =
+            referred(schema, v).or_else(|| v.get("items").and_then(|i| referred(schema, i)));
+        let is_table = section.is_some_and(|s| s.get("properties").is_some());
+        if !is_table {
+            let default = if required(schema, key) {
+                "required".into()
+            } else {
+                v.get("default").map_or("—".into(), |d| format!("`{d}`"))
+            };
+            top.push_str(&format!(
+                "| `{key}` | {} | {default} | {} |\n",
+                type_name(schema, v),
+                first_paragraph(v)
+            ));
+            continue;
+        }
+        let s = section.unwrap();
+        let many = v.get("type").is_some_and(|t| t == "array");
+        let head = if many {
+            format!("[[{key}]]")
+        } else {
+            format!("[{key}]")
+        };
+        let need = if required(schema, key) {
+            "required"
+        } else {
+            "optional"
+        };
+        tables.push_str(&format!("\n## `{head}` ({need})\n\n{}\n\n| key | type | default | meaning |\n|---|---|---|---|\n", first_paragraph(v).trim()));
+        for (k, f) in s["properties"].as_object().unwrap() {
+            let default = if required(s, k) {
+                "required".into()
+            } else {
+                f.get("default").map_or("—".into(), |d| format!("`{d}`"))
+            };
+            tables.push_str(&format!(
+                "| `{k}` | {} | {default} | {} |\n",
+                type_name(schema, f),
+                first_paragraph(f)
+            ));
+        }
+    }
+    out.push_str(&top);
+    out.push_str(&tables);
+    out
+}

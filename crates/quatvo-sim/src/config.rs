@@ -23,7 +23,9 @@ pub const MAX_PLANT_STEPS: u64 = 1_000_000_000;
 pub const MAX_WIND_M_S: f64 = 100.0;
 
 /// How the guidance command reaches the attitude loop.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum CommandHold {
     /// Re-evaluate the task quaternions every control period (quatvo).

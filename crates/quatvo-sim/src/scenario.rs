@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// `[time]`, seconds.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
     /// Longest simulated time, s.
@@ -48,7 +48,7 @@ fn default_record_interval() -> f64 {
 }
 
 /// `[aircraft]`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AircraftSection {
     /// A built-in aircraft name (`paper-uav`, `aerosonde`) or a path to an
@@ -69,7 +69,7 @@ pub struct AircraftSection {
 }
 
 /// `[goal]`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GoalSection {
     /// Destination p_d^n, NED, m.
@@ -82,7 +82,7 @@ pub struct GoalSection {
 }
 
 /// `[avoidance]`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AvoidanceSection {
     /// Avoid obstacles at all.
@@ -140,7 +140,7 @@ fn default_true() -> bool {
 
 /// `[guidance]`: how the guidance builds its frames (optional; every key
 /// has a default).
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GuidanceSection {
     /// `"level"` (default: heading then elevation, wings level) or
@@ -187,7 +187,7 @@ fn default_heading_time() -> f64 {
 /// `[terrain]`: a flat ground. With it, an altitude floor keeps the UAV
 /// above `floor_height`, and summary.json reports `ground_collision` and
 /// `min_height_m`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TerrainSection {
     /// The ground's altitude above the NED origin, m (the ground is the
@@ -211,7 +211,9 @@ fn default_floor_climb() -> f64 {
 }
 
 /// `guidance.destination_frame`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrameKey {
     /// Heading then elevation (the default).
@@ -222,7 +224,9 @@ pub enum FrameKey {
 }
 
 /// `avoidance.responsibility`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ResponsibilityKey {
     /// Each UAV avoids every other fully (the default).
@@ -234,7 +238,7 @@ pub enum ResponsibilityKey {
 
 /// One `[[uavs]]` entry: a UAV beside the one of `[aircraft]`/`[goal]`,
 /// with the file's avoidance and control settings.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UavSection {
     /// Its name (a plain file-name component, unique; the first UAV is
@@ -247,7 +251,9 @@ pub struct UavSection {
 }
 
 /// `avoidance.decision`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum DecisionKey {
     /// Every obstacle within d_safe in one decision (the default).
@@ -258,7 +264,7 @@ pub enum DecisionKey {
 }
 
 /// `avoidance.plane_mode`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlaneMode {
     /// Simulation 1: the smallest |α| over `planes_deg`, every τ.
@@ -268,7 +274,9 @@ pub enum PlaneMode {
 }
 
 /// `avoidance.mode_logic`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ModeLogicKey {
     /// quatvo's latch (the default).
@@ -279,7 +287,9 @@ pub enum ModeLogicKey {
 }
 
 /// `control.variant`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum LawVariant {
     /// quatvo's well-posed laws (the default).
@@ -290,7 +300,7 @@ pub enum LawVariant {
 }
 
 /// `[control]`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSection {
     /// k₁ of the speed law.
@@ -326,7 +336,7 @@ fn default_command_hold() -> CommandHold {
 /// One `[[obstacles]]` entry: constant velocity (`position` and
 /// `velocity`, Assumption 2), or a path: `waypoints` (with an optional
 /// `turn_rate_deg_s`) or a recorded `track` file.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSection {
     /// Initial position p_OBS^n, NED, m.
@@ -463,6 +473,24 @@ pub fn read_track(path: &Path) -> Result<Vec<[f64; 4]>, String> {
     Ok(out)
 }
 
+/// The scenario file's schema as JSON Schema (draft 2020-12), generated
+/// from [`ScenarioFile`] and its sections: the keys, their types, their
+/// defaults and their documentation. `scenarios/scenario.schema.json` is
+/// this, for editors (taplo, Even Better TOML) to check files as they are
+/// typed; a test keeps it up to date.
+#[must_use]
+pub fn json_schema() -> serde_json::Value {
+    let mut schema = serde_json::to_value(schemars::schema_for!(ScenarioFile))
+        .unwrap_or(serde_json::Value::Null);
+    if let Some(map) = schema.as_object_mut() {
+        map.insert(
+            "title".into(),
+            "quatvo scenario file (scenarios/*.toml)".into(),
+        );
+    }
+    schema
+}
+
 /// Where a scenario's relative paths (aircraft files, tracks) are taken
 /// from, and whether the files they name must stay within that folder.
 #[derive(Clone, Copy, Debug, Default)]
@@ -491,7 +519,7 @@ impl<'a> InputDir<'a> {
 }
 
 /// A whole scenario file.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// Short name (used for output folders).
@@ -628,7 +656,7 @@ impl Default for ControlSection {
 }
 
 /// `[sensing]`: what each UAV's guidance sees of the traffic.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SensingSection {
     /// 1σ per axis of the position noise, m (default 0).
@@ -665,7 +693,9 @@ fn default_accel_sigma() -> f64 {
 }
 
 /// `sensing.filter`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum FilterKey {
     /// A constant-velocity Kalman filter (the default).
@@ -696,7 +726,7 @@ impl SensingSection {
 
 /// `[wind]`: a steady wind and Dryden turbulence (MIL-F-8785C, low
 /// altitude).
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindSection {
     /// Steady wind (the air mass's velocity), NED, m/s (default none).

@@ -24,7 +24,17 @@ const KNOT_M_S: f64 = 1852.0 / 3600.0;
 
 /// Turbulence intensity, by the wind speed at 20 ft (MIL-F-8785C: light
 /// 15 kt, moderate 30 kt, severe 45 kt).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Turbulence {
     /// No gusts.
