@@ -154,10 +154,7 @@ pub fn place_and_fly_none(
     let cfg = base.config(&base.scenario(Arm::None, draw, Some(intruder.clone())))?;
     let g = cfg.ownship().guidance();
     let mut metrics = Metrics::new(&cfg);
-    let mut watch = Watch::new(
-        g.safe_distance_m.max(g.protected_radius_m),
-        g.lookahead_time_s,
-    );
+    let mut watch = Watch::new(g);
     let obstacles = cfg.obstacles();
     let mut k = 0;
     loop {
@@ -313,7 +310,6 @@ pub fn fly(
 ) -> Result<Outcome, SimError> {
     let cfg = base.config(&base.scenario(arm, draw, Some(intruder.clone())))?;
     let g = cfg.ownship().guidance();
-    let clear_m = g.safe_distance_m.max(g.protected_radius_m);
     let mut sim = Simulation::new(&cfg)?;
     if arm == Arm::Orca {
         let orca = crate::orca::Orca {
@@ -323,7 +319,7 @@ pub fn fly(
         sim = sim.with_velocity_source(0, Box::new(orca));
     }
     let mut metrics = Metrics::new(&cfg);
-    let mut watch = Watch::new(clear_m, g.lookahead_time_s);
+    let mut watch = Watch::new(g);
     loop {
         let done = sim.step(&mut [&mut metrics, &mut watch])?;
         if done || (early_end && watch.all_clear) {
@@ -361,7 +357,8 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3) -> Outco
 /// Watches the first UAV against every obstacle: the horizontal CPA, the
 /// path length, and whether every obstacle is past and clear.
 struct Watch {
-    clear_m: f64,
+    safe_distance_m: f64,
+    protected_radius_m: f64,
     lookahead_s: f64,
     prev: Vec<f64>,
     last_p: Option<DVec3>,
@@ -373,10 +370,13 @@ struct Watch {
 }
 
 impl Watch {
-    fn new(clear_m: f64, lookahead_s: f64) -> Self {
+    /// The watch of the ownship flying with `g`: its threat gate is the
+    /// guidance's own ([`quatvo_guidance::threat_range_m`]).
+    fn new(g: &quatvo_guidance::GuidanceConfig) -> Self {
         Self {
-            clear_m,
-            lookahead_s,
+            safe_distance_m: g.safe_distance_m,
+            protected_radius_m: g.protected_radius_m,
+            lookahead_s: g.lookahead_time_s,
             prev: Vec::new(),
             last_p: None,
             path_m: 0.0,
@@ -411,14 +411,58 @@ impl Observer for Watch {
                 self.v_at_min_h = -r.z;
             }
             let d = r.length();
-            // Beyond d_safe and the look-ahead gate, and opening.
-            let gate = self
-                .clear_m
-                .max(self.lookahead_s * (v.state.v_n() - s.v_n).length());
+            // Beyond the guidance's threat gate, and opening.
+            let gate = quatvo_guidance::threat_range_m(
+                self.safe_distance_m,
+                o.protected_radius_m.unwrap_or(self.protected_radius_m),
+                self.lookahead_s,
+                (v.state.v_n() - s.v_n).length(),
+            );
             clear &= d > self.prev[i] && d > gate;
             self.prev[i] = d;
         }
         self.all_clear = clear;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether the watch calls the ownship clear after two plant steps of
+    /// the campaign's base (d_safe 500 m, r_ps 100 m, T 25 s, flying north
+    /// at 40 m/s) with an intruder `behind_m` behind it, flying south at
+    /// 20 m/s: opening at 60 m/s.
+    fn clear_after_two_steps(behind_m: f64) -> bool {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/campaigns/base-head-on.toml");
+        let base = Base::from_path(&path).unwrap();
+        let mut raw = base.raw.clone();
+        raw.obstacles = vec![ObstacleSection::constant(
+            [-behind_m, 0.0, -100.0],
+            [-20.0, 0.0, 0.0],
+        )];
+        let cfg = base.config(&raw).unwrap();
+        let g = cfg.ownship().guidance();
+        assert_eq!(
+            (g.safe_distance_m, g.protected_radius_m, g.lookahead_time_s),
+            (500.0, 100.0, 25.0)
+        );
+        let mut sim = Simulation::new(&cfg).unwrap();
+        let mut watch = Watch::new(g);
+        for _ in 0..2 {
+            sim.step(&mut [&mut watch]).unwrap();
+        }
+        watch.all_clear
+    }
+
+    #[test]
+    fn the_early_end_waits_for_the_guidances_own_gate() {
+        // By hand: the guidance's gate is max(500, 100 + 25·60) = 1,600 m.
+        // The watch's old copy, max(500, 100, 25·60) = 1,500 m, called an
+        // intruder at 1,550 m clear while the guidance still counted it.
+        assert!(!clear_after_two_steps(1550.0));
+        assert!(clear_after_two_steps(1650.0));
     }
 }

@@ -262,6 +262,22 @@ fn response_fixed_point<T>(
     }
 }
 
+/// The threat gate, m: the range within which an obstacle is a threat.
+/// It is d_safe (the paper's range gate), or, with a look-ahead time T, the
+/// range from which the obstacle could reach the protected sphere (radius
+/// `protected_radius_m`) within T at the current relative speed, if that is
+/// larger: `max(d_safe, r + T·‖v_UAV − v_OBS‖)`. The guidance's decision
+/// and the campaign's early end both use this one function.
+#[must_use]
+pub fn threat_range_m(
+    safe_distance_m: f64,
+    protected_radius_m: f64,
+    lookahead_time_s: f64,
+    relative_speed_m_s: f64,
+) -> f64 {
+    safe_distance_m.max(protected_radius_m + lookahead_time_s * relative_speed_m_s)
+}
+
 /// The largest position coordinate the guidance accepts, m (10,000 km).
 pub const MAX_POSITION_M: f64 = 1e7;
 
@@ -507,13 +523,15 @@ impl Guidance {
         }
     }
 
-    /// The range within which `o` is a threat, m: d_safe, or with a
-    /// look-ahead T the range from which it could reach the protected
-    /// sphere within T at the current relative speed, if that is larger.
+    /// The range within which `o` is a threat, m ([`threat_range_m`]).
     fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
         let c = &self.config;
-        let reach = self.radius_m(o) + c.lookahead_time_s * (v - o.v_n).length();
-        c.safe_distance_m.max(reach)
+        threat_range_m(
+            c.safe_distance_m,
+            self.radius_m(o),
+            c.lookahead_time_s,
+            (v - o.v_n).length(),
+        )
     }
 
     /// `o`'s protected radius, m: its own, else r_ps.

@@ -33,7 +33,7 @@ pub use error::GuidanceError;
 pub use guidance::{
     Decision, Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M,
     ObstacleState, PlaneChoice, PlanePolicy, RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD, Response,
-    Responsibility, VelocitySource,
+    Responsibility, VelocitySource, threat_range_m,
 };
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
 pub use task::{
