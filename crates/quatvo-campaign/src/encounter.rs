@@ -156,13 +156,16 @@ pub fn place_and_fly_none(
     let mut metrics = Metrics::new(&cfg);
     let mut watch = Watch::new(g);
     let obstacles = cfg.obstacles();
+    let mut states = Vec::with_capacity(obstacles.len());
     let mut k = 0;
     loop {
         if k == own.views.len() {
             sim.step(&mut [&mut own])?;
         }
         let seen = own.views[k];
-        replay(&seen, obstacles, &mut [&mut metrics, &mut watch])?;
+        states.clear();
+        states.extend(obstacles.iter().map(|o| o.at(seen.t_s)));
+        replay(&seen, obstacles, &states, &mut [&mut metrics, &mut watch])?;
         k += 1;
         if seen.last || watch.all_clear {
             // The plant moved on after every step but the last.
@@ -178,10 +181,12 @@ pub fn place_and_fly_none(
     }
 }
 
-/// Shows one recorded step to `observers`, with `obstacles`.
+/// Shows one recorded step to `observers`, with `obstacles` and their
+/// states at the step (`states`).
 fn replay(
     s: &Seen,
     obstacles: &[quatvo_sim::ObstacleTrack],
+    states: &[quatvo_guidance::ObstacleState],
     observers: &mut [&mut dyn Observer],
 ) -> Result<(), SimError> {
     let (p, v) = ([Some(s.state.p_n)], [Some(s.state.v_n())]);
@@ -196,6 +201,7 @@ fn replay(
         attitude: None,
         command: None,
         obstacles,
+        obstacle_states: states,
         uav_positions_n: &p,
         uav_velocities_n: &v,
         arrived: s.arrived,
@@ -400,8 +406,7 @@ impl Observer for Watch {
         self.last_p = Some(p);
         self.prev.resize(v.obstacles.len(), f64::INFINITY);
         let mut clear = true;
-        for (i, o) in v.obstacles.iter().enumerate() {
-            let s = o.at(v.t_s);
+        for (i, s) in v.obstacle_states.iter().enumerate() {
             let r = s.p_n - p;
             let h = r.x.hypot(r.y);
             self.min_v = self.min_v.min(r.z.abs());
@@ -414,7 +419,7 @@ impl Observer for Watch {
             // Beyond the guidance's threat gate, and opening.
             let gate = quatvo_guidance::threat_range_m(
                 self.safe_distance_m,
-                o.protected_radius_m.unwrap_or(self.protected_radius_m),
+                s.protected_radius_m.unwrap_or(self.protected_radius_m),
                 self.lookahead_s,
                 (v.state.v_n() - s.v_n).length(),
             );

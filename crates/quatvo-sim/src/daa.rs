@@ -472,8 +472,7 @@ impl crate::Observer for DaaTraffic {
         self.writer.row(&self.names[v.uav], v.t_s, s.p_n, s.v_n());
         if self.last_t != Some(v.t_s) {
             self.last_t = Some(v.t_s);
-            for (i, o) in v.obstacles.iter().enumerate() {
-                let st = o.at(v.t_s);
+            for (i, st) in v.obstacle_states.iter().enumerate() {
                 self.writer
                     .row(&format!("obstacle{i}"), v.t_s, st.p_n, st.v_n);
             }

@@ -305,10 +305,10 @@ impl UavMetrics {
             return;
         };
         let r_ps = self.r_ps;
-        let obstacles = v.obstacles.iter().map(|o| {
-            let s = o.at(v.t_s);
-            Some((s.p_n, s.v_n, o.protected_radius_m.unwrap_or(r_ps)))
-        });
+        let obstacles = v
+            .obstacle_states
+            .iter()
+            .map(|s| Some((s.p_n, s.v_n, s.protected_radius_m.unwrap_or(r_ps))));
         let uavs = v.uav_positions_n.iter().zip(v.uav_velocities_n).enumerate();
         let uavs = uavs.map(|(j, (p, w))| {
             p.zip(*w)
@@ -407,8 +407,8 @@ impl crate::Observer for UavMetrics {
         {
             self.reconv = Some(t - last[1]);
         }
-        for (i, o) in v.obstacles.iter().enumerate() {
-            let d = (v.state.p_n - o.at(t).p_n).length();
+        for (i, o) in v.obstacle_states.iter().enumerate() {
+            let d = (v.state.p_n - o.p_n).length();
             if d < self.min_sep[i] {
                 self.min_sep[i] = d;
                 self.min_sep_t[i] = t;

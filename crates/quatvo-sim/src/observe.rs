@@ -54,9 +54,9 @@ pub fn sample(v: &StepView<'_>) -> Record {
         v_avo_n: cmd.and_then(|c| c.v_avo_n),
         plane_delta_rad: cmd.and_then(|c| c.plane.map(|p| p.delta_rad)),
         obstacle_distances_m: v
-            .obstacles
+            .obstacle_states
             .iter()
-            .map(|o| (s.p_n - o.at(v.t_s).p_n).length())
+            .map(|o| (s.p_n - o.p_n).length())
             .collect(),
         uav_distances_m: v
             .uav_positions_n

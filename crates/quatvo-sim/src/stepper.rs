@@ -39,6 +39,10 @@ pub struct StepView<'a> {
     pub command: Option<&'a GuidanceCommand>,
     /// The obstacles' true motion.
     pub obstacles: &'a [ObstacleTrack],
+    /// Every obstacle's true state at `t_s` (`obstacles[i].at(t_s)`), in
+    /// file order: the step's traffic snapshot, taken once by the stepper
+    /// for the sensors, the guidance and every observer.
+    pub obstacle_states: &'a [ObstacleState],
     /// Every UAV's position at `t_s`, in file order (this one included), m;
     /// `None` for a UAV that has arrived and left.
     pub uav_positions_n: &'a [Option<DVec3>],
@@ -220,6 +224,8 @@ pub enum Stop {
 pub struct Simulation {
     config: SimConfig,
     uavs: Vec<UavLoop>,
+    /// The obstacles' true states at the current step (the snapshot).
+    obstacle_states: Vec<ObstacleState>,
     obstacle_buf: Vec<ObstacleState>,
     /// Traffic index (see above) of each entry of `obstacle_buf`.
     index_buf: Vec<usize>,
@@ -244,6 +250,7 @@ impl Simulation {
             .collect::<Result<Vec<_>, _>>()?;
         let n = config.obstacles().len() + uavs.len();
         Ok(Self {
+            obstacle_states: Vec::with_capacity(config.obstacles().len()),
             obstacle_buf: Vec::with_capacity(n),
             index_buf: Vec::with_capacity(n),
             truth_buf: Vec::with_capacity(uavs.len()),
@@ -325,6 +332,9 @@ impl Simulation {
                 *next += period;
             }
         }
+        self.obstacle_states.clear();
+        let snapshot = self.config.obstacles().iter().map(|o| o.at(t));
+        self.obstacle_states.extend(snapshot);
         // The gusts move at the control rate (their bandwidth is a few Hz
         // at most; the filters are discretised exactly for any step), held
         // over the plant steps between.
@@ -411,6 +421,7 @@ impl Simulation {
             attitude: u.attitude_out.as_ref(),
             command: u.command.as_ref(),
             obstacles: self.config.obstacles(),
+            obstacle_states: &self.obstacle_states,
             uav_positions_n: &self.positions,
             uav_velocities_n: &self.velocities,
             arrived: u.arrived,
@@ -438,8 +449,8 @@ impl Simulation {
             let (false, Some(sensor)) = (u.gone, u.sensor.as_mut()) else {
                 continue;
             };
-            for (j, o) in self.config.obstacles().iter().enumerate() {
-                sensor.measure(t, own, j, &o.at(t));
+            for (j, o) in self.obstacle_states.iter().enumerate() {
+                sensor.measure(t, own, j, o);
             }
             for (j, other) in truth.iter().enumerate() {
                 if let (true, Some(o)) = (j != i, other) {
@@ -459,8 +470,8 @@ impl Simulation {
             }
             self.obstacle_buf.clear();
             self.index_buf.clear();
-            for (j, o) in self.config.obstacles().iter().enumerate() {
-                self.obstacle_buf.push(o.at(t));
+            for (j, o) in self.obstacle_states.iter().enumerate() {
+                self.obstacle_buf.push(*o);
                 self.index_buf.push(j);
             }
             for (j, other) in self.uavs.iter().enumerate() {
