@@ -28,7 +28,7 @@ pub fn to_py(py: Python<'_>, e: &SimError) -> PyErr {
         SimError::Invalid { file, key, .. } => (Some(file.clone()), Some(key.clone())),
         SimError::Aircraft { file, .. } => (Some(file.clone()), Some("aircraft.model".into())),
         SimError::Parse { file, .. } => (Some(file.clone()), None),
-        SimError::Io { path, .. } => (Some(path.clone()), None),
+        SimError::Io { path, .. } | SimError::Output { path, .. } => (Some(path.clone()), None),
         SimError::Input(i) => (i.path().map(str::to_owned), None),
         SimError::Simulation { .. } => (None, None),
     };

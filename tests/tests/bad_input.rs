@@ -246,3 +246,37 @@ own 37.1 190.0 100 0 40 0 0\n";
     let bom = format!("\u{feff}{DAA}");
     assert_eq!(read_daa(&bom).unwrap(), read_daa(DAA).unwrap());
 }
+
+/// The chain of `e`'s sources, outermost first.
+fn chain<'a>(
+    e: &'a (dyn std::error::Error + 'static),
+) -> Vec<&'a (dyn std::error::Error + 'static)> {
+    let mut out = vec![e];
+    while let Some(s) = out.last().unwrap().source() {
+        out.push(s);
+    }
+    out
+}
+
+#[test]
+fn errors_carry_their_sources_down_to_the_operating_system() {
+    // Before: the campaign error copied the sim error's text, and both
+    // held the operating system's message as a String. The oracle: the
+    // kernel's own answer for a path that does not exist (ENOENT) and for
+    // a file used as a folder (ENOTDIR).
+    let missing = Path::new("/nonexistent-quatvo-folder");
+    let e = quatvo_campaign::shard::Shard::read(missing).unwrap_err();
+    let c = chain(&e);
+    let io = c.last().unwrap().downcast_ref::<std::io::Error>().unwrap();
+    assert_eq!(io.kind(), std::io::ErrorKind::NotFound, "{e}");
+    assert!(c.len() >= 3, "campaign error → input error → io error: {e}");
+    if Path::new("/dev/null").exists() {
+        let e = quatvo_sim::output::write_atomic(Path::new("/dev/null/x.csv"), b"x").unwrap_err();
+        let last = chain(&e)
+            .last()
+            .unwrap()
+            .downcast_ref::<std::io::Error>()
+            .map(|i| i.kind());
+        assert!(last.is_some(), "{e}");
+    }
+}

@@ -25,10 +25,10 @@ pub struct Row {
     pub extra_path_m: f64,
 }
 
-fn sim_err(c: &Campaign, e: &quatvo_sim::SimError) -> CampaignError {
+fn sim_err(c: &Campaign, e: quatvo_sim::SimError) -> CampaignError {
     CampaignError::Base {
         file: c.origin.clone(),
-        message: e.to_string(),
+        source: Box::new(e),
     }
 }
 
@@ -40,7 +40,7 @@ pub fn fly_range(
     range: std::ops::Range<u64>,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Row>, CampaignError> {
-    let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, &e))?;
+    let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
     let per: Vec<Result<Vec<Row>, CampaignError>> = range
         .into_par_iter()
         .map(|i| {
@@ -60,7 +60,7 @@ fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, Campaig
     let d = draw(&c.file.geometry, c.file.seed, i);
     // The placement flight is the `none` arm's (it does not see the
     // intruder): one simulation for both.
-    let (intruder, none_outcome) = place_and_fly_none(base, &d).map_err(|e| sim_err(c, &e))?;
+    let (intruder, none_outcome) = place_and_fly_none(base, &d).map_err(|e| sim_err(c, e))?;
     let outcomes: Vec<Outcome> = c
         .arms
         .iter()
@@ -69,7 +69,7 @@ fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, Campaig
             _ => fly(base, arm, &d, &intruder, true),
         })
         .collect::<Result<_, _>>()
-        .map_err(|e| sim_err(c, &e))?;
+        .map_err(|e| sim_err(c, e))?;
     let none = c.arms.iter().position(|a| *a == Arm::None).unwrap_or(0);
     let v_d = base.raw.goal.speed;
     let eta = |o: &Outcome| o.end_time_s + o.remaining_m / v_d;

@@ -7,16 +7,38 @@ use std::path::{Path, PathBuf};
 /// The most encounters one campaign may fly.
 pub const MAX_ENCOUNTERS: u64 = 100_000_000;
 
-/// What is wrong with a campaign file.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// What is wrong with a campaign file, a shard or a merge; the errors of
+/// the layers below are its sources.
+#[derive(Debug, thiserror::Error)]
 pub enum CampaignError {
-    /// The file could not be read.
-    #[error("{path}: {message}")]
-    Io {
+    /// A file could not be read.
+    #[error(transparent)]
+    Input(#[from] quatvo_sim::input::InputError),
+    /// A folder is not a campaign or shard folder.
+    #[error("{dir}: not a campaign folder (no readable shard.json): {source}")]
+    NotAFolder {
+        /// The folder.
+        dir: String,
+        /// Why shard.json could not be read.
+        #[source]
+        source: quatvo_sim::input::InputError,
+    },
+    /// A campaign folder could not be written.
+    #[error("{path}: {source}")]
+    Write {
+        /// The folder.
+        path: String,
+        /// The writer's error.
+        #[source]
+        source: Box<quatvo_sim::SimError>,
+    },
+    /// runs.parquet could not be read back.
+    #[error("{path}: {problem}")]
+    Rows {
         /// The file.
         path: String,
-        /// What the system said.
-        message: String,
+        /// The reader's message.
+        problem: String,
     },
     /// Not valid TOML for the schema (the parser's message names the key).
     #[error("{file}: {message}")]
@@ -36,13 +58,15 @@ pub enum CampaignError {
         /// What is wrong.
         problem: String,
     },
-    /// The base scenario does not load.
-    #[error("{file}: `base`: {message}")]
+    /// The base scenario does not load, or an encounter of it cannot be
+    /// flown.
+    #[error("{file}: `base`: {source}")]
     Base {
         /// The campaign file.
         file: String,
-        /// The scenario loader's message.
-        message: String,
+        /// The scenario loader's or the simulator's error.
+        #[source]
+        source: Box<quatvo_sim::SimError>,
     },
 }
 
@@ -168,10 +192,7 @@ impl Campaign {
     /// Reads and validates a campaign file.
     pub fn from_path(path: &Path) -> Result<Self, CampaignError> {
         let origin = path.display().to_string();
-        let text = quatvo_sim::input::read_text(path).map_err(|e| CampaignError::Io {
-            path: origin.clone(),
-            message: e.to_string(),
-        })?;
+        let text = quatvo_sim::input::read_text(path)?;
         Self::from_toml_str(&text, &origin, path.parent())
     }
 

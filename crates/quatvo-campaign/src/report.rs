@@ -14,9 +14,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
-    SimError::Io {
+    SimError::Output {
         path: path.display().to_string(),
-        message: e.to_string(),
+        problem: e.to_string(),
     }
 }
 

@@ -75,16 +75,13 @@ pub fn load(
     path: &Path,
     encounters: Option<u64>,
 ) -> Result<(Campaign, String, std::path::PathBuf), CampaignError> {
-    let text = quatvo_sim::input::read_text(path).map_err(|e| CampaignError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let text = quatvo_sim::input::read_text(path)?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
     let mut c = Campaign::from_toml_str(&text, &path.display().to_string(), Some(&dir))?;
     // The base is checked here, before any output or checkpoint exists.
     Base::from_path(&c.base_path).map_err(|e| CampaignError::Base {
         file: path.display().to_string(),
-        message: e.to_string(),
+        source: Box::new(e),
     })?;
     if let Some(n) = encounters {
         if !(1..=MAX_ENCOUNTERS).contains(&n) {
@@ -161,9 +158,9 @@ impl Shard {
 
     /// Writes the folder `out` as one set, then `shard.json` inside it.
     pub fn write(&self, out: &Path) -> Result<(), CampaignError> {
-        let io = |e: quatvo_sim::SimError| CampaignError::Io {
+        let io = |e: quatvo_sim::SimError| CampaignError::Write {
             path: out.display().to_string(),
-            message: e.to_string(),
+            source: Box::new(e),
         };
         let c = Self::campaign(&self.info)?;
         let r_ps = Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius);
@@ -175,18 +172,19 @@ impl Shard {
     /// Reads a shard's folder back.
     pub fn read(dir: &Path) -> Result<Self, CampaignError> {
         let path = dir.join("shard.json");
-        let text = quatvo_sim::input::read_text(&path).map_err(|e| CampaignError::Io {
-            path: path.display().to_string(),
-            message: format!("{e} (not a campaign folder?)"),
-        })?;
+        let text =
+            quatvo_sim::input::read_text(&path).map_err(|source| CampaignError::NotAFolder {
+                dir: dir.display().to_string(),
+                source,
+            })?;
         let info: ShardInfo = serde_json::from_str(&text).map_err(|e| CampaignError::Parse {
             file: path.display().to_string(),
             message: e.to_string(),
         })?;
-        let rows = crate::rows::from_parquet(&dir.join("runs.parquet")).map_err(|message| {
-            CampaignError::Io {
+        let rows = crate::rows::from_parquet(&dir.join("runs.parquet")).map_err(|problem| {
+            CampaignError::Rows {
                 path: dir.join("runs.parquet").display().to_string(),
-                message,
+                problem,
             }
         })?;
         Self::from_parts(info, rows)

@@ -479,9 +479,9 @@ fn run(
         .and_then(|()| output::check_not_input(&dir, &inputs))
         .and_then(|()| match &daa {
             Some(d) => output::check_not_input(d, &inputs).and_then(|()| {
-                refuse_link(d).map_err(|message| SimError::Io {
+                refuse_link(d).map_err(|problem| SimError::Output {
                     path: d.display().to_string(),
-                    message,
+                    problem,
                 })
             }),
             None => Ok(()),

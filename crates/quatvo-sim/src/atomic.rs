@@ -7,9 +7,9 @@ use std::io::Write;
 use std::path::Path;
 
 pub(crate) fn io_at(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
-    move |e| SimError::Io {
+    move |source| SimError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source,
     }
 }
 

@@ -10,13 +10,24 @@ use quatvo_math::require::Violation;
 /// What can go wrong loading a scenario or running it.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    /// A file could not be read or written.
-    #[error("{path}: {message}")]
+    /// A file could not be written (or a folder made, or renamed).
+    #[error("{path}: {source}")]
     Io {
         /// The file.
         path: String,
         /// What the operating system said.
-        message: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An output was refused before anything was written (it is, or
+    /// holds, an input; it is `.`; it is a link), or could not be made
+    /// (a plot, a serialisation).
+    #[error("{path}: {problem}")]
+    Output {
+        /// The output path.
+        path: String,
+        /// Why.
+        problem: String,
     },
     /// A user file could not be read: missing, not a regular file, too
     /// large, not text, or outside its folder.

@@ -162,9 +162,9 @@ impl<W: Write> CsvTrajectory<W> {
 }
 
 fn io(path: &'static str) -> impl Fn(std::io::Error) -> SimError {
-    move |e| SimError::Io {
+    move |source| SimError::Io {
         path: path.into(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -256,7 +256,7 @@ impl GuidanceRow {
 pub struct CsvGuidance<W: Write> {
     uav: usize,
     out: csv::Writer<W>,
-    error: Option<String>,
+    error: Option<csv::Error>,
 }
 
 impl<W: Write> CsvGuidance<W> {
@@ -276,11 +276,8 @@ impl<W: Write> CsvGuidance<W> {
 
     /// Flushes and returns the writer (or the first write error).
     pub fn finish(self) -> Result<W, SimError> {
-        if let Some(message) = self.error {
-            return Err(SimError::Io {
-                path: "guidance.csv".into(),
-                message,
-            });
+        if let Some(e) = self.error {
+            return Err(io("guidance.csv")(e.into()));
         }
         self.out
             .into_inner()
@@ -294,16 +291,14 @@ impl<W: Write> Observer for CsvGuidance<W> {
             && self.error.is_none()
             && let Err(e) = self.out.serialize(GuidanceRow::new(g))
         {
-            self.error = Some(e.to_string());
+            self.error = Some(e);
         }
     }
 
     fn on_step(&mut self, _: &StepView<'_>) -> Result<(), SimError> {
-        match &self.error {
-            Some(m) => Err(SimError::Io {
-                path: "guidance.csv".into(),
-                message: m.clone(),
-            }),
+        // The first error stops the run.
+        match self.error.take() {
+            Some(e) => Err(io("guidance.csv")(e.into())),
             None => Ok(()),
         }
     }

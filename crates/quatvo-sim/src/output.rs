@@ -108,13 +108,13 @@ pub fn remove_stale(parent: &Path) {
 /// must be a folder if it exists. Checked before a run, so the run is not
 /// wasted.
 pub fn check_target(target: &Path) -> Result<(), SimError> {
-    let bad = |message: &str| SimError::Io {
+    let bad = |problem: &str| SimError::Output {
         path: if target.as_os_str().is_empty() {
             "\"\"".into()
         } else {
             target.display().to_string()
         },
-        message: message.to_owned(),
+        problem: problem.to_owned(),
     };
     if target.as_os_str().is_empty() {
         return Err(bad("the output folder name is empty"));
@@ -154,9 +154,9 @@ pub fn check_not_input(target: &Path, inputs: &[&Path]) -> Result<(), SimError> 
         };
         if i.starts_with(&t) {
             let what = if i == t { "is" } else { "holds" };
-            return Err(SimError::Io {
+            return Err(SimError::Output {
                 path: target.display().to_string(),
-                message: format!(
+                problem: format!(
                     "{what} an input ({}); writing the output here would replace it",
                     input.display()
                 ),
@@ -255,9 +255,9 @@ fn finish_file(w: CsvFile, dir: &Path) -> Result<(), SimError> {
 
 /// Writes `summary.json`.
 pub fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
-    let json = serde_json::to_string_pretty(summary).map_err(|e| SimError::Io {
+    let json = serde_json::to_string_pretty(summary).map_err(|e| SimError::Output {
         path: path.display().to_string(),
-        message: e.to_string(),
+        problem: format!("summary.json: {e}"),
     })?;
     write_atomic(path, json.as_bytes())
 }

@@ -67,9 +67,9 @@ type Axis = fn(DVec3) -> f64;
 type Series<'a> = (&'a str, fn(&Record) -> f64);
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> SimError {
-    SimError::Io {
+    SimError::Output {
         path: path.display().to_string(),
-        message: format!("plot: {e}"),
+        problem: format!("plot: {e}"),
     }
 }
 
