@@ -148,20 +148,22 @@ fn paths_stay_in_the_scenario_folder_and_no_file_is_quoted() {
         "{e}"
     );
     // Allowed explicitly, the same file loads.
+    assert!(with_model_outside("../aircraft/aerosonde.toml").is_ok());
+}
+
+/// The head-on example with `aircraft.model = model`, loaded from the
+/// examples folder with `--allow-outside`.
+fn with_model_outside(model: &str) -> Result<SimConfig, quatvo_sim::SimError> {
     let text = std::fs::read_to_string(examples().join("head-on.toml"))
         .unwrap()
-        .replacen(
-            "model = \"paper-uav\"",
-            "model = \"../aircraft/aerosonde.toml\"",
-            1,
-        );
+        .replacen("model = \"paper-uav\"", &format!("model = \"{model}\""), 1);
     let raw = quatvo_sim::ScenarioFile::from_toml_str(&text, "x.toml").unwrap();
     let dir = examples();
     let at = quatvo_sim::scenario::InputDir {
         dir: Some(&dir),
         allow_outside: true,
     };
-    assert!(SimConfig::from_file_in(&raw, "x.toml", at).is_ok());
+    SimConfig::from_file_in(&raw, "x.toml", at)
 }
 
 #[test]
@@ -181,17 +183,7 @@ fn endless_and_special_files_are_refused_before_they_are_read() {
     if !Path::new("/dev/zero").exists() {
         return;
     }
-    let text = std::fs::read_to_string(examples().join("head-on.toml"))
-        .unwrap()
-        .replacen("model = \"paper-uav\"", "model = \"/dev/zero\"", 1);
-    let raw = quatvo_sim::ScenarioFile::from_toml_str(&text, "x.toml").unwrap();
-    let at = quatvo_sim::scenario::InputDir {
-        dir: Some(&examples()),
-        allow_outside: true,
-    };
-    let e = SimConfig::from_file_in(&raw, "x.toml", at)
-        .unwrap_err()
-        .to_string();
+    let e = with_model_outside("/dev/zero").unwrap_err().to_string();
     assert!(e.contains("not a regular file"), "{e}");
     let e = SimConfig::from_path(Path::new("/dev/zero"))
         .unwrap_err()
