@@ -3,7 +3,7 @@
 //! arms, risk ratios).
 //!
 //! Owns the campaign file schema ([`Campaign`]), encounter draws keyed by
-//! (seed, index) ([`draw`]), the placement of the intruder against the
+//! (seed, index) ([`draw()`]), the placement of the intruder against the
 //! ownship's unequipped path and the flight of one arm to the early end
 //! ([`encounter`]), the campaign's parallel run and summary
 //! ([`campaign`]), shards and their merge ([`shard`]), and the statistics ([`stats`]: Wilson intervals, the

@@ -101,7 +101,7 @@ fn least_bad(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> (f
 /// the union of the VOs, Algorithm 1's plane rule).
 ///
 /// Errors: non-finite or out-of-domain input, α_max outside (0, π), zero
-/// speed, more than [`MAX_INTRUDERS`] intruders, and
+/// speed, more than [`MAX_INTRUDERS`](crate::MAX_INTRUDERS) intruders, and
 /// [`GeometryError::InConflict`] when the UAV is already inside an
 /// intruder's protected sphere.
 pub fn avoid(

@@ -161,7 +161,7 @@ impl Sensor {
 
     /// Intruder `i`'s track at `t_s` from the measurements delivered by
     /// then, extrapolated at constant velocity; `None` if it has none, or
-    /// none for [`COAST_PERIODS`] periods.
+    /// none for `COAST_PERIODS` periods.
     pub fn track(&mut self, t_s: f64, i: usize) -> Option<(DVec3, DVec3)> {
         let spec = self.spec;
         let tr = &mut self.tracks[i];
