@@ -78,7 +78,10 @@ const OLD_PREFIX: &str = ".quatvo-old-";
 /// Removes the temporary folders in `parent` left by quatvo processes that
 /// no longer run (killed before they could clean up). A folder is stale
 /// when its name carries a process id that `/proc` does not list; where
-/// there is no `/proc`, nothing is removed.
+/// there is no `/proc`, nothing is removed. Only unfinished new sets
+/// (`.quatvo-out-<pid>-*`) go: a `.quatvo-old-<pid>-*` folder of a dead
+/// process can hold the only copy of a previous set (a kill between
+/// [`OutputSet::commit`]'s two renames), so it is left for the user.
 pub fn remove_stale(parent: &Path) {
     let proc = Path::new("/proc");
     if !proc.join("self").exists() {
@@ -90,9 +93,7 @@ pub fn remove_stale(parent: &Path) {
     for e in entries.flatten() {
         let name = e.file_name();
         let Some(name) = name.to_str() else { continue };
-        let rest = name
-            .strip_prefix(TMP_PREFIX)
-            .or_else(|| name.strip_prefix(OLD_PREFIX));
+        let rest = name.strip_prefix(TMP_PREFIX);
         let pid = rest.and_then(|r| r.split_once('-')).map(|(p, _)| p);
         if let Some(pid) = pid.filter(|p| p.parse::<u32>().is_ok())
             && !proc.join(pid).exists()
