@@ -48,8 +48,8 @@ pub enum InputError {
     },
     /// Resolves outside the folder it must stay within.
     #[error(
-        "{path}: is outside {dir} (the folder of the file that names it); \
-         pass --allow-outside to read it"
+        "{path}: is outside {dir} (the folder of the file that names it); copy it into \
+         that folder, or pass --allow-outside to `quatvo run` or `validate`"
     )]
     Outside {
         /// The path, as given.
