@@ -197,3 +197,14 @@ def test_a_dict_reaches_the_schema_with_no_toml_text_and_errors_name_the_key():
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(s)
     assert e.value.key == "aircraft.position" and "exactly 3" in str(e.value)
+
+
+def test_a_files_schema_error_names_its_key(tmp_path):
+    # Before: a file's unknown key was a Parse error and `.key` was None.
+    p = tmp_path / "bad.toml"
+    text = (SCENARIOS / "examples" / "head-on.toml").read_text()
+    p.write_text(text.replace("guidance_period = 0.5", "guidance_period = 0.5\nduraton = 5.0", 1))
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(p)
+    assert e.value.key == "time.duraton"
+    assert e.value.file.endswith("bad.toml")

@@ -272,3 +272,35 @@ fn errors_carry_their_sources_down_to_the_operating_system() {
         assert!(last.is_some(), "{e}");
     }
 }
+
+#[test]
+fn schema_errors_name_the_key_path_that_serde_reports() {
+    // The oracle is the key this test breaks. Before: a Parse error with
+    // the parser's message only, so Python's ScenarioError.key was None.
+    let text = std::fs::read_to_string(examples().join("head-on.toml")).unwrap();
+    for (from, to, key) in [
+        ("speed = 40.0", "speed = \"fast\"", "goal.speed"),
+        (
+            "guidance_period = 0.5",
+            "guidance_period = 0.5\nduraton = 5.0",
+            "time.duraton",
+        ),
+        (
+            "ks = [2.0, 2.0, 2.0]",
+            "ks = [2.0, 2.0, 2.0, 2.0]",
+            "control.ks",
+        ),
+    ] {
+        let e = quatvo_sim::ScenarioFile::from_toml_str(&text.replacen(from, to, 1), "bad.toml")
+            .unwrap_err();
+        match e {
+            quatvo_sim::SimError::Invalid {
+                key: k, problem, ..
+            } => {
+                assert_eq!(k, key, "{problem}");
+                assert!(problem.contains("line "), "{problem}");
+            }
+            other => panic!("{key}: {other}"),
+        }
+    }
+}

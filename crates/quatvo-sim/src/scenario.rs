@@ -752,10 +752,34 @@ impl WindSection {
 
 impl ScenarioFile {
     /// Parses scenario text (`file` names it in errors).
+    ///
+    /// A schema error (unknown, missing or mistyped key) is
+    /// [`SimError::Invalid`] with the key path that serde itself reports
+    /// (`time`, `goal.speed`, `obstacles[1].position`) and the parser's
+    /// message with its line; text that is not TOML at all is
+    /// [`SimError::Parse`].
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, SimError> {
-        toml::from_str(text).map_err(|e| SimError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
+        toml::from_str(text).map_err(|e| {
+            let message = e.to_string().trim_end().to_owned();
+            // The key path, from the same text read as plain TOML values.
+            let key =
+                toml::from_str::<toml::Value>(text).ok().and_then(|v| {
+                    match Self::from_value(v, file) {
+                        Err(SimError::Invalid { key, .. }) => Some(key),
+                        _ => None,
+                    }
+                });
+            match key {
+                Some(key) => SimError::Invalid {
+                    file: file.to_owned(),
+                    key,
+                    problem: message,
+                },
+                None => SimError::Parse {
+                    file: file.to_owned(),
+                    message,
+                },
+            }
         })
     }
 
