@@ -20,22 +20,31 @@
 //! - Outputs are always finite for finite input: degenerate geometry is a
 //!   typed case of `quatvo-geometry`, handled here.
 
+mod all_threats;
 mod behaviours;
+mod by_source;
+mod config;
 mod error;
 mod guidance;
 pub mod mode;
+mod most_urgent;
+mod policy;
+mod shared;
+mod state;
 mod task;
 
 pub use behaviours::{
     AltitudeFloor, AvoidanceTask, BankToTurn, DestinationTask, FLOOR_MAX_CLIMB_RAD, climb_at_least,
 };
-pub use error::GuidanceError;
-pub use guidance::{
-    Decision, Guidance, GuidanceCommand, GuidanceConfig, KinematicState, MAX_POSITION_M,
-    ObstacleState, PlaneChoice, PlanePolicy, RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD, Response,
-    Responsibility, VelocitySource, threat_range_m,
+pub use by_source::VelocitySource;
+pub use config::{
+    Decision, GuidanceConfig, MAX_POSITION_M, PlanePolicy, Response, Responsibility, threat_range_m,
 };
+pub use error::GuidanceError;
+pub use guidance::Guidance;
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
+pub use shared::{RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD};
+pub use state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
 pub use task::{
     LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput, compose, line_of_sight_task,
     point_task,

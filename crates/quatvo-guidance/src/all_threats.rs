@@ -1,0 +1,206 @@
+//! quatvo's default decision, [`Decision::AllThreats`](crate::Decision):
+//! every obstacle within its threat range in one decision (the
+//! several-intruder `avoid` of quatvo-geometry), with one mode over all of
+//! them and the response's fixed point. The baselines of `by_source.rs`
+//! share its mode logic.
+
+use crate::config::PlanePolicy;
+use crate::mode::{ModeLogic, ModeReason, enters, next_mode};
+use crate::policy::DecisionPolicy;
+use crate::shared::{Assessment, Core, response_fixed_point};
+use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
+use glam::DQuat;
+use quatvo_geometry::{
+    AvoidConfig, AvoidOutcome, Avoidance, AvoidanceCase, GeometryError, Intruder, Ownship,
+    PlaneSource, SFrame, avoid,
+};
+use quatvo_math::shortest_arc_from_x;
+
+/// What an avoidance step gives: the plane used (if any) and whether the
+/// UAV is inside a protected sphere.
+pub(crate) type Avoided = (Option<PlaneChoice>, bool);
+
+/// [`Decision::AllThreats`](crate::Decision).
+pub(crate) struct AllThreats;
+
+impl DecisionPolicy for AllThreats {
+    fn step(
+        &mut self,
+        core: &mut Core,
+        t_s: f64,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+    ) -> GuidanceCommand {
+        core.step_all(t_s, state, obstacles, Core::avoid_all)
+    }
+}
+
+impl Core {
+    /// The mode over every obstacle, by the one mode rule ([`next_mode`]):
+    /// enter when one obstacle satisfies eq. 15; latched, stay while an
+    /// obstacle within its threat range (d_safe, or the look-ahead's) is
+    /// still closing (λ ≥ λ*).
+    fn mode_all(&self, all: &[Assessment]) -> (bool, ModeReason) {
+        let cfg = &self.config;
+        let star = cfg.lambda_star_rad;
+        // Eq. 15 on the one obstacle that decides it: one that enters; else
+        // the most closing one within range (it keeps a latched mode on,
+        // or says why the mode is off); else the nearest (out of range).
+        let entering = all.iter().find(|a| enters(&a.inputs(), a.gate_m, star));
+        let nearest_closing = all
+            .iter()
+            .filter(|a| a.distance_m <= a.gate_m)
+            .max_by(|a, b| a.lambda_rad.total_cmp(&b.lambda_rad));
+        let nearest = all
+            .iter()
+            .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
+        match entering.or(nearest_closing).or(nearest) {
+            Some(a) => {
+                let was = self.avoidance.active;
+                next_mode(cfg.mode_logic, was, &a.inputs(), a.gate_m, star)
+            }
+            None => (false, ModeReason::Far),
+        }
+    }
+
+    /// One guidance step with every obstacle within d_safe in one decision
+    /// ([`Decision::AllThreats`](crate::Decision)), v_avo from `avoid`.
+    pub(crate) fn step_all(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        avoid: impl FnOnce(&mut Core, f64, &KinematicState, &[ObstacleState], bool) -> Avoided,
+    ) -> GuidanceCommand {
+        let (p, v) = (state.p_n, state.v_n);
+        if !self.config.avoidance_enabled || obstacles.is_empty() {
+            self.stop_avoidance();
+            return self.command(t_s, state, None, ModeReason::Far, None, false);
+        }
+        let all: Vec<Assessment> = obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| self.assess(p, v, i, o))
+            .collect();
+        // Reported: the one that would be hit soonest, else the nearest.
+        let chosen = all.iter().min_by(|a, b| {
+            a.hit_time_s
+                .total_cmp(&b.hit_time_s)
+                .then(a.distance_m.total_cmp(&b.distance_m))
+        });
+        let (on, reason) = self.mode_all(&all);
+        if !on {
+            self.stop_avoidance();
+            return self.command(t_s, state, chosen, reason, None, false);
+        }
+        let was = self.avoidance.active;
+        let (plane, in_conflict) = avoid(self, t_s, state, obstacles, was);
+        self.command(t_s, state, chosen, reason, plane, in_conflict)
+    }
+
+    /// The intruders within range for a turn by α: each at its position
+    /// relative to the UAV after δ(α) (only the relative position shapes a
+    /// cone).
+    fn intruders_at(
+        &self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        alpha: f64,
+    ) -> Vec<Intruder> {
+        let (p, v) = (state.p_n, state.v_n);
+        let d = self.config.response.delay_for_s(alpha);
+        obstacles
+            .iter()
+            .filter(|o| (o.p_n - p).length() <= self.gate_m(v, o))
+            .map(|o| {
+                let (p2, o2) = self.cone_positions(p, v, o, d);
+                Intruder {
+                    p_n: p + (o2 - p2),
+                    v_n: self.apex_n(v, o),
+                    protected_radius_m: self.radius_m(o),
+                }
+            })
+            .collect()
+    }
+
+    /// The decision over every intruder in range, with the response as in
+    /// [`Self::solve_kinodynamic`].
+    fn decide_all(
+        &self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+    ) -> Result<Avoidance, GeometryError> {
+        let cfg = &self.config;
+        let q_ns = state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(DQuat::IDENTITY);
+        let own = Ownship {
+            p_n: state.p_n,
+            v_n: state.v_n,
+            frame: SFrame::from_quat(q_ns),
+        };
+        let fixed;
+        let (planes, refine): (&[f64], bool) = match &cfg.plane_policy {
+            PlanePolicy::Updated { planes_rad } => (planes_rad, true),
+            PlanePolicy::Fixed { delta_rad } => {
+                fixed = [*delta_rad];
+                (&fixed, false)
+            }
+        };
+        let ac = AvoidConfig {
+            planes_rad: planes,
+            alpha_max_rad: cfg.alpha_max_rad,
+            refine,
+        };
+        let first = avoid(&own, &self.intruders_at(state, obstacles, 0.0), &ac)?;
+        if cfg.response.turn_rate_rad_s == 0.0 {
+            return Ok(first);
+        }
+        Ok(response_fixed_point(
+            first,
+            |a| a.alpha_rad,
+            |a| matches!(a.outcome, AvoidOutcome::LeastBad { .. }),
+            |alpha| avoid(&own, &self.intruders_at(state, obstacles, alpha), &ac).ok(),
+        ))
+    }
+
+    /// v_avo from every obstacle within range; the last one is kept while
+    /// the UAV is inside a protected sphere (or the speed is zero).
+    pub(crate) fn avoid_all(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        was: bool,
+    ) -> (Option<PlaneChoice>, bool) {
+        let (p, v) = (state.p_n, state.v_n);
+        let cfg = &self.config;
+        match self.decide_all(state, obstacles) {
+            Ok(a) => {
+                if was && cfg.mode_logic == ModeLogic::Latched {
+                    self.avoidance.update_velocity(t_s, a.velocity_n);
+                } else {
+                    self.start_avoidance(t_s, p, a.velocity_n);
+                }
+                let (case, source) = match a.outcome {
+                    AvoidOutcome::Clear => (Some(AvoidanceCase::Clear), None),
+                    AvoidOutcome::Free { source } => (None, Some(source)),
+                    AvoidOutcome::LeastBad { .. } => (None, Some(PlaneSource::LeastBad)),
+                };
+                let choice = PlaneChoice {
+                    delta_rad: a.delta_rad,
+                    alpha_rad: a.alpha_rad,
+                    case,
+                    shape: None,
+                    source,
+                    outcome: Some(a.outcome),
+                };
+                (Some(choice), false)
+            }
+            Err(e) => {
+                if !was {
+                    self.start_avoidance(t_s, p, v);
+                }
+                (None, matches!(e, GeometryError::InConflict { .. }))
+            }
+        }
+    }
+}

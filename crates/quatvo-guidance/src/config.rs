@@ -1,0 +1,239 @@
+//! The guidance's configuration (Table 1 and Algorithm 1, line 1): the
+//! plane policy, the decision, the responsibility, the aircraft's response,
+//! their validation, and the threat gate every decision and the campaign's
+//! early end share ([`threat_range_m`]).
+
+use crate::behaviours::{AltitudeFloor, BankToTurn};
+use crate::error::{GuidanceError, param};
+use crate::mode::ModeLogic;
+use crate::task::LineOfSightFrame;
+use glam::DVec3;
+use quatvo_geometry::MAX_PLANES;
+
+/// Which avoidance plane is used (Simulations 1 and 2).
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlanePolicy {
+    /// Simulation 1: every guidance period, the smallest |α| over these
+    /// planes (δ, rad), with the fallback of `quatvo_geometry::select_avoidance`.
+    Updated {
+        /// The plane set 𝒜𝒢, rad.
+        planes_rad: Vec<f64>,
+    },
+    /// Simulation 2: always the one plane δ, rad, whatever its section.
+    Fixed {
+        /// δ, rad.
+        delta_rad: f64,
+    },
+}
+
+/// How one guidance step treats several obstacles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Decision {
+    /// Every obstacle within d_safe enters one decision over the union of
+    /// their VOs (`quatvo_geometry::avoid`); the mode ends when no obstacle
+    /// within d_safe is still closing (λ > λ* for none).
+    #[default]
+    AllThreats,
+    /// The paper's: one obstacle at a time (the latched one, else the most
+    /// urgent), with Algorithm 1's plane selection and eq. 19's test.
+    MostUrgent,
+}
+
+/// Who takes the avoidance against a cooperative intruder (another UAV
+/// that runs the same guidance).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Responsibility {
+    /// Each UAV avoids every other as if it did not avoid at all (the VO of
+    /// its current velocity). The safe default: it needs nothing of the
+    /// other.
+    #[default]
+    Full,
+    /// Each takes half (the reciprocal velocity obstacle of van den Berg,
+    /// Lin and Manocha, ICRA 2008): the cone's apex is the mean of the two
+    /// velocities, so a velocity is chosen that leaves the VO once the other
+    /// has done its half.
+    Reciprocal,
+}
+
+/// The aircraft's response to a new velocity, as an equivalent delay: a
+/// rotation of the velocity by α is flown like the old velocity for
+/// `δ(α) = delay_s + tan(|α|/2)/turn_rate` followed by the new one at once
+/// (the delay-then-switch asymptote of the acceleration-velocity obstacle
+/// of van den Berg, Snape, Guy and Manocha, ICRA 2011; docs/deviations.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Response {
+    /// The part that does not depend on the turn (half the roll-in), s.
+    pub delay_s: f64,
+    /// The turn rate, rad/s (0: no turn term).
+    pub turn_rate_rad_s: f64,
+}
+
+impl Response {
+    /// The paper's: the new velocity at once.
+    pub const INSTANT: Self = Self {
+        delay_s: 0.0,
+        turn_rate_rad_s: 0.0,
+    };
+
+    /// Checks both terms: zero or positive, and at most 10³.
+    pub fn validate(&self) -> Result<(), GuidanceError> {
+        use quatvo_math::require::{bounded, non_negative};
+        param(
+            "response.delay_s",
+            non_negative(self.delay_s).and_then(|_| bounded(&[self.delay_s], 1e3)),
+        )?;
+        param(
+            "response.turn_rate_rad_s",
+            non_negative(self.turn_rate_rad_s).and_then(|_| bounded(&[self.turn_rate_rad_s], 1e3)),
+        )?;
+        Ok(())
+    }
+
+    /// δ(α), s.
+    #[must_use]
+    pub fn delay_for_s(&self, alpha_rad: f64) -> f64 {
+        let turn = if self.turn_rate_rad_s > 0.0 {
+            (0.5 * alpha_rad.abs().min(3.1)).tan() / self.turn_rate_rad_s
+        } else {
+            0.0
+        };
+        self.delay_s + turn
+    }
+}
+
+/// The guidance parameters (Table 1 and Algorithm 1, line 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GuidanceConfig {
+    /// Destination p_d^n, m.
+    pub goal_n: DVec3,
+    /// Whether obstacles are avoided at all.
+    pub avoidance_enabled: bool,
+    /// r_ps, m.
+    pub protected_radius_m: f64,
+    /// d_safe, m.
+    pub safe_distance_m: f64,
+    /// λ*, rad.
+    pub lambda_star_rad: f64,
+    /// α_max, rad, in (0, π).
+    pub alpha_max_rad: f64,
+    /// The plane policy.
+    pub plane_policy: PlanePolicy,
+    /// How eq. 15 is evaluated.
+    pub mode_logic: ModeLogic,
+    /// How several obstacles are treated.
+    pub decision: Decision,
+    /// Who avoids a cooperative intruder.
+    pub responsibility: Responsibility,
+    /// How the destination task's e-frame is built (eqs. 27–28 or level).
+    pub destination_frame: LineOfSightFrame,
+    /// Look-ahead time T, s (0: none, the paper's range gate only). An
+    /// obstacle is also a threat within `r_ps + T·‖v_UAV − v_OBS‖`: at the
+    /// current relative speed it could reach the protected sphere within T.
+    pub lookahead_time_s: f64,
+    /// How long the UAV takes to reach a new velocity ([`Response`]; the
+    /// paper's VO: [`Response::INSTANT`]).
+    pub response: Response,
+    /// The guidance period τ, s: the avoidance point starts v_avo·τ ahead of
+    /// the UAV, so its line of sight is never zero.
+    pub period_s: f64,
+    /// An altitude floor above flat ground (`None`: no ground).
+    pub altitude_floor: Option<AltitudeFloor>,
+    /// Bank-to-turn on top of every other task (`None`: the composed
+    /// frame's own roll, as in the paper).
+    pub bank_to_turn: Option<BankToTurn>,
+}
+
+impl GuidanceConfig {
+    /// Checks every field: each against its own range, then d_safe > r_ps.
+    pub fn validate(&self) -> Result<(), GuidanceError> {
+        use quatvo_math::require::{bounded, in_open_range, in_range, non_negative, positive};
+        param("goal_n", bounded(&self.goal_n.to_array(), MAX_POSITION_M))?;
+        param("protected_radius_m", positive(self.protected_radius_m))?;
+        param("safe_distance_m", positive(self.safe_distance_m))?;
+        param("period_s", positive(self.period_s))?;
+        param(
+            "lookahead_time_s",
+            non_negative(self.lookahead_time_s)
+                .and_then(|_| bounded(&[self.lookahead_time_s], 1e4)),
+        )?;
+        self.response.validate()?;
+        let pi = core::f64::consts::PI;
+        param("lambda_star_rad", in_range(self.lambda_star_rad, 0.0, pi))?;
+        param("alpha_max_rad", in_open_range(self.alpha_max_rad, 0.0, pi))?;
+        match &self.plane_policy {
+            PlanePolicy::Updated { planes_rad } => {
+                if planes_rad.is_empty() {
+                    return Err(GuidanceError::Inconsistent {
+                        name: "planes_rad",
+                        problem: "must list at least one plane",
+                    });
+                }
+                const _: () = assert!(MAX_PLANES == 32, "the message below says 32");
+                if planes_rad.len() > MAX_PLANES {
+                    return Err(GuidanceError::Inconsistent {
+                        name: "planes_rad",
+                        problem: "must list at most 32 planes (one decision's limit)",
+                    });
+                }
+                param("planes_rad", bounded(planes_rad, 2.0 * pi))?;
+            }
+            PlanePolicy::Fixed { delta_rad } => {
+                param("delta_rad", bounded(&[*delta_rad], 2.0 * pi))?;
+            }
+        }
+        if let Some(f) = &self.altitude_floor {
+            param(
+                "altitude_floor.ground_z_m",
+                bounded(&[f.ground_z_m], MAX_POSITION_M),
+            )?;
+            param(
+                "altitude_floor.floor_height_m",
+                non_negative(f.floor_height_m).and_then(|_| bounded(&[f.floor_height_m], 1e4)),
+            )?;
+            param(
+                "altitude_floor.climb_deg_per_m",
+                positive(f.climb_deg_per_m).and_then(|_| bounded(&[f.climb_deg_per_m], 90.0)),
+            )?;
+        }
+        if let Some(b) = &self.bank_to_turn {
+            param(
+                "bank_to_turn.max_bank_rad",
+                in_open_range(b.max_bank_rad, 0.0, 0.5 * pi),
+            )?;
+            param(
+                "bank_to_turn.heading_time_s",
+                positive(b.heading_time_s).and_then(|_| bounded(&[b.heading_time_s], 1e3)),
+            )?;
+            param(
+                "bank_to_turn.gravity_m_s2",
+                positive(b.gravity_m_s2).and_then(|_| bounded(&[b.gravity_m_s2], 1e3)),
+            )?;
+        }
+        if self.safe_distance_m <= self.protected_radius_m {
+            return Err(GuidanceError::Inconsistent {
+                name: "safe_distance_m",
+                problem: "must be larger than the protected radius r_ps",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The threat gate, m: the range within which an obstacle is a threat.
+/// It is d_safe (the paper's range gate), or, with a look-ahead time T, the
+/// range from which the obstacle could reach the protected sphere (radius
+/// `protected_radius_m`) within T at the current relative speed, if that is
+/// larger: `max(d_safe, r + T·‖v_UAV − v_OBS‖)`. The guidance's decision
+/// and the campaign's early end both use this one function.
+#[must_use]
+pub fn threat_range_m(
+    safe_distance_m: f64,
+    protected_radius_m: f64,
+    lookahead_time_s: f64,
+    relative_speed_m_s: f64,
+) -> f64 {
+    safe_distance_m.max(protected_radius_m + lookahead_time_s * relative_speed_m_s)
+}
+
+/// The largest position coordinate the guidance accepts, m (10,000 km).
+pub const MAX_POSITION_M: f64 = 1e7;

@@ -1,0 +1,243 @@
+//! What every decision policy shares ([`Core`]): the guidance's state
+//! between steps, the cone of an obstacle after the response delay, the
+//! threat gate, the mode inputs of eq. 15, the kinodynamic fixed point, the
+//! command and the avoidance point of eq. 25.
+
+use crate::behaviours::{AvoidanceTask, DestinationTask};
+use crate::config::{GuidanceConfig, Responsibility, threat_range_m};
+use crate::mode::{ModeInputs, ModeReason, lambda_rad};
+use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
+use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose};
+use glam::DVec3;
+use quatvo_geometry::{GeometryError, VoCone};
+
+/// The most times a kinodynamic decision is solved again for the delay of
+/// the turn it found. The iteration α ← solve(δ(α)) rises to the fixed
+/// point from below, slowly when δ(α) grows fast; it stops when a step is
+/// below [`RESPONSE_TOLERANCE_RAD`].
+pub const RESPONSE_ITERATIONS: usize = 64;
+
+/// The step of α below which the kinodynamic iteration has converged, rad
+/// (10⁻⁸: at 1 km, 10 µm of miss distance).
+pub const RESPONSE_TOLERANCE_RAD: f64 = 1e-8;
+
+/// The fixed point α = solve(δ(α)) of a kinodynamic decision, from `first`
+/// (the solution for the delay of no turn): solved again for the delay of
+/// the turn found until a step is below [`RESPONSE_TOLERANCE_RAD`] (at most
+/// [`RESPONSE_ITERATIONS`]; a failed solve keeps the last). If only a
+/// least-bad choice remains while `first` was free, no turn clears within
+/// its own delay: the encounter is at the limit, and `first`, the choice of
+/// the shortest delay, is the better guess.
+pub(crate) fn response_fixed_point<T>(
+    first: T,
+    alpha: impl Fn(&T) -> f64,
+    least_bad: impl Fn(&T) -> bool,
+    solve: impl Fn(f64) -> Option<T>,
+) -> T {
+    let mut best: Option<T> = None;
+    for _ in 0..RESPONSE_ITERATIONS {
+        let last = best.as_ref().unwrap_or(&first);
+        let Some(next) = solve(alpha(last)) else {
+            break;
+        };
+        let done = (alpha(&next).abs() - alpha(last).abs()).abs() < RESPONSE_TOLERANCE_RAD;
+        best = Some(next);
+        if done {
+            break;
+        }
+    }
+    match best {
+        Some(b) if !least_bad(&b) || least_bad(&first) => b,
+        _ => first,
+    }
+}
+
+/// The guidance's state between steps (the tasks, the mode, the obstacle
+/// acted on) and the helpers every decision policy shares: the cones, the
+/// threat gate, the mode inputs, the command and the avoidance point.
+pub(crate) struct Core {
+    pub(crate) config: GuidanceConfig,
+    pub(crate) destination: DestinationTask,
+    pub(crate) avoidance: AvoidanceTask,
+    pub(crate) extra: Vec<Box<dyn Subtask + Send>>,
+    pub(crate) obstacle: Option<usize>,
+    pub(crate) started_s: Option<f64>,
+}
+
+pub(crate) struct Assessment {
+    pub(crate) index: usize,
+    pub(crate) distance_m: f64,
+    /// The threat range of [`Core::gate_m`], m.
+    pub(crate) gate_m: f64,
+    pub(crate) in_vo: bool,
+    pub(crate) lambda_rad: f64,
+    pub(crate) hit_time_s: f64,
+}
+
+impl Assessment {
+    pub(crate) fn inputs(&self) -> ModeInputs {
+        ModeInputs {
+            distance_m: self.distance_m,
+            in_vo: self.in_vo,
+            lambda_rad: self.lambda_rad,
+        }
+    }
+}
+
+impl Core {
+    /// The desired frame at `t_s` for `state`, with the latest decisions
+    /// (mode, v_avo) held: eqs. 25–39 re-evaluated between guidance steps.
+    /// Returns q_nd with ω_nd^d, and the outputs of tasks 1 and 2.
+    pub(crate) fn desired(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+    ) -> (TaskFrame, TaskOutput, TaskOutput) {
+        let ctx = TaskContext {
+            t_s,
+            p_n: state.p_n,
+            v_n: state.v_n,
+            q_nb: state.q_nb,
+        };
+        let mut outputs = [TaskOutput::IDENTITY; 2];
+        let tasks: &mut [&mut dyn Subtask] = &mut [&mut self.destination, &mut self.avoidance];
+        let mut frame = compose(&ctx, tasks, Some(&mut outputs));
+        // Then, in order: the caller's subtasks, the floor, bank-to-turn
+        // (compose's product, one task at a time, without a list).
+        for t in &mut self.extra {
+            frame = frame.then(&t.evaluate(&ctx, &frame));
+        }
+        let mut floor = self.config.altitude_floor;
+        let mut bank = self.config.bank_to_turn;
+        let top = [
+            floor.as_mut().map(|f| f as &mut dyn Subtask),
+            bank.as_mut().map(|b| b as &mut dyn Subtask),
+        ];
+        for t in top.into_iter().flatten() {
+            frame = frame.then(&t.evaluate(&ctx, &frame));
+        }
+        (frame, outputs[0], outputs[1])
+    }
+
+    /// The apex of `o`'s cone for a UAV at velocity `v`: `o`'s velocity, or
+    /// with reciprocal responsibility for a cooperative `o`, the mean of the
+    /// two velocities.
+    pub(crate) fn apex_n(&self, v: DVec3, o: &ObstacleState) -> DVec3 {
+        if o.cooperative && self.config.responsibility == Responsibility::Reciprocal {
+            0.5 * (v + o.v_n)
+        } else {
+            o.v_n
+        }
+    }
+
+    /// The range within which `o` is a threat, m ([`threat_range_m`]).
+    pub(crate) fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
+        let c = &self.config;
+        threat_range_m(
+            c.safe_distance_m,
+            self.radius_m(o),
+            c.lookahead_time_s,
+            (v - o.v_n).length(),
+        )
+    }
+
+    /// `o`'s protected radius, m: its own, else r_ps.
+    pub(crate) fn radius_m(&self, o: &ObstacleState) -> f64 {
+        o.protected_radius_m
+            .unwrap_or(self.config.protected_radius_m)
+    }
+
+    /// The positions the cone is built from: the UAV's and `o`'s after the
+    /// response delay `d` (s) on their current velocities (now, without
+    /// one, or if they would then be in conflict).
+    pub(crate) fn cone_positions(
+        &self,
+        p: DVec3,
+        v: DVec3,
+        o: &ObstacleState,
+        d: f64,
+    ) -> (DVec3, DVec3) {
+        let (p2, o2) = (p + v * d, o.p_n + o.v_n * d);
+        if d > 0.0 && (o2 - p2).length() > self.radius_m(o) {
+            (p2, o2)
+        } else {
+            (p, o.p_n)
+        }
+    }
+
+    /// `o`'s velocity obstacle for a UAV at `p`, `v` for a turn by α
+    /// (rad): the apex of [`Self::apex_n`], the positions of
+    /// [`Self::cone_positions`] after δ(α).
+    pub(crate) fn cone(
+        &self,
+        p: DVec3,
+        v: DVec3,
+        o: &ObstacleState,
+        alpha: f64,
+    ) -> Result<VoCone, GeometryError> {
+        let d = self.config.response.delay_for_s(alpha);
+        let (p2, o2) = self.cone_positions(p, v, o, d);
+        VoCone::new(p2, o2, self.apex_n(v, o), self.radius_m(o))
+    }
+
+    pub(crate) fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {
+        let distance_m = (o.p_n - p).length();
+        let cone = self.cone(p, v, o, 0.0).ok();
+        Assessment {
+            index: i,
+            distance_m,
+            gate_m: self.gate_m(v, o),
+            in_vo: cone.is_none_or(|c| c.contains(v)),
+            lambda_rad: lambda_rad(p, v, o.p_n, o.v_n),
+            hit_time_s: cone
+                .and_then(|c| c.hit_time_s(v, f64::MAX))
+                .unwrap_or(if cone.is_none() { 0.0 } else { f64::INFINITY }),
+        }
+    }
+
+    /// The command after a step's decisions.
+    pub(crate) fn command(
+        &mut self,
+        t_s: f64,
+        state: &KinematicState,
+        chosen: Option<&Assessment>,
+        reason: ModeReason,
+        plane: Option<PlaneChoice>,
+        in_conflict: bool,
+    ) -> GuidanceCommand {
+        let (desired, destination, avoidance) = self.desired(t_s, state);
+        let active = self.avoidance.active;
+        GuidanceCommand {
+            t_s,
+            avoiding: active,
+            reason,
+            obstacle: chosen.map(|a| a.index),
+            distance_m: chosen.map(|a| a.distance_m),
+            lambda_rad: chosen.map(|a| a.lambda_rad),
+            in_conflict,
+            avoidance_started_s: self.started_s,
+            v_avo_n: active.then_some(self.avoidance.velocity_n),
+            p_avo_n: active.then(|| self.avoidance.point_at(t_s)),
+            plane: if active { plane } else { None },
+            desired,
+            destination,
+            avoidance,
+        }
+    }
+
+    pub(crate) fn stop_avoidance(&mut self) {
+        self.avoidance.active = false;
+        self.obstacle = None;
+        self.started_s = None;
+    }
+
+    pub(crate) fn start_avoidance(&mut self, t_s: f64, p_n: DVec3, v_avo_n: DVec3) {
+        self.started_s = Some(t_s);
+        self.avoidance = AvoidanceTask {
+            active: true,
+            point_n: p_n + v_avo_n * self.config.period_s,
+            velocity_n: v_avo_n,
+            t_ref_s: t_s,
+        };
+    }
+}
