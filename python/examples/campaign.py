@@ -43,7 +43,7 @@ def main() -> None:
     sep = np.array(rows["min_separation_m"])
     campaign = tomllib.loads(a.file.read_text())
     base = tomllib.loads((a.file.parent / campaign["base"]).read_text())
-    r_ps = base["avoidance"]["protected_radius"]
+    r_ps = base["avoidance"]["protected_radius_m"]
 
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
     ax = axes[0]

@@ -69,7 +69,7 @@ def run(scenario: Scenario) -> Result:
 
     ``scenario`` is a path to a scenario file, the text of one (TOML: a
     ``str`` with line breaks), or a dict of the same keys (``{"time":
-    {"duration": 60.0, ...}, ...}``), read as typed values with no TOML text
+    {"duration_s": 60.0, ...}, ...}``), read as typed values with no TOML text
     in between. Relative paths inside text or a dict resolve from the
     working folder and must stay within it.
 

@@ -62,6 +62,9 @@ pub fn run_shard<'py>(
             )));
         }
     };
+    // Read once up front for its warnings (the flight reads it again).
+    let (c, _, _) = shard::load(Path::new(path), encounters).map_err(err)?;
+    crate::run::warn_renamed(py, &c.base_renamed)?;
     let shard = py.detach(|| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))

@@ -56,8 +56,9 @@ fn load(source: Source) -> Result<SimConfig, SimError> {
         Source::Path(p) => SimConfig::from_path(Path::new(&p)),
         Source::Toml(t) => SimConfig::from_toml_str(&t, "<string>", cwd.as_deref()),
         Source::Dict(v) => {
-            let raw = quatvo_sim::ScenarioFile::from_value(v, "<dict>")?;
-            SimConfig::from_file(&raw, "<dict>", cwd.as_deref())
+            let parsed = quatvo_sim::ScenarioFile::parse_value(v, "<dict>")?;
+            let config = SimConfig::from_file(&parsed.scenario, "<dict>", cwd.as_deref())?;
+            Ok(config.with_renamed_keys(parsed.renamed))
         }
     }
 }
@@ -67,7 +68,7 @@ fn load(source: Source) -> Result<SimConfig, SimError> {
 const MAX_DICT_DEPTH: usize = 16;
 
 /// A dict (nested dicts, lists, str, bool, int, float) as a TOML value;
-/// `key` is where it sits (`goal.speed`, `obstacles[1]`). NaN and ±inf
+/// `key` is where it sits (`goal.speed_m_s`, `obstacles[1]`). NaN and ±inf
 /// stay what they are, for the loader to name.
 fn to_toml(v: &Bound<'_, PyAny>, key: &str, depth: usize) -> Result<toml::Value, SimError> {
     use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -213,6 +214,7 @@ pub fn run_scenario<'py>(
             Ok((config, flown))
         })
         .map_err(|e: SimError| to_py(py, &e))?;
+    warn_renamed(py, config.renamed_keys())?;
     let out = PyDict::new(py);
     out.set_item("summary_json", summary_json(&flown.summary)?)?;
     let names: Vec<&str> = config
@@ -245,6 +247,21 @@ pub fn run_scenario<'py>(
         config.ownship().guidance().protected_radius_m,
     )?;
     Ok(out)
+}
+
+/// A `DeprecationWarning` for each old key name the scenario used, shown
+/// at the caller of `quatvo.run`.
+pub(crate) fn warn_renamed(
+    py: Python<'_>,
+    renamed: &[quatvo_sim::scenario::RenamedKey],
+) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+    for r in renamed {
+        let text = std::ffi::CString::new(r.to_string())
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+        PyErr::warn(py, category.as_any(), &text, 2)?;
+    }
+    Ok(())
 }
 
 /// Each obstacle's true position at `times`, with its protected radius

@@ -124,18 +124,18 @@ def scenario_dict():
 
 def test_an_out_of_range_value_names_its_key():
     s = scenario_dict()
-    s["time"]["plant_step"] = -0.001
+    s["time"]["plant_step_s"] = -0.001
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(s)
-    assert e.value.key == "time.plant_step"
-    assert "time.plant_step" in str(e.value)
+    assert e.value.key == "time.plant_step_s"
+    assert "time.plant_step_s" in str(e.value)
     assert isinstance(e.value, ValueError)
 
 
 def test_an_unknown_key_and_a_missing_file_are_scenario_errors(tmp_path):
     s = scenario_dict()
-    s["time"]["duraton"] = 5.0
-    with pytest.raises(quatvo.ScenarioError, match="duraton"):
+    s["time"]["duraton_s"] = 5.0
+    with pytest.raises(quatvo.ScenarioError, match="duraton_s"):
         quatvo.run(s)
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(tmp_path / "nowhere.toml")
@@ -145,15 +145,15 @@ def test_an_unknown_key_and_a_missing_file_are_scenario_errors(tmp_path):
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), 1e300])
 def test_non_finite_and_absurd_numbers_are_refused(bad):
     s = scenario_dict()
-    s["goal"]["speed"] = bad
+    s["goal"]["speed_m_s"] = bad
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(s)
-    assert "goal.speed" in str(e.value)
+    assert "goal.speed_m_s" in str(e.value)
 
 
 def test_a_none_value_and_a_wrong_type_are_refused():
     s = scenario_dict()
-    s["goal"]["speed"] = None
+    s["goal"]["speed_m_s"] = None
     with pytest.raises(quatvo.ScenarioError, match="None"):
         quatvo.run(s)
     with pytest.raises(TypeError):
@@ -188,23 +188,42 @@ def test_a_path_with_an_equals_sign_is_a_path(tmp_path):
 def test_a_dict_reaches_the_schema_with_no_toml_text_and_errors_name_the_key():
     # The key path comes from the typed schema itself (serde_path_to_error).
     s = scenario_dict()
-    s["goal"]["speed"] = "fast"
+    s["goal"]["speed_m_s"] = "fast"
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(s)
-    assert e.value.key == "goal.speed"
+    assert e.value.key == "goal.speed_m_s"
     s = scenario_dict()
-    s["aircraft"]["position"] = [0.0, 0.0, -100.0, 1.0]
+    s["aircraft"]["position_n_m"] = [0.0, 0.0, -100.0, 1.0]
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(s)
-    assert e.value.key == "aircraft.position" and "exactly 3" in str(e.value)
+    assert e.value.key == "aircraft.position_n_m" and "exactly 3" in str(e.value)
 
 
 def test_a_files_schema_error_names_its_key(tmp_path):
     # Before: a file's unknown key was a Parse error and `.key` was None.
     p = tmp_path / "bad.toml"
     text = (SCENARIOS / "examples" / "head-on.toml").read_text()
-    p.write_text(text.replace("guidance_period = 0.5", "guidance_period = 0.5\nduraton = 5.0", 1))
+    assert "guidance_period_s = 0.5" in text
+    p.write_text(text.replace("guidance_period_s = 0.5", "guidance_period_s = 0.5\nduraton_s = 5.0", 1))
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(p)
-    assert e.value.key == "time.duraton"
+    assert e.value.key == "time.duraton_s"
     assert e.value.file.endswith("bad.toml")
+
+
+def test_an_old_key_name_loads_with_a_deprecation_warning_naming_the_new_one():
+    # The keys were renamed in 0.1 to carry their units; an old name still
+    # loads, to the same run, with one warning per old key.
+    s = scenario_dict()
+    s["time"]["duration"] = s["time"].pop("duration_s")
+    s["goal"]["speed"] = s["goal"].pop("speed_m_s")
+    with pytest.warns(DeprecationWarning) as record:
+        old = quatvo.run(s)
+    messages = [str(w.message) for w in record]
+    assert "`time.duration` is now `time.duration_s`" in messages[0]
+    assert "`goal.speed` is now `goal.speed_m_s`" in messages[1]
+    assert old.summary == quatvo.run(scenario_dict()).summary
+    s["goal"]["speed_m_s"] = 40.0
+    with pytest.raises(quatvo.ScenarioError) as e:
+        quatvo.run(s)
+    assert e.value.key == "goal.speed" and "keep one" in str(e.value)

@@ -34,10 +34,10 @@ def test_every_shipped_scenario_validates_against_the_schema(path):
 @pytest.mark.parametrize(
     "change",
     [
-        lambda s: s["time"].update(duraton=5.0),  # unknown key
-        lambda s: s["aircraft"].update(position=[0.0, 0.0, -100.0, 1.0]),  # 4 of 3
+        lambda s: s["time"].update(duraton_s=5.0),  # unknown key
+        lambda s: s["aircraft"].update(position_n_m=[0.0, 0.0, -100.0, 1.0]),  # 4 of 3
         lambda s: s["avoidance"].update(decision="everything"),  # not a value
-        lambda s: s["goal"].pop("speed"),  # required
+        lambda s: s["goal"].pop("speed_m_s"),  # required
     ],
 )
 def test_the_schema_and_the_loader_refuse_the_same_files(change):

@@ -55,8 +55,8 @@ fn fixed_length_arrays_refuse_extra_elements() {
     // so `validate` said ok.
     let cases = [
         (
-            "position = [0.0, 0.0, -100.0]",
-            "position = [0.0, 0.0, -100.0, 1.0]",
+            "position_n_m = [0.0, 0.0, -100.0]",
+            "position_n_m = [0.0, 0.0, -100.0, 1.0]",
             "exactly 3",
         ),
         (
@@ -70,13 +70,13 @@ fn fixed_length_arrays_refuse_extra_elements() {
             "exactly 4",
         ),
         (
-            "velocity = [-20.0, 0.0, 0.0]",
-            "velocity = [-20.0, 0.0, 0.0, 7.0]",
+            "velocity_n_m_s = [-20.0, 0.0, 0.0]",
+            "velocity_n_m_s = [-20.0, 0.0, 0.0, 7.0]",
             "exactly 3",
         ),
         (
-            "position = [0.0, 0.0, -100.0]",
-            "position = [0.0, 0.0]",
+            "position_n_m = [0.0, 0.0, -100.0]",
+            "position_n_m = [0.0, 0.0]",
             "exactly 3",
         ),
     ];
@@ -84,11 +84,11 @@ fn fixed_length_arrays_refuse_extra_elements() {
         let e = error_of(from, to);
         assert!(e.contains(want) && e.contains("bad.toml"), "{to}: {e}");
     }
-    let e = error_of("", "[wind]\nsteady = [1.0, 2.0, 3.0, 4.0]");
+    let e = error_of("", "[wind]\nsteady_n_m_s = [1.0, 2.0, 3.0, 4.0]");
     assert!(e.contains("exactly 3"), "{e}");
     let e = error_of(
-        "position = [1800.0, 0.0, -100.0]\nvelocity = [-20.0, 0.0, 0.0]",
-        "waypoints = [[0.0, 1800.0, 0.0, -100.0, 5.0], [10.0, 1600.0, 0.0, -100.0]]",
+        "position_n_m = [1800.0, 0.0, -100.0]\nvelocity_n_m_s = [-20.0, 0.0, 0.0]",
+        "waypoints_s_m = [[0.0, 1800.0, 0.0, -100.0, 5.0], [10.0, 1600.0, 0.0, -100.0]]",
     );
     assert!(e.contains("row 0") && e.contains("exactly 4"), "{e}");
 }
@@ -99,13 +99,13 @@ fn a_sensing_latency_as_long_as_the_run_is_refused() {
     // bound every latency must keep).
     let text = std::fs::read_to_string(examples().join("head-on.toml"))
         .unwrap()
-        .replacen("duration = 150.0", "duration = 20.0", 1)
-        + "\n[sensing]\nlatency = 30.0\n";
+        .replacen("duration_s = 150.0", "duration_s = 20.0", 1)
+        + "\n[sensing]\nlatency_s = 30.0\n";
     let e = SimConfig::from_toml_str(&text, "bad.toml", Some(&examples()))
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("sensing.latency") && e.contains("time.duration (20 s)"),
+        e.contains("`sensing.latency_s`") && e.contains("`time.duration_s` (20 s)"),
         "{e}"
     );
 }
@@ -115,7 +115,7 @@ fn validate_refuses_a_name_run_could_not_write() {
     // Before: a 300-character UAV name passed validation, and the run
     // failed with "File name too long" on a hidden temporary path.
     let uav = format!(
-        "[[uavs]]\nname = \"{}\"\n[uavs.aircraft]\nmodel = \"paper-uav\"\nposition = [0.0, 100.0, -100.0]\nvelocity_body = [40.0, 0.0, 0.0]\nattitude = [1.0, 0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\n[uavs.goal]\nposition = [3000.0, 100.0, -100.0]\narrival_radius = 5.0\nspeed = 40.0",
+        "[[uavs]]\nname = \"{}\"\n[uavs.aircraft]\nmodel = \"paper-uav\"\nposition_n_m = [0.0, 100.0, -100.0]\nvelocity_b_m_s = [40.0, 0.0, 0.0]\nattitude = [1.0, 0.0, 0.0, 0.0]\nrates_b_rad_s = [0.0, 0.0, 0.0]\n[uavs.goal]\nposition_n_m = [3000.0, 100.0, -100.0]\narrival_radius_m = 5.0\nspeed_m_s = 40.0",
         "u".repeat(300)
     );
     let e = error_of("", &uav);
@@ -124,7 +124,7 @@ fn validate_refuses_a_name_run_could_not_write() {
 
 fn obstacle_track(track: &str) -> String {
     error_of(
-        "position = [1800.0, 0.0, -100.0]\nvelocity = [-20.0, 0.0, 0.0]",
+        "position_n_m = [1800.0, 0.0, -100.0]\nvelocity_n_m_s = [-20.0, 0.0, 0.0]",
         &format!("track = \"{track}\""),
     )
 }
@@ -279,10 +279,10 @@ fn schema_errors_name_the_key_path_that_serde_reports() {
     // the parser's message only, so Python's ScenarioError.key was None.
     let text = std::fs::read_to_string(examples().join("head-on.toml")).unwrap();
     for (from, to, key) in [
-        ("speed = 40.0", "speed = \"fast\"", "goal.speed"),
+        ("speed_m_s = 40.0", "speed_m_s = \"fast\"", "goal.speed_m_s"),
         (
-            "guidance_period = 0.5",
-            "guidance_period = 0.5\nduraton = 5.0",
+            "guidance_period_s = 0.5",
+            "guidance_period_s = 0.5\nduraton = 5.0",
             "time.duraton",
         ),
         (

@@ -147,9 +147,9 @@ fn bad_campaign_files_name_the_key() {
 fn the_campaign_bases_plant_step_keeps_the_separations() {
     let c = example();
     let coarse = Base::from_path(&c.base_path).unwrap();
-    assert_eq!(coarse.raw.time.plant_step, 0.01);
+    assert_eq!(coarse.raw.time.plant_step_s, 0.01);
     let mut fine = coarse.clone();
-    fine.raw.time.plant_step = 0.001;
+    fine.raw.time.plant_step_s = 0.001;
     for i in 0..6 {
         let d = draw(&c.file.geometry, c.file.seed, i);
         let intruder = place(&fine, &d).unwrap();

@@ -19,7 +19,7 @@ fn arrives_without_obstacles_from_several_headings_including_goal_behind() {
     // through east, south (the goal behind the aircraft) and west.
     for heading_deg in [0.0_f64, 90.0, 180.0, 225.0, 270.0] {
         let mut raw = load_raw("examples/no-obstacle.toml");
-        raw.goal.position = [1200.0, 900.0, -50.0];
+        raw.goal.position_n_m = [1200.0, 900.0, -50.0];
         let q = DQuat::from_rotation_z(heading_deg.to_radians());
         raw.aircraft.attitude = [q.w, q.x, q.y, q.z];
         let r = run(&build(raw)).unwrap();
@@ -49,7 +49,7 @@ fn arrives_without_obstacles_from_several_headings_including_goal_behind() {
 #[test]
 fn regress_goal_behind_turn_back_as_measured() {
     let mut raw = load_raw("examples/no-obstacle.toml");
-    raw.goal.position = [-1500.0, 100.0, -100.0];
+    raw.goal.position_n_m = [-1500.0, 100.0, -100.0];
     raw.guidance.destination_frame = FrameKey::ShortestArc;
     raw.guidance.bank_to_turn = false;
     let r = run(&build(raw)).unwrap();
@@ -72,7 +72,7 @@ fn regress_goal_behind_turn_back_as_measured() {
 #[test]
 fn level_frame_turns_back_without_inverting() {
     let mut raw = load_raw("examples/no-obstacle.toml");
-    raw.goal.position = [-1500.0, 100.0, -100.0];
+    raw.goal.position_n_m = [-1500.0, 100.0, -100.0];
     raw.guidance.bank_to_turn = false;
     let r = run(&build(raw)).unwrap();
     let f =
@@ -96,7 +96,7 @@ fn level_frame_turns_back_without_inverting() {
 #[test]
 fn bank_to_turn_turns_back_coordinated_on_the_first_pass() {
     let mut raw = load_raw("examples/no-obstacle.toml");
-    raw.goal.position = [-1500.0, 100.0, -100.0];
+    raw.goal.position_n_m = [-1500.0, 100.0, -100.0];
     assert!(raw.guidance.bank_to_turn, "on by default");
     let r = run(&build(raw)).unwrap();
     let goal = DVec3::new(-1500.0, 100.0, -100.0);
@@ -242,7 +242,7 @@ fn re_evaluating_eq15_literally_switches_the_mode_on_and_off() {
 fn every_threat_in_one_decision_keeps_clear_of_what_the_single_decision_climbs_into() {
     let paper_detection = || {
         let mut raw = load_raw("examples/stacked-pair.toml");
-        raw.avoidance.lookahead_time = 0.0;
+        raw.avoidance.lookahead_time_s = 0.0;
         raw.avoidance.kinodynamic = false;
         raw
     };
@@ -275,15 +275,15 @@ fn an_obstacles_own_protected_radius_is_kept() {
         .unwrap()
         .summary;
     let mut raw = load_raw("examples/head-on.toml");
-    raw.obstacles[0].protected_radius = Some(200.0);
+    raw.obstacles[0].protected_radius_m = Some(200.0);
     let wide = run(&build(raw)).unwrap().summary;
     assert!(!wide.conflict, "{:?}", wide.min_separation_m);
     assert!(wide.min_separation_m.unwrap() >= 200.0);
     assert!(wide.min_separation_m.unwrap() > base.min_separation_m.unwrap());
     let mut bad = load_raw("examples/head-on.toml");
-    bad.obstacles[0].protected_radius = Some(-1.0);
+    bad.obstacles[0].protected_radius_m = Some(-1.0);
     let e = SimConfig::from_file(&bad, "<test>", None)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("`obstacles[0].protected_radius`"), "{e}");
+    assert!(e.contains("`obstacles[0].protected_radius_m`"), "{e}");
 }

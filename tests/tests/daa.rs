@@ -12,7 +12,7 @@ use std::path::Path;
 fn import(text: &str, dir: &Path, stem: &str) -> (Imported, SimConfig) {
     let daa = read_daa(text).unwrap();
     let mut raw = load_raw("examples/head-on.toml");
-    raw.time.duration = 40.0;
+    raw.time.duration_s = 40.0;
     let imp = to_scenario(&daa, &raw, stem).unwrap();
     for (name, csv) in &imp.tracks {
         std::fs::write(dir.join(name), csv).unwrap();
@@ -35,8 +35,11 @@ fn round_trip(sample: &str) {
     // The ownship's start.
     let (a, b) = (&first.scenario.aircraft, &second.scenario.aircraft);
     for k in 0..3 {
-        assert!((a.position[k] - b.position[k]).abs() < 2e-4, "position {k}");
-        assert!((a.velocity_body[k] - b.velocity_body[k]).abs() < 2e-4);
+        assert!(
+            (a.position_n_m[k] - b.position_n_m[k]).abs() < 2e-4,
+            "position {k}"
+        );
+        assert!((a.velocity_b_m_s[k] - b.velocity_b_m_s[k]).abs() < 2e-4);
     }
     // Every intruder's track, at every exported time.
     let times: Vec<f64> = read_daa(&exported)

@@ -12,6 +12,7 @@ mod fuzz_short;
 mod layering;
 mod math_properties;
 mod physical_limit;
+mod renamed_keys;
 mod scenario_files;
 mod sensing;
 mod several_uavs;

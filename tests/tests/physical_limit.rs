@@ -17,9 +17,9 @@ fn head_on(closing_m_s: f64, lookahead_s: f64) -> ScenarioFile {
         [2400.0 - v * 60.0, 0.0, -100.0],
         [v, 0.0, 0.0],
     )];
-    raw.goal.position = [5000.0, 0.0, -100.0];
-    raw.time.duration = 250.0;
-    raw.avoidance.lookahead_time = lookahead_s;
+    raw.goal.position_n_m = [5000.0, 0.0, -100.0];
+    raw.time.duration_s = 250.0;
+    raw.avoidance.lookahead_time_s = lookahead_s;
     raw.avoidance.kinodynamic = lookahead_s > 0.0;
     raw
 }

@@ -44,7 +44,7 @@ fn an_override_is_validated_again() {
     let mut b = config.to_builder();
     b.uavs[0].guidance.safe_distance_m = 10.0; // below r_ps = 100 m
     let e = b.build().unwrap_err().to_string();
-    assert!(e.contains("avoidance.safe_distance"), "{e}");
+    assert!(e.contains("`avoidance.safe_distance_m`"), "{e}");
     let twin = config.without_avoidance().unwrap();
     assert!(!twin.ownship().guidance().avoidance_enabled);
     assert!(
@@ -73,21 +73,22 @@ fn error_of(from: &str, to: &str) -> String {
 /// load with the key that holds it.
 #[test]
 fn new_keys_name_themselves_when_bad() {
-    let obstacle = "[[obstacles]]\nposition = [1800.0, 0.0, -100.0]\nvelocity = [-20.0, 0.0, 0.0]";
+    let obstacle =
+        "[[obstacles]]\nposition_n_m = [1800.0, 0.0, -100.0]\nvelocity_n_m_s = [-20.0, 0.0, 0.0]";
     let cases = [
         (
             obstacle,
-            "[[obstacles]]\nposition = [1.0, 0.0, 0.0]\nwaypoints = [[0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]]",
-            "obstacles[0].position",
+            "[[obstacles]]\nposition_n_m = [1.0, 0.0, 0.0]\nwaypoints_s_m = [[0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]]",
+            "obstacles[0].position_n_m",
         ),
         (
             obstacle,
-            "[[obstacles]]\nwaypoints = [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]",
-            "obstacles[0].waypoints",
+            "[[obstacles]]\nwaypoints_s_m = [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]",
+            "obstacles[0].waypoints_s_m",
         ),
         (
             obstacle,
-            "[[obstacles]]\nwaypoints = [[0.0, 0.0, 0.0, 0.0], [10.0, 100.0, 0.0, 0.0], [20.0, 100.0, 100.0, 0.0]]\nturn_rate_deg_s = 0.5",
+            "[[obstacles]]\nwaypoints_s_m = [[0.0, 0.0, 0.0, 0.0], [10.0, 100.0, 0.0, 0.0], [20.0, 100.0, 100.0, 0.0]]\nturn_rate_deg_s = 0.5",
             "obstacles[0].turn_rate_deg_s",
         ),
         (
@@ -97,23 +98,27 @@ fn new_keys_name_themselves_when_bad() {
         ),
         (
             obstacle,
-            "[[obstacles]]\nposition = [1.0, 0.0, 0.0]\nvelocity = [1.0, 0.0, 0.0]\nturn_rate_deg_s = 3.0",
+            "[[obstacles]]\nposition_n_m = [1.0, 0.0, 0.0]\nvelocity_n_m_s = [1.0, 0.0, 0.0]\nturn_rate_deg_s = 3.0",
             "obstacles[0].turn_rate_deg_s",
         ),
-        ("", "[wind]\nsteady = [0.0, 1e9, 0.0]", "wind.steady"),
-        ("", "[wind]\nturbulence = \"hurricane\"", "turbulence"),
         (
             "",
-            "[sensing]\nposition_sigma = -1.0",
-            "sensing.position_sigma",
+            "[wind]\nsteady_n_m_s = [0.0, 1e9, 0.0]",
+            "wind.steady_n_m_s",
         ),
-        ("", "[sensing]\nperiod = 0.0005", "sensing.period"),
-        ("", "[sensing]\nlatency = 1e9", "sensing.latency"),
-        ("", "[sensing]\nrange = 0.0", "sensing.range"),
+        ("", "[wind]\nturbulence = \"hurricane\"", "wind.turbulence"),
         (
             "",
-            "[sensing]\nfilter_accel_sigma = 0.0",
-            "sensing.filter_accel_sigma",
+            "[sensing]\nposition_sigma_m = -1.0",
+            "sensing.position_sigma_m",
+        ),
+        ("", "[sensing]\nperiod_s = 0.0005", "sensing.period_s"),
+        ("", "[sensing]\nlatency_s = 1e9", "sensing.latency_s"),
+        ("", "[sensing]\nrange_m = 0.0", "sensing.range_m"),
+        (
+            "",
+            "[sensing]\nfilter_accel_sigma_m_s2 = 0.0",
+            "sensing.filter_accel_sigma_m_s2",
         ),
     ];
     let many = format!("planes_deg = [{}]", vec!["1.0"; 33].join(", "));
@@ -125,7 +130,7 @@ fn new_keys_name_themselves_when_bad() {
     for (from, to, key) in cases.into_iter().chain(too_many) {
         let e = error_of(from, to);
         assert!(
-            e.contains(key) && e.contains("bad.toml"),
+            e.contains(&format!("`{key}`")) && e.contains("bad.toml"),
             "`{key}` not in: {e}"
         );
     }

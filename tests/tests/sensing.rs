@@ -9,21 +9,21 @@ use quatvo_sim::{RunResult, SimConfig, run};
 
 fn crossing(sensing: Option<SensingSection>) -> SimConfig {
     let mut raw = load_raw("examples/crossing.toml");
-    raw.time.duration = 40.0;
+    raw.time.duration_s = 40.0;
     raw.sensing = sensing;
     SimConfig::from_file(&raw, "crossing", None).unwrap()
 }
 
 fn noisy(seed: u64) -> SensingSection {
     SensingSection {
-        position_sigma: 10.0,
-        velocity_sigma: 2.0,
-        range: Some(3000.0),
-        period: Some(0.5),
-        latency: 0.2,
+        position_sigma_m: 10.0,
+        velocity_sigma_m_s: 2.0,
+        range_m: Some(3000.0),
+        period_s: Some(0.5),
+        latency_s: 0.2,
         seed,
         filter: FilterKey::Kalman,
-        filter_accel_sigma: 2.0,
+        filter_accel_sigma_m_s2: 2.0,
     }
 }
 
@@ -33,14 +33,14 @@ fn noisy(seed: u64) -> SensingSection {
 #[test]
 fn regress_exact_sensing_is_the_truth() {
     let exact = SensingSection {
-        position_sigma: 0.0,
-        velocity_sigma: 0.0,
-        range: None,
-        period: None,
-        latency: 0.0,
+        position_sigma_m: 0.0,
+        velocity_sigma_m_s: 0.0,
+        range_m: None,
+        period_s: None,
+        latency_s: 0.0,
         seed: 9,
         filter: FilterKey::Latest,
-        filter_accel_sigma: 2.0,
+        filter_accel_sigma_m_s2: 2.0,
     };
     let truth = run(&crossing(None)).unwrap();
     let sensed = run(&crossing(Some(exact))).unwrap();
@@ -78,7 +78,7 @@ fn metrics_use_the_true_states_and_noise_repeats_by_seed() {
 #[test]
 fn avoidance_starts_only_inside_the_detection_range() {
     let short = SensingSection {
-        range: Some(600.0),
+        range_m: Some(600.0),
         ..noisy(3)
     };
     let first_avoiding = |r: &RunResult| {

@@ -102,12 +102,12 @@ fn second_uav_error(edit: impl Fn(&mut ScenarioFile)) -> String {
 
 #[test]
 fn a_further_uavs_bad_key_is_named_under_uavs() {
-    let e = second_uav_error(|r| r.uavs[0].goal.speed = -1.0);
-    assert!(e.contains("`uavs[0].goal.speed`"), "{e}");
-    let e = second_uav_error(|r| r.uavs[0].aircraft.position[1] = f64::NAN);
-    assert!(e.contains("`uavs[0].aircraft.position`"), "{e}");
-    let e = second_uav_error(|r| r.uavs[0].goal.arrival_radius = 0.0);
-    assert!(e.contains("`uavs[0].goal.arrival_radius`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].goal.speed_m_s = -1.0);
+    assert!(e.contains("`uavs[0].goal.speed_m_s`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].aircraft.position_n_m[1] = f64::NAN);
+    assert!(e.contains("`uavs[0].aircraft.position_n_m`"), "{e}");
+    let e = second_uav_error(|r| r.uavs[0].goal.arrival_radius_m = 0.0);
+    assert!(e.contains("`uavs[0].goal.arrival_radius_m`"), "{e}");
     let e = second_uav_error(|r| r.uavs[0].aircraft.model = "no-such-plane".into());
     assert!(e.contains("`uavs[0].aircraft.model`"), "{e}");
     let e = second_uav_error(|r| r.uavs[0].name = "uav1".into());

@@ -10,11 +10,11 @@ use quatvo_sim::{SimConfig, run};
 fn dive(floor_height: f64) -> quatvo_sim::RunResult {
     let mut raw = load_raw("examples/no-obstacle.toml");
     // The goal 50 m under the ground, 1.5 km ahead.
-    raw.goal.position = [1500.0, 0.0, 50.0];
-    raw.time.duration = 60.0;
+    raw.goal.position_n_m = [1500.0, 0.0, 50.0];
+    raw.time.duration_s = 60.0;
     raw.terrain = Some(TerrainSection {
-        ground_altitude: 0.0,
-        floor_height,
+        ground_altitude_m: 0.0,
+        floor_height_m: floor_height,
         floor_climb_deg_per_m: 0.5,
     });
     run(&SimConfig::from_file(&raw, "dive", None).unwrap()).unwrap()
@@ -51,7 +51,7 @@ fn the_floor_keeps_a_uav_off_the_ground_and_the_summary_says_how_low() {
 fn without_terrain_the_ground_keys_are_null() {
     let raw = load_raw("examples/no-obstacle.toml");
     let mut raw = raw;
-    raw.time.duration = 5.0;
+    raw.time.duration_s = 5.0;
     let r = run(&SimConfig::from_file(&raw, "flat", None).unwrap()).unwrap();
     assert_eq!(r.summary.ground_collision, None);
     assert_eq!(r.summary.min_height_m, None);

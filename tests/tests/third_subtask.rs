@@ -78,8 +78,8 @@ fn in_closed_loop_the_floor_holds_the_uav_up() {
     // ends before the UAV is above the destination.)
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/examples/no-obstacle.toml");
     let mut raw: ScenarioFile = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    raw.goal.position = [4000.0, 0.0, 300.0];
-    raw.time.duration = 60.0;
+    raw.goal.position_n_m = [4000.0, 0.0, 300.0];
+    raw.time.duration_s = 60.0;
     let s = SimConfig::from_file(&raw, "<test>", None).unwrap();
     let min_alt = |r: &quatvo_sim::RunResult| {
         r.records

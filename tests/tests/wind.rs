@@ -163,9 +163,9 @@ fn mil_f_8785c_dryden_psd_matches_within_10_percent() {
 
 fn windy_head_on(seed: u64) -> SimConfig {
     let mut raw = load_raw("examples/head-on.toml");
-    raw.time.duration = 20.0;
+    raw.time.duration_s = 20.0;
     raw.wind = Some(quatvo_sim::scenario::WindSection {
-        steady: [0.0, 8.0, 0.0],
+        steady_n_m_s: [0.0, 8.0, 0.0],
         turbulence: Turbulence::Moderate,
         seed,
     });

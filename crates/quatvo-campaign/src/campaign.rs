@@ -71,7 +71,7 @@ fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, Campaig
         .collect::<Result<_, _>>()
         .map_err(|e| sim_err(c, e))?;
     let none = c.arms.iter().position(|a| *a == Arm::None).unwrap_or(0);
-    let v_d = base.raw.goal.speed;
+    let v_d = base.raw.goal.speed_m_s;
     let eta = |o: &Outcome| o.end_time_s + o.remaining_m / v_d;
     let reach = |o: &Outcome| o.path_length_m + o.remaining_m;
     let reference = outcomes[none];

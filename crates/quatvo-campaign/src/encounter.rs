@@ -29,13 +29,16 @@ pub struct Base {
     pub raw: ScenarioFile,
     /// Its folder (for relative aircraft files).
     pub dir: std::path::PathBuf,
+    /// The old key names the base file used (warnings).
+    pub renamed: Vec<quatvo_sim::scenario::RenamedKey>,
 }
 
 impl Base {
     /// The base scenario at `path`.
     pub fn from_path(path: &Path) -> Result<Self, SimError> {
         let text = quatvo_sim::input::read_text(path)?;
-        let mut raw = ScenarioFile::from_toml_str(&text, &path.display().to_string())?;
+        let parsed = ScenarioFile::parse(&text, &path.display().to_string())?;
+        let mut raw = parsed.scenario;
         raw.obstacles.clear();
         raw.uavs.clear();
         // Validated once here, with no intruder.
@@ -43,6 +46,7 @@ impl Base {
         Ok(Self {
             raw,
             dir: path.parent().unwrap_or(Path::new(".")).to_owned(),
+            renamed: parsed.renamed,
         })
     }
 

@@ -186,6 +186,9 @@ pub struct Campaign {
     pub base_path: PathBuf,
     /// The arms, in file order (their names are `file.arms`).
     pub arms: Vec<Arm>,
+    /// The old key names the base file used, once it was read
+    /// ([`crate::shard::load`]): warnings for the user.
+    pub base_renamed: Vec<quatvo_sim::scenario::RenamedKey>,
 }
 
 impl Campaign {
@@ -242,6 +245,7 @@ impl Campaign {
             origin: origin.to_owned(),
             base_path,
             arms,
+            base_renamed: Vec::new(),
         })
     }
 }

@@ -79,10 +79,11 @@ pub fn load(
     let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
     let mut c = Campaign::from_toml_str(&text, &path.display().to_string(), Some(&dir))?;
     // The base is checked here, before any output or checkpoint exists.
-    Base::from_path(&c.base_path).map_err(|e| CampaignError::Base {
+    let base = Base::from_path(&c.base_path).map_err(|e| CampaignError::Base {
         file: path.display().to_string(),
         source: Box::new(e),
     })?;
+    c.base_renamed = base.renamed;
     if let Some(n) = encounters {
         if !(1..=MAX_ENCOUNTERS).contains(&n) {
             return Err(argument(
@@ -163,7 +164,8 @@ impl Shard {
             source: Box::new(e),
         };
         let c = Self::campaign(&self.info)?;
-        let r_ps = Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius);
+        let r_ps =
+            Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius_m);
         crate::report::write_dir(out, &self.summary, &self.rows, r_ps).map_err(io)?;
         quatvo_sim::output::write_atomic(&out.join("shard.json"), self.info_json().as_bytes())
             .map_err(io)

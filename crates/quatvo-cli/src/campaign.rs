@@ -55,6 +55,9 @@ pub fn run(a: &RunArgs) -> ExitCode {
         }
         Err(e) => return fail(e, 1),
     };
+    for r in &c.base_renamed {
+        eprintln!("warning: {}: {r}", c.base_path.display());
+    }
     let (k, n) = match a.shard.as_deref().map(parse_shard).transpose() {
         Ok(s) => s.unwrap_or((1, 1)),
         Err(e) => return fail(e, 64),

@@ -311,7 +311,7 @@ The ownship (the first aircraft of the file) starts at its first state,
 wings level along its velocity, and flies at its own speed to a goal ahead
 on its first track, as far from it as the template's goal is from the
 template's start. Every other aircraft becomes an intruder: a recorded track
-NEW-<name>.csv beside NEW.toml (t_s,n_m,e_m,d_m) when it has two or more
+NEW-<name>.csv beside NEW.toml (t_s,x_n_m,y_n_m,z_n_m) when it has two or more
 states, else constant velocity. Geodetic files (lat lon alt trk gs vs) are
 placed in the NED frame at the ownship's first latitude and longitude,
 height 0 (WGS-84). The units rows are honoured (deg, ft, nmi, m, knot, fpm,
@@ -351,8 +351,12 @@ fn import_daa_inner(
     let text = input::read_text(daa).map_err(|e| e.to_string())?;
     let parsed = quatvo_sim::daa::read_daa(&text).map_err(|e| format!("{}: {e}", daa.display()))?;
     let tpl_text = input::read_text(template).map_err(|e| e.to_string())?;
-    let tpl = ScenarioFile::from_toml_str(&tpl_text, &template.display().to_string())
+    let tpl = ScenarioFile::parse(&tpl_text, &template.display().to_string())
         .map_err(|e| e.to_string())?;
+    for r in &tpl.renamed {
+        eprintln!("warning: {}: {r}", template.display());
+    }
+    let tpl = tpl.scenario;
     let stem = out
         .file_stem()
         .map_or("imported".into(), |s| s.to_string_lossy().into_owned());
@@ -451,12 +455,16 @@ fn load(
 ) -> Result<(SimConfig, Vec<PathBuf>), SimError> {
     let shown = scenario.display().to_string();
     let text = input::read_text(scenario)?;
-    let raw = ScenarioFile::from_toml_str(&text, &shown)?;
+    let parsed = ScenarioFile::parse(&text, &shown)?;
+    let raw = parsed.scenario;
     let at = quatvo_sim::scenario::InputDir {
         dir: scenario.parent(),
         allow_outside,
     };
-    let config = SimConfig::from_file_in(&raw, &shown, at)?;
+    let config = SimConfig::from_file_in(&raw, &shown, at)?.with_renamed_keys(parsed.renamed);
+    for r in config.renamed_keys() {
+        eprintln!("warning: {shown}: {r}");
+    }
     let mut inputs = raw.input_paths(scenario.parent());
     inputs.push(scenario.to_owned());
     Ok((config, inputs))

@@ -70,8 +70,8 @@ fn bad_for(tag: &str, from: &str, to: &str, code: i32, needle: &str, cmds: &[&st
 fn unknown_key_is_exit_1_and_named() {
     bad(
         "unknown",
-        "arrival_radius = 5.0",
-        "arrival_radius = 5.0\narrival_tolerance = 1.0",
+        "arrival_radius_m = 5.0",
+        "arrival_radius_m = 5.0\narrival_tolerance = 1.0",
         1,
         "arrival_tolerance",
     );
@@ -81,10 +81,10 @@ fn unknown_key_is_exit_1_and_named() {
 fn negative_radius_is_exit_1_and_named() {
     bad(
         "negative",
-        "protected_radius = 100.0",
-        "protected_radius = -100.0",
+        "protected_radius_m = 100.0",
+        "protected_radius_m = -100.0",
         1,
-        "avoidance.protected_radius",
+        "avoidance.protected_radius_m",
     );
 }
 
@@ -92,16 +92,16 @@ fn negative_radius_is_exit_1_and_named() {
 fn nan_is_exit_1_and_named() {
     bad(
         "nan",
-        "safe_distance = 500.0",
-        "safe_distance = nan",
+        "safe_distance_m = 500.0",
+        "safe_distance_m = nan",
         1,
-        "avoidance.safe_distance",
+        "avoidance.safe_distance_m",
     );
 }
 
 #[test]
 fn missing_field_is_exit_1_and_named() {
-    bad("missing", "speed = 40.0", "", 1, "speed");
+    bad("missing", "speed_m_s = 40.0", "", 1, "speed");
 }
 
 #[test]
@@ -119,10 +119,10 @@ fn unknown_model_is_exit_1_and_named() {
 fn zero_step_is_exit_1_and_named() {
     bad(
         "step",
-        "plant_step = 0.001",
-        "plant_step = 0.0",
+        "plant_step_s = 0.001",
+        "plant_step_s = 0.0",
         1,
-        "time.plant_step",
+        "time.plant_step_s",
     );
 }
 
@@ -131,8 +131,8 @@ fn non_finite_state_is_exit_2_and_names_time_and_variable() {
     // RK4 at 0.5 s is unstable for the short-period mode: the state
     // diverges, and the run must say when and which variable.
     let (from, to) = (
-        "plant_step = 0.001\ncontrol_period = 0.01\nguidance_period = 0.5",
-        "plant_step = 0.5\ncontrol_period = 0.5\nguidance_period = 0.5\nrecord_interval = 0.5",
+        "plant_step_s = 0.001\ncontrol_period_s = 0.01\nguidance_period_s = 0.5",
+        "plant_step_s = 0.5\ncontrol_period_s = 0.5\nguidance_period_s = 0.5\nrecord_interval_s = 0.5",
     );
     // The divergence shows first in the state or in the laws' output
     // (with banked turns, the thrust): either way exit 2, the time and the
@@ -275,50 +275,50 @@ fn validate_accepts_every_shipped_scenario() {
 /// in `run` (issue 8 §3); each must now be exit 1 naming its key.
 #[test]
 fn absurd_durations_and_steps_are_exit_1_and_named() {
-    let steps = "plant_step = 0.001\ncontrol_period = 0.01\nguidance_period = 0.5";
+    let steps = "plant_step_s = 0.001\ncontrol_period_s = 0.01\nguidance_period_s = 0.5";
     for (tag, from, to, key) in [
         (
             "dur7",
-            "duration = 150.0",
-            "duration = 1e7",
-            "time.duration",
+            "duration_s = 150.0",
+            "duration_s = 1e7",
+            "time.duration_s",
         ),
         (
             "dur16",
-            "duration = 150.0",
-            "duration = 1e16",
-            "time.duration",
+            "duration_s = 150.0",
+            "duration_s = 1e16",
+            "time.duration_s",
         ),
         (
             "dur308",
-            "duration = 150.0",
-            "duration = 1e308",
-            "time.duration",
+            "duration_s = 150.0",
+            "duration_s = 1e308",
+            "time.duration_s",
         ),
         (
             "tiny",
-            "plant_step = 0.001",
-            "plant_step = 1e-300",
-            "time.duration",
+            "plant_step_s = 0.001",
+            "plant_step_s = 1e-300",
+            "time.duration_s",
         ),
         (
             "rem0",
             steps,
-            "duration = 1.0\nplant_step = 2.3283064365386963e-10\ncontrol_period = 1.0\n\
-             guidance_period = 4294967296.0\nrecord_interval = 1.0",
+            "duration_s = 1.0\nplant_step_s = 2.3283064365386963e-10\ncontrol_period_s = 1.0\n\
+             guidance_period_s = 4294967296.0\nrecord_interval_s = 1.0",
             "time.",
         ),
         (
             "step>dur",
-            "plant_step = 0.001",
-            "plant_step = 200.0",
-            "time.plant_step",
+            "plant_step_s = 0.001",
+            "plant_step_s = 200.0",
+            "time.plant_step_s",
         ),
     ] {
         let text = std::fs::read_to_string(example("head-on.toml")).unwrap();
         // The remainder-by-zero case sets its own duration.
         let t = if tag == "rem0" {
-            text.replacen("duration = 150.0\n", "", 1)
+            text.replacen("duration_s = 150.0\n", "", 1)
         } else {
             text
         };
@@ -348,17 +348,17 @@ fn absurd_durations_and_steps_are_exit_1_and_named() {
 fn absurd_obstacles_are_exit_1_and_named() {
     bad(
         "far",
-        "position = [1800.0, 0.0, -100.0]",
-        "position = [1e308, 1e308, -100.0]",
+        "position_n_m = [1800.0, 0.0, -100.0]",
+        "position_n_m = [1e308, 1e308, -100.0]",
         1,
-        "obstacles[0].position",
+        "obstacles[0].position_n_m",
     );
     bad(
         "fast",
-        "velocity = [-20.0, 0.0, 0.0]",
-        "velocity = [-1e300, 0.0, 0.0]",
+        "velocity_n_m_s = [-20.0, 0.0, 0.0]",
+        "velocity_n_m_s = [-1e300, 0.0, 0.0]",
         1,
-        "obstacles[0].velocity",
+        "obstacles[0].velocity_n_m_s",
     );
 }
 
@@ -384,10 +384,10 @@ fn names_that_are_not_a_plain_file_name_are_exit_1() {
 fn safe_distance_below_protected_radius_is_exit_1() {
     bad(
         "dsafe",
-        "safe_distance = 500.0",
-        "safe_distance = 50.0",
+        "safe_distance_m = 500.0",
+        "safe_distance_m = 50.0",
         1,
-        "avoidance.safe_distance",
+        "avoidance.safe_distance_m",
     );
 }
 
@@ -533,8 +533,8 @@ fn a_killed_run_leaves_the_old_output_folder_whole() {
     // A long flight (10^5 s, the goal 4,500 km away), killed after 300 ms.
     let text = std::fs::read_to_string(example("no-obstacle.toml"))
         .unwrap()
-        .replace("duration = 150.0", "duration = 100000.0")
-        .replacen("position = [1500.0", "position = [4500000.0", 1);
+        .replace("duration_s = 150.0", "duration_s = 100000.0")
+        .replacen("position_n_m = [1500.0", "position_n_m = [4500000.0", 1);
     assert!(
         text.contains("100000.0") && text.contains("4500000.0"),
         "{text}"
@@ -574,7 +574,13 @@ fn absurd_gains_and_speeds_are_exit_1_and_named() {
         1,
         "control.ks",
     );
-    bad("vd", "speed = 40.0", "speed = 1e308", 1, "goal.speed");
+    bad(
+        "vd",
+        "speed_m_s = 40.0",
+        "speed_m_s = 1e308",
+        1,
+        "goal.speed_m_s",
+    );
 }
 
 /// Several UAVs: every UAV's CSVs in the folder, every UAV in summary.json,
@@ -1018,7 +1024,7 @@ fn a_campaign_with_a_bad_base_leaves_no_partial_folder() {
     let camp = std::fs::read_to_string(root.join("example.toml")).unwrap();
     let base = std::fs::read_to_string(root.join("base-head-on.toml"))
         .unwrap()
-        .replacen("protected_radius = 100.0", "protected_radius = -1.0", 1);
+        .replacen("protected_radius_m = 100.0", "protected_radius_m = -1.0", 1);
     assert!(base.contains("-1.0"));
     std::fs::write(dir.join("base-head-on.toml"), base).unwrap();
     std::fs::write(dir.join("c.toml"), camp).unwrap();
@@ -1035,4 +1041,25 @@ fn a_campaign_with_a_bad_base_leaves_no_partial_folder() {
     assert!(err_of(&o).contains("protected_radius"), "{}", err_of(&o));
     assert!(!dir.join("res.partial").exists());
     assert!(!out.exists());
+}
+
+#[test]
+fn an_old_key_name_is_read_with_a_one_line_warning_naming_the_new_key() {
+    // head-on.toml as it was shipped before the 0.1 renames (its `[time]`
+    // keys without their unit): it validates, and says what to rename.
+    let text = std::fs::read_to_string(example("head-on.toml"))
+        .unwrap()
+        .replacen("duration_s = 150.0", "duration = 150.0", 1);
+    let dir = temp_dir("renamed");
+    let path = dir.join("old.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = quatvo(&["validate", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{err}");
+    assert!(
+        warnings[0].contains("`time.duration` is now `time.duration_s`"),
+        "{err}"
+    );
 }

@@ -274,7 +274,7 @@ impl UavConfig {
             let limits = model.manoeuvre_limits(spec.speed_m_s).map_err(|e| {
                 ConfigError::relation_owned(
                     "kinodynamic",
-                    format!("needs the aircraft to turn at goal.speed: {e}"),
+                    format!("needs the aircraft to turn at `goal.speed_m_s`: {e}"),
                 )
             })?;
             // Banked turns turn no faster than the bank limit allows.
@@ -324,6 +324,9 @@ pub struct SimConfigBuilder {
     /// Each UAV's sensing of the traffic (`None`: the true states,
     /// Assumption 3).
     pub sensing: Option<SensingSpec>,
+    /// The old key names (and track headers) its files used: warnings for
+    /// the user, which shape nothing.
+    pub renamed: Vec<crate::renamed::RenamedKey>,
 }
 
 /// A validated simulation configuration. Immutable: change it through
@@ -436,6 +439,21 @@ impl SimConfigBuilder {
 }
 
 impl SimConfig {
+    /// The old key names its scenario file used, each a one-line warning
+    /// for the user ([`crate::renamed::RenamedKey`]'s `Display`).
+    #[must_use]
+    pub fn renamed_keys(&self) -> &[crate::renamed::RenamedKey] {
+        &self.builder.renamed
+    }
+
+    /// The same configuration, noting the old key names its file used.
+    #[must_use]
+    pub fn with_renamed_keys(mut self, mut renamed: Vec<crate::renamed::RenamedKey>) -> Self {
+        renamed.append(&mut self.builder.renamed);
+        self.builder.renamed = renamed;
+        self
+    }
+
     /// Everything it was built from, to change and build again.
     #[must_use]
     pub fn to_builder(&self) -> SimConfigBuilder {
@@ -527,7 +545,7 @@ fn check_sensing(s: &SensingSpec, time: &TimeConfig) -> Result<u64, ConfigError>
         return Err(ConfigError::relation_owned(
             "sensing.latency_s",
             format!(
-                "must be shorter than time.duration ({} s): no measurement would arrive",
+                "must be shorter than `time.duration_s` ({} s): no measurement would arrive",
                 time.spec.duration_s
             ),
         ));

@@ -525,24 +525,24 @@ pub fn to_scenario(
         (-first.v_n.z).atan2(first.v_n.x.hypot(first.v_n.y)),
     );
     let q = glam::DQuat::from_euler(glam::EulerRot::ZYX, psi, theta, 0.0);
-    let start = DVec3::from_array(template.aircraft.position);
-    let reach = (DVec3::from_array(template.goal.position) - start)
+    let start = DVec3::from_array(template.aircraft.position_n_m);
+    let reach = (DVec3::from_array(template.goal.position_n_m) - start)
         .length()
         .max(100.0);
     let goal = first.p_n + DVec3::new(psi.cos(), psi.sin(), 0.0) * reach;
-    sc.aircraft.position = first.p_n.to_array();
-    sc.aircraft.velocity_body = [speed, 0.0, 0.0];
+    sc.aircraft.position_n_m = first.p_n.to_array();
+    sc.aircraft.velocity_b_m_s = [speed, 0.0, 0.0];
     sc.aircraft.attitude = [q.w, q.x, q.y, q.z];
-    sc.aircraft.body_rates = [0.0; 3];
-    sc.goal.position = goal.to_array();
+    sc.aircraft.rates_b_rad_s = [0.0; 3];
+    sc.goal.position_n_m = goal.to_array();
     let mut notes = Vec::new();
-    if (speed / template.goal.speed - 1.0).abs() > 0.25 {
+    if (speed / template.goal.speed_m_s - 1.0).abs() > 0.25 {
         notes.push(format!(
-            "the ownship flies at {speed:.1} m/s, the template's aircraft at {:.1} m/s: goal.speed is {speed:.1} m/s",
-            template.goal.speed
+            "the ownship flies at {speed:.1} m/s, the template's aircraft at {:.1} m/s: `goal.speed_m_s` is {speed:.1}",
+            template.goal.speed_m_s
         ));
     }
-    sc.goal.speed = speed;
+    sc.goal.speed_m_s = speed;
     sc.uavs.clear();
     sc.obstacles.clear();
     let mut tracks = Vec::new();

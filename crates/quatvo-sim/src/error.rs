@@ -47,7 +47,7 @@ pub enum SimError {
     Invalid {
         /// The scenario file.
         file: String,
-        /// The key, as written (`time.plant_step`, `obstacles[1].position`).
+        /// The key, as written (`time.plant_step_s`, `obstacles[1].position_n_m`).
         key: String,
         /// What is wrong with it.
         problem: String,
@@ -108,11 +108,19 @@ enum Unit {
 /// Parameter (`crate.name`) → scenario-file key. `{i}` takes the index.
 const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ("sim.name", "name", Unit::Same),
-    ("sim.duration_s", "time.duration", Unit::Same),
-    ("sim.plant_step_s", "time.plant_step", Unit::Same),
-    ("sim.control_period_s", "time.control_period", Unit::Same),
-    ("sim.guidance_period_s", "time.guidance_period", Unit::Same),
-    ("sim.record_interval_s", "time.record_interval", Unit::Same),
+    ("sim.duration_s", "time.duration_s", Unit::Same),
+    ("sim.plant_step_s", "time.plant_step_s", Unit::Same),
+    ("sim.control_period_s", "time.control_period_s", Unit::Same),
+    (
+        "sim.guidance_period_s",
+        "time.guidance_period_s",
+        Unit::Same,
+    ),
+    (
+        "sim.record_interval_s",
+        "time.record_interval_s",
+        Unit::Same,
+    ),
     ("sim.uavs", "aircraft", Unit::Same),
     ("sim.uav.name", "name", Unit::Same),
     ("sim.kinodynamic", "avoidance.kinodynamic", Unit::Same),
@@ -124,7 +132,7 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ),
     (
         "guidance.bank_to_turn.heading_time_s",
-        "guidance.heading_time",
+        "guidance.heading_time_s",
         Unit::Same,
     ),
     (
@@ -134,12 +142,12 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ),
     (
         "guidance.altitude_floor.ground_z_m",
-        "terrain.ground_altitude",
+        "terrain.ground_altitude_m",
         Unit::Same,
     ),
     (
         "guidance.altitude_floor.floor_height_m",
-        "terrain.floor_height",
+        "terrain.floor_height_m",
         Unit::Same,
     ),
     (
@@ -149,7 +157,7 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ),
     (
         "guidance.lookahead_time_s",
-        "avoidance.lookahead_time",
+        "avoidance.lookahead_time_s",
         Unit::Same,
     ),
     (
@@ -162,57 +170,65 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
         "avoidance.kinodynamic",
         Unit::Same,
     ),
-    ("sim.initial.p_n", "aircraft.position", Unit::Same),
-    ("sim.initial.v_b", "aircraft.velocity_body", Unit::Same),
-    ("sim.initial.w_b", "aircraft.body_rates", Unit::Same),
+    ("sim.initial.p_n", "aircraft.position_n_m", Unit::Same),
+    ("sim.initial.v_b", "aircraft.velocity_b_m_s", Unit::Same),
+    ("sim.initial.w_b", "aircraft.rates_b_rad_s", Unit::Same),
     ("sim.initial.q_nb", "aircraft.attitude", Unit::Same),
-    ("sim.arrival_radius_m", "goal.arrival_radius", Unit::Same),
+    ("sim.arrival_radius_m", "goal.arrival_radius_m", Unit::Same),
     ("sim.obstacles", "obstacles", Unit::Same),
-    ("sim.wind.steady_n", "wind.steady", Unit::Same),
+    ("sim.wind.steady_n", "wind.steady_n_m_s", Unit::Same),
     (
         "sim.sensing.position_sigma_m",
-        "sensing.position_sigma",
+        "sensing.position_sigma_m",
         Unit::Same,
     ),
     (
         "sim.sensing.velocity_sigma_m_s",
-        "sensing.velocity_sigma",
+        "sensing.velocity_sigma_m_s",
         Unit::Same,
     ),
-    ("sim.sensing.range_m", "sensing.range", Unit::Same),
-    ("sim.sensing.period_s", "sensing.period", Unit::Same),
-    ("sim.sensing.latency_s", "sensing.latency", Unit::Same),
+    ("sim.sensing.range_m", "sensing.range_m", Unit::Same),
+    ("sim.sensing.period_s", "sensing.period_s", Unit::Same),
+    ("sim.sensing.latency_s", "sensing.latency_s", Unit::Same),
     (
         "sim.sensing.accel_sigma_m_s2",
-        "sensing.filter_accel_sigma",
+        "sensing.filter_accel_sigma_m_s2",
         Unit::Same,
     ),
-    ("sim.obstacles.p0_n", "obstacles[{i}].position", Unit::Same),
-    ("sim.obstacles.v_n", "obstacles[{i}].velocity", Unit::Same),
+    (
+        "sim.obstacles.p0_n",
+        "obstacles[{i}].position_n_m",
+        Unit::Same,
+    ),
+    (
+        "sim.obstacles.v_n",
+        "obstacles[{i}].velocity_n_m_s",
+        Unit::Same,
+    ),
     (
         "sim.obstacles.protected_radius_m",
-        "obstacles[{i}].protected_radius",
+        "obstacles[{i}].protected_radius_m",
         Unit::Same,
     ),
     ("control.k1", "control.k1", Unit::Same),
     ("control.k2", "control.k2", Unit::Same),
-    ("control.speed", "goal.speed", Unit::Same),
+    ("control.speed", "goal.speed_m_s", Unit::Same),
     ("control.kappa1", "control.kappa1", Unit::Same),
     ("control.kappa2", "control.kappa2", Unit::Same),
     ("control.ks", "control.ks", Unit::Same),
     ("control.w_ref_dot_filter_s", "control.variant", Unit::Same),
-    ("guidance.goal_n", "goal.position", Unit::Same),
+    ("guidance.goal_n", "goal.position_n_m", Unit::Same),
     (
         "guidance.protected_radius_m",
-        "avoidance.protected_radius",
+        "avoidance.protected_radius_m",
         Unit::Same,
     ),
     (
         "guidance.safe_distance_m",
-        "avoidance.safe_distance",
+        "avoidance.safe_distance_m",
         Unit::Same,
     ),
-    ("guidance.period_s", "time.guidance_period", Unit::Same),
+    ("guidance.period_s", "time.guidance_period_s", Unit::Same),
     (
         "guidance.lambda_star_rad",
         "avoidance.lambda_star_deg",
@@ -235,7 +251,7 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ),
     (
         "aircraft.limits.max_thrust_n",
-        "control.max_thrust",
+        "control.max_thrust_n",
         Unit::Same,
     ),
     (

@@ -54,6 +54,7 @@ pub mod output;
 #[cfg(feature = "plots")]
 pub mod plot;
 pub mod record;
+pub mod renamed;
 pub mod scenario;
 pub mod sensing;
 pub mod stepper;

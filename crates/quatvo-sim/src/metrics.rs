@@ -120,7 +120,7 @@ pub struct Summary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WindSummary {
     /// Steady wind, NED, m/s.
-    pub steady_m_s: [f64; 3],
+    pub steady_n_m_s: [f64; 3],
     /// Turbulence intensity.
     pub turbulence: crate::Turbulence,
     /// Its seed.
@@ -129,7 +129,7 @@ pub struct WindSummary {
 
 fn wind_summary(w: &crate::WindSpec) -> Option<WindSummary> {
     (!w.is_calm()).then(|| WindSummary {
-        steady_m_s: w.steady_n.to_array(),
+        steady_n_m_s: w.steady_n.to_array(),
         turbulence: w.turbulence,
         seed: w.seed,
     })

@@ -70,7 +70,7 @@ pub fn csv_header_with_uavs(n_obstacles: usize, other_uavs: &[&str]) -> String {
 roll_deg,pitch_deg,yaw_deg,alpha_deg,beta_deg,speed_m_s,thrust_n,aileron_deg,elevator_deg,rudder_deg,\
 sat_thrust,sat_aileron,sat_elevator,sat_rudder,qstar0,qstar1,qstar2,qstar3,error_angle_deg,\
 rate_err_p_rad_s,rate_err_q_rad_s,rate_err_r_rad_s,mode_y,v_avo_x_m_s,v_avo_y_m_s,v_avo_z_m_s,plane_delta_deg,\
-wind_n_m_s,wind_e_m_s,wind_d_m_s,ground_speed_m_s",
+wind_x_n_m_s,wind_y_n_m_s,wind_z_n_m_s,ground_speed_m_s",
     );
     for i in 0..n_obstacles {
         let _ = write!(h, ",distance_obstacle{i}_m");

@@ -11,6 +11,7 @@ use crate::config::{
 use crate::error::SimError;
 use crate::input;
 use crate::obstacle::{Motion, ObstacleTrack, TrackError};
+pub use crate::renamed::RenamedKey;
 use crate::sensing::{SensingSpec, TrackFilter};
 use crate::wind::{Turbulence, WindSpec};
 use glam::DVec3;
@@ -28,19 +29,19 @@ use std::path::{Path, PathBuf};
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
     /// Longest simulated time, s.
-    pub duration: f64,
+    pub duration_s: f64,
     /// RK4 step of the plant, s (the paper's loop: 0.001).
-    pub plant_step: f64,
+    pub plant_step_s: f64,
     /// Period of the control laws, s (0.01 for the paper); a whole number
     /// of plant steps.
-    pub control_period: f64,
+    pub control_period_s: f64,
     /// Guidance/detection period τ, s (Table 1: 0.5); a whole number of
     /// control periods.
-    pub guidance_period: f64,
+    pub guidance_period_s: f64,
     /// Interval between recorded samples, s (default 0.05); a whole number
     /// of plant steps.
     #[serde(default = "default_record_interval")]
-    pub record_interval: f64,
+    pub record_interval_s: f64,
 }
 
 fn default_record_interval() -> f64 {
@@ -56,16 +57,16 @@ pub struct AircraftSection {
     pub model: String,
     /// Initial position p^n, NED, m.
     #[serde(deserialize_with = "quatvo_math::exact::array")]
-    pub position: [f64; 3],
+    pub position_n_m: [f64; 3],
     /// Initial body velocity v^b, m/s.
     #[serde(deserialize_with = "quatvo_math::exact::array")]
-    pub velocity_body: [f64; 3],
+    pub velocity_b_m_s: [f64; 3],
     /// Initial attitude q_nb, scalar first (normalised at load).
     #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub attitude: [f64; 4],
     /// Initial body rates ω^b, rad/s.
     #[serde(deserialize_with = "quatvo_math::exact::array")]
-    pub body_rates: [f64; 3],
+    pub rates_b_rad_s: [f64; 3],
 }
 
 /// `[goal]`.
@@ -74,11 +75,11 @@ pub struct AircraftSection {
 pub struct GoalSection {
     /// Destination p_d^n, NED, m.
     #[serde(deserialize_with = "quatvo_math::exact::array")]
-    pub position: [f64; 3],
+    pub position_n_m: [f64; 3],
     /// Arrival radius Λ, m.
-    pub arrival_radius: f64,
+    pub arrival_radius_m: f64,
     /// Desired speed v_d, m/s.
-    pub speed: f64,
+    pub speed_m_s: f64,
 }
 
 /// `[avoidance]`.
@@ -88,9 +89,9 @@ pub struct AvoidanceSection {
     /// Avoid obstacles at all.
     pub enabled: bool,
     /// r_ps, m.
-    pub protected_radius: f64,
+    pub protected_radius_m: f64,
     /// d_safe, m.
-    pub safe_distance: f64,
+    pub safe_distance_m: f64,
     /// λ*, degrees.
     pub lambda_star_deg: f64,
     /// α_max, degrees, in (0, 180).
@@ -118,7 +119,7 @@ pub struct AvoidanceSection {
     /// it could reach the protected sphere within this time at the current
     /// relative speed, whatever the distance.
     #[serde(default = "default_lookahead_time")]
-    pub lookahead_time: f64,
+    pub lookahead_time_s: f64,
     /// Whether the VO accounts for the time the aircraft takes to turn
     /// (default true; false for the paper's instantaneous VO). The response
     /// time comes from the aircraft model (C_L,max, n_max, roll rate).
@@ -158,7 +159,7 @@ pub struct GuidanceSection {
     /// With `bank_to_turn`: the heading time constant τ, s (default 2): a
     /// heading error Δψ asks for a turn rate Δψ/τ.
     #[serde(default = "default_heading_time")]
-    pub heading_time: f64,
+    pub heading_time_s: f64,
 }
 
 impl Default for GuidanceSection {
@@ -167,7 +168,7 @@ impl Default for GuidanceSection {
             destination_frame: FrameKey::default(),
             bank_to_turn: true,
             max_bank_deg: default_max_bank_deg(),
-            heading_time: default_heading_time(),
+            heading_time_s: default_heading_time(),
         }
     }
 }
@@ -185,17 +186,17 @@ fn default_heading_time() -> f64 {
 }
 
 /// `[terrain]`: a flat ground. With it, an altitude floor keeps the UAV
-/// above `floor_height`, and summary.json reports `ground_collision` and
+/// above `floor_height_m`, and summary.json reports `ground_collision` and
 /// `min_height_m`.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TerrainSection {
     /// The ground's altitude above the NED origin, m (the ground is the
-    /// plane z = −ground_altitude).
-    pub ground_altitude: f64,
+    /// plane z = −ground_altitude_m).
+    pub ground_altitude_m: f64,
     /// The floor's height above the ground, m (default 30).
     #[serde(default = "default_floor_height")]
-    pub floor_height: f64,
+    pub floor_height_m: f64,
     /// Climb angle per metre below the floor, °/m (default 0.5; at most
     /// 20° in all).
     #[serde(default = "default_floor_climb")]
@@ -315,7 +316,7 @@ pub struct ControlSection {
     #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub ks: [f64; 3],
     /// Thrust limit, N; replaces the aircraft file's.
-    pub max_thrust: f64,
+    pub max_thrust_n: f64,
     /// Deflection limit, degrees; replaces the aircraft file's.
     pub max_deflection_deg: f64,
     /// `"quatvo"` (default) or `"as-printed"`: the law variant (see
@@ -333,8 +334,8 @@ fn default_command_hold() -> CommandHold {
     CommandHold::Continuous
 }
 
-/// One `[[obstacles]]` entry: constant velocity (`position` and
-/// `velocity`, Assumption 2), or a path: `waypoints` (with an optional
+/// One `[[obstacles]]` entry: constant velocity (`position_n_m`
+/// and `velocity_n_m_s`, Assumption 2), or a path: `waypoints_s_m` (with an optional
 /// `turn_rate_deg_s`) or a recorded `track` file.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -345,14 +346,14 @@ pub struct ObstacleSection {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "quatvo_math::exact::option"
     )]
-    pub position: Option<[f64; 3]>,
+    pub position_n_m: Option<[f64; 3]>,
     /// Velocity v_OBS^n, m/s.
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
         deserialize_with = "quatvo_math::exact::option"
     )]
-    pub velocity: Option<[f64; 3]>,
+    pub velocity_n_m_s: Option<[f64; 3]>,
     /// Timed waypoints `[t, n, e, d]` (s, m, NED), flown piecewise
     /// linearly.
     #[serde(
@@ -360,18 +361,18 @@ pub struct ObstacleSection {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "quatvo_math::exact::option_rows"
     )]
-    pub waypoints: Option<Vec<[f64; 4]>>,
-    /// With `waypoints`: fly-by coordinated turns at this rate, °/s.
+    pub waypoints_s_m: Option<Vec<[f64; 4]>>,
+    /// With `waypoints_s_m`: fly-by coordinated turns at this rate, °/s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turn_rate_deg_s: Option<f64>,
     /// A recorded track: a CSV file (relative to the scenario file) with
-    /// the header `t_s,n_m,e_m,d_m`, interpolated linearly.
+    /// the header `t_s,x_n_m,y_n_m,z_n_m`, interpolated linearly.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track: Option<String>,
     /// Its own protected radius, m (optional; default
-    /// `avoidance.protected_radius`).
+    /// `avoidance.protected_radius_m`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub protected_radius: Option<f64>,
+    pub protected_radius_m: Option<f64>,
 }
 
 impl ObstacleSection {
@@ -379,21 +380,32 @@ impl ObstacleSection {
     #[must_use]
     pub fn constant(position: [f64; 3], velocity: [f64; 3]) -> Self {
         Self {
-            position: Some(position),
-            velocity: Some(velocity),
+            position_n_m: Some(position),
+            velocity_n_m_s: Some(velocity),
             ..Self::default()
         }
     }
 
     /// Its motion; `dir` resolves a relative track file. Errors name the
     /// key (`obstacles[i].…`).
-    fn to_track(&self, i: usize, file: &str, at: InputDir) -> Result<ObstacleTrack, SimError> {
+    fn to_track(
+        &self,
+        i: usize,
+        file: &str,
+        at: InputDir,
+        notes: &mut Vec<RenamedKey>,
+    ) -> Result<ObstacleTrack, SimError> {
         let invalid = |key: &str, problem: String| SimError::Invalid {
             file: file.to_owned(),
             key: format!("obstacles[{i}].{key}"),
             problem,
         };
-        let motion = match (self.position, self.velocity, &self.waypoints, &self.track) {
+        let motion = match (
+            self.position_n_m,
+            self.velocity_n_m_s,
+            &self.waypoints_s_m,
+            &self.track,
+        ) {
             (Some(p), Some(v), None, None) => Motion::Constant {
                 p0_n: DVec3::from_array(p),
                 v_n: DVec3::from_array(v),
@@ -402,28 +414,33 @@ impl ObstacleSection {
                 samples: w.clone(),
                 turn_rate_rad_s: self.turn_rate_deg_s.map(f64::to_radians),
             },
-            (None, None, None, Some(t)) => Motion::Recorded {
-                samples: at
-                    .resolve(t)
-                    .map_err(|e| e.to_string())
-                    .and_then(|p| read_track(&p))
-                    .map_err(|e| invalid("track", e))?,
-            },
+            (None, None, None, Some(t)) => {
+                let read = at.resolve(t).map_err(|e| e.to_string());
+                let (samples, note) = read
+                    .and_then(|p| read_track_noting(&p))
+                    .map_err(|e| invalid("track", e))?;
+                notes.extend(note);
+                Motion::Recorded { samples }
+            }
             _ => {
                 return Err(invalid(
-                    "position",
-                    "give either `position` and `velocity`, or `waypoints`, or `track`".into(),
+                    "position_n_m",
+                    "give either `position_n_m` and `velocity_n_m_s`, or `waypoints_s_m`, or `track`"
+                        .into(),
                 ));
             }
         };
-        if self.turn_rate_deg_s.is_some() && self.waypoints.is_none() {
-            return Err(invalid("turn_rate_deg_s", "is only for `waypoints`".into()));
+        if self.turn_rate_deg_s.is_some() && self.waypoints_s_m.is_none() {
+            return Err(invalid(
+                "turn_rate_deg_s",
+                "is only for `waypoints_s_m`".into(),
+            ));
         }
         let samples_key = match motion {
             Motion::Recorded { .. } => "track",
-            _ => "waypoints",
+            _ => "waypoints_s_m",
         };
-        ObstacleTrack::on_path(motion, self.protected_radius).map_err(|e| {
+        ObstacleTrack::on_path(motion, self.protected_radius_m).map_err(|e| {
             let key = match e {
                 TrackError::TurnRate(_) | TrackError::TurnTooWide { .. } => "turn_rate_deg_s",
                 _ => samples_key,
@@ -434,19 +451,29 @@ impl ObstacleSection {
 }
 
 /// The header of a recorded track file.
-pub const TRACK_HEADER: [&str; 4] = ["t_s", "n_m", "e_m", "d_m"];
+pub const TRACK_HEADER: [&str; 4] = ["t_s", "x_n_m", "y_n_m", "z_n_m"];
+
+/// The header recorded tracks had before 0.1's renames; still read, with a
+/// [`RenamedKey`] warning, until quatvo 0.2.
+const OLD_TRACK_HEADER: [&str; 4] = ["t_s", "n_m", "e_m", "d_m"];
 
 /// Reads a recorded track (CSV, header [`TRACK_HEADER`]; at most
 /// [`input::MAX_TEXT_BYTES`]); the message names the file and the line, and
 /// never quotes the file.
 pub fn read_track(path: &Path) -> Result<Vec<[f64; 4]>, String> {
+    read_track_noting(path).map(|(samples, _)| samples)
+}
+
+/// [`read_track`], with a note when the file has the old header.
+pub fn read_track_noting(path: &Path) -> Result<(Vec<[f64; 4]>, Option<RenamedKey>), String> {
     let name = path.display();
     let text = input::read_text(path).map_err(|e| e.to_string())?;
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
     let header = r.headers().map_err(|e| format!("{name}: {e}"))?;
-    if header.iter().ne(TRACK_HEADER) {
+    let old = header.iter().eq(OLD_TRACK_HEADER);
+    if header.iter().ne(TRACK_HEADER) && !old {
         return Err(format!(
             "{name}: the first line must be the header `{}` (s, m, NED)",
             TRACK_HEADER.join(",")
@@ -470,7 +497,11 @@ pub fn read_track(path: &Path) -> Result<Vec<[f64; 4]>, String> {
         }
         out.push(x);
     }
-    Ok(out)
+    let note = old.then(|| RenamedKey {
+        old: format!("{name}: header {}", OLD_TRACK_HEADER.join(",")),
+        new: TRACK_HEADER.join(","),
+    });
+    Ok((out, note))
 }
 
 /// The scenario file's schema as JSON Schema (draft 2020-12), generated
@@ -572,7 +603,7 @@ pub struct ScenarioFile {
 ///     name: "in-memory".into(),
 ///     ..ScenarioFile::default()
 /// };
-/// s.time.duration = 100.0;
+/// s.time.duration_s = 100.0;
 /// // An intruder 1.8 km ahead, coming straight at the UAV at 20 m/s.
 /// s.obstacles
 ///     .push(ObstacleSection::constant([1800.0, 0.0, -100.0], [-20.0, 0.0, 0.0]));
@@ -586,23 +617,23 @@ impl Default for ScenarioFile {
             name: "scenario".into(),
             description: String::new(),
             time: TimeSection {
-                duration: 150.0,
-                plant_step: 0.001,
-                control_period: 0.01,
-                guidance_period: 0.5,
-                record_interval: default_record_interval(),
+                duration_s: 150.0,
+                plant_step_s: 0.001,
+                control_period_s: 0.01,
+                guidance_period_s: 0.5,
+                record_interval_s: default_record_interval(),
             },
             aircraft: AircraftSection {
                 model: "paper-uav".into(),
-                position: [0.0, 0.0, -100.0],
-                velocity_body: [40.0, 0.0, 0.0],
+                position_n_m: [0.0, 0.0, -100.0],
+                velocity_b_m_s: [40.0, 0.0, 0.0],
                 attitude: [1.0, 0.0, 0.0, 0.0],
-                body_rates: [0.0; 3],
+                rates_b_rad_s: [0.0; 3],
             },
             goal: GoalSection {
-                position: [3000.0, 0.0, -100.0],
-                arrival_radius: 5.0,
-                speed: 40.0,
+                position_n_m: [3000.0, 0.0, -100.0],
+                arrival_radius_m: 5.0,
+                speed_m_s: 40.0,
             },
             avoidance: AvoidanceSection::default(),
             control: ControlSection::default(),
@@ -622,8 +653,8 @@ impl Default for AvoidanceSection {
     fn default() -> Self {
         Self {
             enabled: true,
-            protected_radius: 100.0,
-            safe_distance: 500.0,
+            protected_radius_m: 100.0,
+            safe_distance_m: 500.0,
             lambda_star_deg: 90.0,
             alpha_max_deg: 90.0,
             planes_deg: vec![0.0, 45.0, -45.0, 90.0],
@@ -632,7 +663,7 @@ impl Default for AvoidanceSection {
             mode_logic: ModeLogicKey::default(),
             decision: DecisionKey::default(),
             responsibility: ResponsibilityKey::default(),
-            lookahead_time: DEFAULT_LOOKAHEAD_TIME_S,
+            lookahead_time_s: DEFAULT_LOOKAHEAD_TIME_S,
             kinodynamic: true,
         }
     }
@@ -647,7 +678,7 @@ impl Default for ControlSection {
             kappa1: 2.0,
             kappa2: 2.0,
             ks: [2.0; 3],
-            max_thrust: 250.0,
+            max_thrust_n: 250.0,
             max_deflection_deg: 15.0,
             variant: LawVariant::default(),
             command_hold: default_command_hold(),
@@ -661,20 +692,20 @@ impl Default for ControlSection {
 pub struct SensingSection {
     /// 1σ per axis of the position noise, m (default 0).
     #[serde(default)]
-    pub position_sigma: f64,
+    pub position_sigma_m: f64,
     /// 1σ per axis of the velocity noise, m/s (default 0).
     #[serde(default)]
-    pub velocity_sigma: f64,
+    pub velocity_sigma_m_s: f64,
     /// Detection range, m (default: unlimited).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub range: Option<f64>,
+    pub range_m: Option<f64>,
     /// Track update period, s (default: the guidance period); a whole
     /// number of plant steps.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub period: Option<f64>,
+    pub period_s: Option<f64>,
     /// Delay from measurement to guidance, s (default 0).
     #[serde(default)]
-    pub latency: f64,
+    pub latency_s: f64,
     /// Seed of the noise (default 0).
     #[serde(default)]
     pub seed: u64,
@@ -685,7 +716,7 @@ pub struct SensingSection {
     /// The Kalman filter's 1σ of unmodelled intruder acceleration, m/s²
     /// (default 2).
     #[serde(default = "default_accel_sigma")]
-    pub filter_accel_sigma: f64,
+    pub filter_accel_sigma_m_s2: f64,
 }
 
 fn default_accel_sigma() -> f64 {
@@ -708,15 +739,15 @@ pub enum FilterKey {
 impl SensingSection {
     fn spec(&self, guidance_period_s: f64) -> SensingSpec {
         SensingSpec {
-            position_sigma_m: self.position_sigma,
-            velocity_sigma_m_s: self.velocity_sigma,
-            range_m: self.range,
-            period_s: self.period.unwrap_or(guidance_period_s),
-            latency_s: self.latency,
+            position_sigma_m: self.position_sigma_m,
+            velocity_sigma_m_s: self.velocity_sigma_m_s,
+            range_m: self.range_m,
+            period_s: self.period_s.unwrap_or(guidance_period_s),
+            latency_s: self.latency_s,
             seed: self.seed,
             filter: match self.filter {
                 FilterKey::Kalman => TrackFilter::Kalman {
-                    accel_sigma_m_s2: self.filter_accel_sigma,
+                    accel_sigma_m_s2: self.filter_accel_sigma_m_s2,
                 },
                 FilterKey::Latest => TrackFilter::Latest,
             },
@@ -731,7 +762,7 @@ impl SensingSection {
 pub struct WindSection {
     /// Steady wind (the air mass's velocity), NED, m/s (default none).
     #[serde(default, deserialize_with = "quatvo_math::exact::array")]
-    pub steady: [f64; 3],
+    pub steady_n_m_s: [f64; 3],
     /// `"none"` (default), `"light"`, `"moderate"` or `"severe"`.
     #[serde(default)]
     pub turbulence: Turbulence,
@@ -743,11 +774,28 @@ pub struct WindSection {
 impl WindSection {
     fn spec(&self) -> WindSpec {
         WindSpec {
-            steady_n: DVec3::from_array(self.steady),
+            steady_n: DVec3::from_array(self.steady_n_m_s),
             turbulence: self.turbulence,
             seed: self.seed,
         }
     }
+}
+
+/// A scenario read from text or values, and the old key names it used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parsed {
+    /// The scenario, under the new key names.
+    pub scenario: ScenarioFile,
+    /// Each old key name read, in file order: a warning for the user.
+    pub renamed: Vec<RenamedKey>,
+}
+
+fn renamed_in(table: &mut toml::Table, file: &str) -> Result<Vec<RenamedKey>, SimError> {
+    crate::renamed::rename_old_keys(table).map_err(|(key, problem)| SimError::Invalid {
+        file: file.to_owned(),
+        key,
+        problem,
+    })
 }
 
 impl ScenarioFile {
@@ -755,32 +803,42 @@ impl ScenarioFile {
     ///
     /// A schema error (unknown, missing or mistyped key) is
     /// [`SimError::Invalid`] with the key path that serde itself reports
-    /// (`time`, `goal.speed`, `obstacles[1].position`) and the parser's
+    /// (`time`, `goal.speed_m_s`, `obstacles[1].position_n_m`) and the parser's
     /// message with its line; text that is not TOML at all is
     /// [`SimError::Parse`].
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, SimError> {
-        toml::from_str(text).map_err(|e| {
+        Self::parse(text, file).map(|p| p.scenario)
+    }
+
+    /// [`ScenarioFile::from_toml_str`], with the old key names it read
+    /// (see [`RenamedKey`]) for the caller to warn about.
+    pub fn parse(text: &str, file: &str) -> Result<Parsed, SimError> {
+        let mut value: toml::Table = toml::from_str(text).map_err(|e| SimError::Parse {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        let renamed = renamed_in(&mut value, file)?;
+        if !renamed.is_empty() {
+            // Read from the renamed values: no line numbers, but key paths.
+            let scenario = Self::from_table(value, file)?;
+            return Ok(Parsed { scenario, renamed });
+        }
+        let scenario = toml::from_str(text).map_err(|e| {
             let message = e.to_string().trim_end().to_owned();
             // The key path, from the same text read as plain TOML values.
-            let key =
-                toml::from_str::<toml::Value>(text).ok().and_then(|v| {
-                    match Self::from_value(v, file) {
-                        Err(SimError::Invalid { key, .. }) => Some(key),
-                        _ => None,
-                    }
-                });
-            match key {
-                Some(key) => SimError::Invalid {
+            match Self::from_table(value, file) {
+                Err(SimError::Invalid { key, .. }) => SimError::Invalid {
                     file: file.to_owned(),
                     key,
                     problem: message,
                 },
-                None => SimError::Parse {
+                _ => SimError::Parse {
                     file: file.to_owned(),
                     message,
                 },
             }
-        })
+        })?;
+        Ok(Parsed { scenario, renamed })
     }
 
     /// The files this scenario names (aircraft files and recorded tracks),
@@ -799,7 +857,24 @@ impl ScenarioFile {
     /// A scenario from typed values (a Python dict, a generated table),
     /// with no TOML text in between; an error names the key path.
     pub fn from_value(value: toml::Value, file: &str) -> Result<Self, SimError> {
-        serde_path_to_error::deserialize(value).map_err(|e| {
+        Self::parse_value(value, file).map(|p| p.scenario)
+    }
+
+    /// [`ScenarioFile::from_value`], with the old key names it read.
+    pub fn parse_value(value: toml::Value, file: &str) -> Result<Parsed, SimError> {
+        let toml::Value::Table(mut table) = value else {
+            return Err(SimError::Parse {
+                file: file.to_owned(),
+                message: "a scenario is a table of keys".into(),
+            });
+        };
+        let renamed = renamed_in(&mut table, file)?;
+        let scenario = Self::from_table(table, file)?;
+        Ok(Parsed { scenario, renamed })
+    }
+
+    fn from_table(table: toml::Table, file: &str) -> Result<Self, SimError> {
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
             let key = e.path().to_string();
             let problem = e.into_inner().message().trim_end().to_owned();
             if key == "." {
@@ -854,26 +929,26 @@ impl ScenarioFile {
             })?);
         }
         let t = &self.time;
+        let mut renamed = Vec::new();
+        let obstacles = (self.obstacles.iter().enumerate())
+            .map(|(i, o)| o.to_track(i, file, at, &mut renamed))
+            .collect::<Result<_, _>>()?;
         Ok(SimConfigBuilder {
             origin: file.to_owned(),
             name: self.name.clone(),
             description: self.description.clone(),
             time: TimeSpec {
-                duration_s: t.duration,
-                plant_step_s: t.plant_step,
-                control_period_s: t.control_period,
-                guidance_period_s: t.guidance_period,
-                record_interval_s: t.record_interval,
+                duration_s: t.duration_s,
+                plant_step_s: t.plant_step_s,
+                control_period_s: t.control_period_s,
+                guidance_period_s: t.guidance_period_s,
+                record_interval_s: t.record_interval_s,
             },
             uavs,
-            obstacles: self
-                .obstacles
-                .iter()
-                .enumerate()
-                .map(|(i, o)| o.to_track(i, file, at))
-                .collect::<Result<_, _>>()?,
+            obstacles,
             wind: self.wind.as_ref().map_or(WindSpec::CALM, WindSection::spec),
-            sensing: self.sensing.as_ref().map(|s| s.spec(t.guidance_period)),
+            sensing: self.sensing.as_ref().map(|s| s.spec(t.guidance_period_s)),
+            renamed,
         })
     }
 
@@ -887,21 +962,21 @@ impl ScenarioFile {
     ) -> Result<UavSpec, UavModelError> {
         let mut params = resolve_aircraft(&a.model, at).map_err(UavModelError::Aircraft)?;
         let c = &self.control;
-        params.limits.max_thrust_n = c.max_thrust;
+        params.limits.max_thrust_n = c.max_thrust_n;
         params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
         let mut guidance = self.guidance_config().map_err(UavModelError::Other)?;
-        guidance.goal_n = DVec3::from_array(goal.position);
+        guidance.goal_n = DVec3::from_array(goal.position_n_m);
         Ok(UavSpec {
             name: name.to_owned(),
             params,
             initial: AircraftState {
-                p_n: DVec3::from_array(a.position),
-                v_b: DVec3::from_array(a.velocity_body),
+                p_n: DVec3::from_array(a.position_n_m),
+                v_b: DVec3::from_array(a.velocity_b_m_s),
                 q_nb: quat_from_scalar_first(a.attitude),
-                w_b: DVec3::from_array(a.body_rates),
+                w_b: DVec3::from_array(a.rates_b_rad_s),
             },
-            speed_m_s: goal.speed,
-            arrival_radius_m: goal.arrival_radius,
+            speed_m_s: goal.speed_m_s,
+            arrival_radius_m: goal.arrival_radius_m,
             gains: Gains {
                 k1: c.k1,
                 k2: c.k2,
@@ -935,10 +1010,10 @@ impl ScenarioFile {
             },
         };
         Ok(GuidanceConfig {
-            goal_n: DVec3::from_array(self.goal.position),
+            goal_n: DVec3::from_array(self.goal.position_n_m),
             avoidance_enabled: av.enabled,
-            protected_radius_m: av.protected_radius,
-            safe_distance_m: av.safe_distance,
+            protected_radius_m: av.protected_radius_m,
+            safe_distance_m: av.safe_distance_m,
             lambda_star_rad: av.lambda_star_deg.to_radians(),
             alpha_max_rad: av.alpha_max_deg.to_radians(),
             plane_policy,
@@ -950,7 +1025,7 @@ impl ScenarioFile {
                 DecisionKey::AllThreats => Decision::AllThreats,
                 DecisionKey::MostUrgent => Decision::MostUrgent,
             },
-            lookahead_time_s: av.lookahead_time,
+            lookahead_time_s: av.lookahead_time_s,
             response: Response::INSTANT,
             destination_frame: match self.guidance.destination_frame {
                 FrameKey::Level => LineOfSightFrame::Level,
@@ -960,15 +1035,15 @@ impl ScenarioFile {
                 ResponsibilityKey::Full => Responsibility::Full,
                 ResponsibilityKey::Reciprocal => Responsibility::Reciprocal,
             },
-            period_s: self.time.guidance_period,
+            period_s: self.time.guidance_period_s,
             altitude_floor: self.terrain.as_ref().map(|t| AltitudeFloor {
-                ground_z_m: -t.ground_altitude,
-                floor_height_m: t.floor_height,
+                ground_z_m: -t.ground_altitude_m,
+                floor_height_m: t.floor_height_m,
                 climb_deg_per_m: t.floor_climb_deg_per_m,
             }),
             bank_to_turn: g.bank_to_turn.then(|| BankToTurn {
                 max_bank_rad: g.max_bank_deg.to_radians(),
-                heading_time_s: g.heading_time,
+                heading_time_s: g.heading_time_s,
                 gravity_m_s2: 9.80665,
             }),
         })
@@ -987,18 +1062,19 @@ impl SimConfig {
     pub fn load(path: &Path, allow_outside: bool) -> Result<Self, SimError> {
         let file = path.display().to_string();
         let text = input::read_text(path)?;
-        let raw = ScenarioFile::from_toml_str(&text, &file)?;
+        let parsed = ScenarioFile::parse(&text, &file)?;
         let at = InputDir {
             dir: path.parent(),
             allow_outside,
         };
-        Self::from_file_in(&raw, &file, at)
+        Ok(Self::from_file_in(&parsed.scenario, &file, at)?.with_renamed_keys(parsed.renamed))
     }
 
     /// Parses and validates scenario text; `file` names it in errors and
     /// `dir` resolves relative aircraft paths.
     pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
-        Self::from_file(&ScenarioFile::from_toml_str(text, file)?, file, dir)
+        let parsed = ScenarioFile::parse(text, file)?;
+        Ok(Self::from_file(&parsed.scenario, file, dir)?.with_renamed_keys(parsed.renamed))
     }
 
     /// Validates a parsed scenario; the files it names must lie within

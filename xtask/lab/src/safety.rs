@@ -72,9 +72,9 @@ fn encounter(base: &ScenarioFile, crossing: bool, closing_m_s: f64, d: Detection
         own_at_hit[2],
     ];
     raw.obstacles = vec![ObstacleSection::constant(p0, v)];
-    raw.goal.position = [5000.0, 0.0, -100.0];
-    raw.time.duration = 250.0;
-    raw.avoidance.lookahead_time = d.1;
+    raw.goal.position_n_m = [5000.0, 0.0, -100.0];
+    raw.time.duration_s = 250.0;
+    raw.avoidance.lookahead_time_s = d.1;
     raw.avoidance.kinodynamic = d.2;
     raw.guidance.bank_to_turn = d.3;
     raw
