@@ -41,6 +41,7 @@
 
 pub mod analysis;
 pub mod atomic;
+mod attitude_extremes;
 pub mod config;
 pub mod daa;
 mod error;
@@ -48,6 +49,7 @@ pub mod geodesy;
 pub mod input;
 pub mod limit;
 pub mod metrics;
+mod mode_switches;
 pub mod observe;
 pub mod obstacle;
 pub mod output;
@@ -55,9 +57,13 @@ pub mod output;
 pub mod plot;
 pub mod record;
 pub mod renamed;
+mod saturation;
 pub mod scenario;
 pub mod sensing;
+mod separation;
 pub mod stepper;
+mod summary;
+mod threat_limit;
 pub mod wind;
 
 pub use config::{
