@@ -16,6 +16,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quatvo_dynamics::{Controls, Plant};
+use quatvo_io::LoadScenario as _;
 use quatvo_sim::{SimConfig, run};
 use std::hint::black_box;
 use std::path::Path;

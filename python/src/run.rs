@@ -5,6 +5,7 @@ use crate::ScenarioError;
 use crate::columns;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use quatvo_io::LoadScenario as _;
 use quatvo_sim::observe::{GUIDANCE_CSV_HEADER, GuidanceLog, GuidanceRow, Recorder};
 use quatvo_sim::record::csv_header_with_uavs;
 use quatvo_sim::{Metrics, SimConfig, SimError, Simulation, Summary};
@@ -56,7 +57,7 @@ fn load(source: Source) -> Result<SimConfig, SimError> {
         Source::Path(p) => SimConfig::from_path(Path::new(&p)),
         Source::Toml(t) => SimConfig::from_toml_str(&t, "<string>", cwd.as_deref()),
         Source::Dict(v) => {
-            let parsed = quatvo_sim::ScenarioFile::parse_value(v, "<dict>")?;
+            let parsed = quatvo_io::ScenarioFile::parse_value(v, "<dict>")?;
             let config = SimConfig::from_file(&parsed.scenario, "<dict>", cwd.as_deref())?;
             Ok(config.with_renamed_keys(parsed.renamed))
         }
@@ -253,7 +254,7 @@ pub fn run_scenario<'py>(
 /// at the caller of `quatvo.run`.
 pub(crate) fn warn_renamed(
     py: Python<'_>,
-    renamed: &[quatvo_sim::scenario::RenamedKey],
+    renamed: &[quatvo_io::scenario::RenamedKey],
 ) -> PyResult<()> {
     let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
     for r in renamed {

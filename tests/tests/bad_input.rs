@@ -5,6 +5,7 @@
 //! in the test (a fixed-length array's length, the scenario's folder, the
 //! duration, DAIDALUS's file layout).
 
+use quatvo_io::LoadScenario as _;
 use quatvo_sim::SimConfig;
 use std::path::{Path, PathBuf};
 
@@ -157,9 +158,9 @@ fn with_model_outside(model: &str) -> Result<SimConfig, quatvo_sim::SimError> {
     let text = std::fs::read_to_string(examples().join("head-on.toml"))
         .unwrap()
         .replacen("model = \"paper-uav\"", &format!("model = \"{model}\""), 1);
-    let raw = quatvo_sim::ScenarioFile::from_toml_str(&text, "x.toml").unwrap();
+    let raw = quatvo_io::ScenarioFile::from_toml_str(&text, "x.toml").unwrap();
     let dir = examples();
-    let at = quatvo_sim::scenario::InputDir {
+    let at = quatvo_io::scenario::InputDir {
         dir: Some(&dir),
         allow_outside: true,
     };
@@ -207,7 +208,7 @@ fn daa_rows_out_of_time_order_or_repeated_are_refused() {
     // DAIDALUS's file walker reads the rows as a time series: all aircraft
     // at one time, then the next. Before: such rows were silently sorted
     // and a repeat replaced the first.
-    use quatvo_sim::daa::read_daa;
+    use quatvo_io::daa::read_daa;
     assert_eq!(read_daa(DAA).unwrap().states.len(), 4);
     let swapped = DAA.replace("own 0 40 100 0 40 0 1\n", "") + "own 0 40 100 0 40 0 0.5\n";
     let e = read_daa(&swapped).unwrap_err().to_string();
@@ -222,7 +223,7 @@ fn daa_rows_out_of_time_order_or_repeated_are_refused() {
 
 #[test]
 fn daa_units_rows_and_longitudes_are_checked_and_a_bom_is_read() {
-    use quatvo_sim::daa::read_daa;
+    use quatvo_io::daa::read_daa;
     let short = DAA.replace("[none] [m] [m] [m] [m/s] [m/s] [m/s] [s]", "[none] [m] [m]");
     let e = read_daa(&short).unwrap_err().to_string();
     assert!(
@@ -263,7 +264,7 @@ fn errors_carry_their_sources_down_to_the_operating_system() {
     assert_eq!(io.kind(), std::io::ErrorKind::NotFound, "{e}");
     assert!(c.len() >= 3, "campaign error → input error → io error: {e}");
     if Path::new("/dev/null").exists() {
-        let e = quatvo_sim::output::write_atomic(Path::new("/dev/null/x.csv"), b"x").unwrap_err();
+        let e = quatvo_io::output::write_atomic(Path::new("/dev/null/x.csv"), b"x").unwrap_err();
         let last = chain(&e)
             .last()
             .unwrap()
@@ -291,7 +292,7 @@ fn schema_errors_name_the_key_path_that_serde_reports() {
             "control.ks",
         ),
     ] {
-        let e = quatvo_sim::ScenarioFile::from_toml_str(&text.replacen(from, to, 1), "bad.toml")
+        let e = quatvo_io::ScenarioFile::from_toml_str(&text.replacen(from, to, 1), "bad.toml")
             .unwrap_err();
         match e {
             quatvo_sim::SimError::Invalid {

@@ -4,10 +4,12 @@
 //! respected), not recorded numbers.
 
 use crate::common::{load_raw, scenario_path};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
 
 use glam::{DQuat, DVec3};
-use quatvo_sim::scenario::{FrameKey, ModeLogicKey};
-use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run};
+use quatvo_io::scenario::{FrameKey, ModeLogicKey};
+use quatvo_sim::{Outcome, SimConfig, run};
 
 fn build(raw: ScenarioFile) -> SimConfig {
     SimConfig::from_file(&raw, "<test>", None).unwrap()
@@ -256,7 +258,7 @@ fn every_threat_in_one_decision_keeps_clear_of_what_the_single_decision_climbs_i
     );
     assert!(m.mode_switches <= 2, "{}", m.mode_switches);
     let mut raw = paper_detection();
-    raw.avoidance.decision = quatvo_sim::scenario::DecisionKey::MostUrgent;
+    raw.avoidance.decision = quatvo_io::scenario::DecisionKey::MostUrgent;
     let single = run(&build(raw)).unwrap();
     assert!(
         single.summary.conflict,

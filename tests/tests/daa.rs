@@ -4,7 +4,8 @@
 //! precision (four decimals of a metre).
 
 use crate::common::{load_raw, scenario_path};
-use quatvo_sim::daa::{DaaTraffic, Imported, read_daa, to_scenario};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::daa::{DaaTraffic, Imported, read_daa, to_scenario};
 use quatvo_sim::{Observer, SimConfig, Simulation};
 use std::path::Path;
 

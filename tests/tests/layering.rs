@@ -16,10 +16,12 @@ fn layer(name: &str) -> Option<u32> {
         "quatvo-dynamics" => 3,
         "quatvo-control" | "quatvo-guidance" => 4,
         "quatvo-sim" => 5,
-        "quatvo-campaign" => 6,
+        // The file formats of the I/O-free sim, above it.
+        "quatvo-io" => 6,
+        "quatvo-campaign" => 7,
         // The top layer: the binary, the tasks and the Python package.
-        "quatvo-cli" | "xtask" | "xtask-lab" | "quatvo-python" => 7,
-        "quatvo-tests" | "quatvo-benches" => 8,
+        "quatvo-cli" | "xtask" | "xtask-lab" | "quatvo-python" => 8,
+        "quatvo-tests" | "quatvo-benches" => 9,
         _ => return None,
     })
 }
@@ -96,6 +98,7 @@ fn crates_depend_only_on_lower_layers() {
         "quatvo-control",
         "quatvo-guidance",
         "quatvo-sim",
+        "quatvo-io",
         "quatvo-campaign",
         "quatvo-cli",
         "xtask",
@@ -154,4 +157,61 @@ fn one_glam_in_the_normal_dependency_tree_but_dodgy_3ds() {
             .collect();
         assert_eq!(users, ["dodgy_3d"], "glam {g} is used by {users:?}");
     }
+}
+
+/// The core flies without I/O (docs/ARCHITECTURE.md): quatvo-sim depends
+/// on no file-format or file-system crate, and its sources never touch the
+/// file system, the network or a writer; quatvo-io, the layer above, does.
+#[test]
+fn the_sim_crate_does_no_io() {
+    let stdout = cargo(&[
+        "metadata",
+        "--format-version",
+        "1",
+        "--no-deps",
+        "--offline",
+    ]);
+    let meta: serde_json::Value = serde_json::from_slice(&stdout).unwrap();
+    let sim = meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "quatvo-sim")
+        .expect("quatvo-sim is in the workspace");
+    let io_crates = [
+        "toml",
+        "csv",
+        "plotters",
+        "tempfile",
+        "serde_json",
+        "parquet",
+    ];
+    let deps: Vec<&str> = sim["dependencies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|d| d["kind"].is_null())
+        .filter_map(|d| d["name"].as_str())
+        .filter(|n| io_crates.contains(n))
+        .collect();
+    assert!(deps.is_empty(), "quatvo-sim depends on {deps:?}");
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/quatvo-sim/src");
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(&src).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        for needle in [
+            "std::fs",
+            "std::net",
+            "std::io::Write",
+            "std::io::Read",
+            "File::open",
+            "File::create",
+        ] {
+            if text.contains(needle) {
+                found.push(format!("{}: {needle}", path.display()));
+            }
+        }
+    }
+    assert!(found.is_empty(), "I/O in quatvo-sim:\n{}", found.join("\n"));
 }

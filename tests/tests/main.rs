@@ -11,6 +11,7 @@ mod daa;
 mod fuzz_short;
 mod layering;
 mod math_properties;
+mod observers;
 mod physical_limit;
 mod renamed_keys;
 mod scenario_files;

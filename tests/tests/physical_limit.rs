@@ -4,8 +4,10 @@
 //! own figures are checked against the turning-circle law and ½at² in
 //! `quatvo_sim::limit`'s unit tests.
 
-use quatvo_sim::scenario::ObstacleSection;
-use quatvo_sim::{ScenarioFile, SimConfig, run};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_io::scenario::ObstacleSection;
+use quatvo_sim::{SimConfig, run};
 use std::path::Path;
 
 fn head_on(closing_m_s: f64, lookahead_s: f64) -> ScenarioFile {

@@ -3,7 +3,9 @@
 //! oracle) loads to the same configuration with one warning per old key;
 //! giving both names is refused; no shipped file uses an old name.
 
-use quatvo_sim::{ScenarioFile, SimConfig, SimError};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_sim::{SimConfig, SimError};
 use std::path::Path;
 
 /// A scenario in the 0.0 key names: every renamed table once, one further

@@ -2,7 +2,9 @@
 //! `ScenarioFile::to_toml_string`, parses to the same file and builds the
 //! same configuration. The oracle is the original parse of the file.
 
-use quatvo_sim::{ScenarioFile, SimConfig};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_sim::SimConfig;
 use std::path::Path;
 
 fn shipped() -> Vec<std::path::PathBuf> {
@@ -168,7 +170,7 @@ fn ensure_file(path: &Path, text: &str) {
 #[test]
 fn the_json_schema_and_the_key_reference_are_up_to_date() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let schema = quatvo_sim::scenario::json_schema();
+    let schema = quatvo_io::scenario::json_schema();
     let json = serde_json::to_string_pretty(&schema).unwrap() + "\n";
     ensure_file(&root.join("scenarios/scenario.schema.json"), &json);
     ensure_file(&root.join("docs/scenarios.md"), &key_reference(&schema));
@@ -247,9 +249,9 @@ fn first_paragraph(v: &serde_json::Value) -> String {
 fn key_reference(schema: &serde_json::Value) -> String {
     let mut out = String::from(
         "# Scenario files: the key reference\n\n\
-         <!-- Generated from the typed schema (quatvo_sim::scenario::json_schema) by\n\
+         <!-- Generated from the typed schema (quatvo_io::scenario::json_schema) by\n\
          tests/tests/scenario_files.rs; edit the doc comments in\n\
-         crates/quatvo-sim/src/scenario.rs, not this file. -->\n\n\
+         crates/quatvo-io/src/scenario.rs, not this file. -->\n\n\
          Every key of a scenario file (`scenarios/paper/*.toml`,\n\
          `scenarios/examples/*.toml`, a campaign's base), by table: its type,\n\
          its default (`required`: the file must give it; —: absent means\n\

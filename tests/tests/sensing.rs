@@ -4,7 +4,8 @@
 //! the intruder is within it.
 
 use crate::common::load_raw;
-use quatvo_sim::scenario::{FilterKey, SensingSection};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::scenario::{FilterKey, SensingSection};
 use quatvo_sim::{RunResult, SimConfig, run};
 
 fn crossing(sensing: Option<SensingSection>) -> SimConfig {

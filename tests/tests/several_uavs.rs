@@ -4,11 +4,13 @@
 //! (a mirror-symmetric encounter stays mirror-symmetric).
 
 use crate::common::{load_raw, scenario_path};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
 
 use glam::DVec3;
+use quatvo_io::scenario::ResponsibilityKey;
 use quatvo_sim::observe::Recorder;
-use quatvo_sim::scenario::ResponsibilityKey;
-use quatvo_sim::{ScenarioFile, SimConfig, SimError, Simulation, run};
+use quatvo_sim::{SimConfig, SimError, Simulation, run};
 
 fn build(raw: &ScenarioFile) -> Result<SimConfig, SimError> {
     SimConfig::from_file(raw, "<test>", None)
@@ -136,7 +138,7 @@ fn a_single_uav_summary_lists_itself() {
 #[test]
 fn more_than_64_intruders_per_uav_is_rejected_at_load() {
     let mut raw = load_raw("examples/two-uavs-head-on.toml");
-    let o = quatvo_sim::scenario::ObstacleSection::constant([1500.0, 800.0, -100.0], [0.0; 3]);
+    let o = quatvo_io::scenario::ObstacleSection::constant([1500.0, 800.0, -100.0], [0.0; 3]);
     raw.obstacles = vec![o.clone(); 64];
     let e = build(&raw).unwrap_err().to_string();
     assert!(e.contains("`obstacles`") && e.contains("64"), "{e}");

@@ -4,7 +4,8 @@
 //! plane: height = ground altitude's z − z.
 
 use crate::common::load_raw;
-use quatvo_sim::scenario::TerrainSection;
+use quatvo_io::LoadScenario as _;
+use quatvo_io::scenario::TerrainSection;
 use quatvo_sim::{SimConfig, run};
 
 fn dive(floor_height: f64) -> quatvo_sim::RunResult {

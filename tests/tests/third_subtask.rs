@@ -8,7 +8,9 @@ use quatvo_guidance::{
     AvoidanceTask, DestinationTask, LineOfSightFrame, Subtask, TaskContext, TaskFrame, TaskOutput,
     climb_at_least, compose,
 };
-use quatvo_sim::{Outcome, ScenarioFile, SimConfig, run, run_with};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_sim::{Outcome, SimConfig, run, run_with};
 use std::path::Path;
 
 struct AltitudeFloor {

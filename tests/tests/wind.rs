@@ -6,6 +6,7 @@
 use crate::common::load_raw;
 use glam::DVec3;
 use quatvo_dynamics::{AircraftModel, AircraftParams, air_velocity_b, rk4_step_in_wind, trim};
+use quatvo_io::LoadScenario as _;
 use quatvo_sim::{Dryden, DrydenParams, SimConfig, Turbulence, run};
 use std::f64::consts::PI;
 
@@ -164,7 +165,7 @@ fn mil_f_8785c_dryden_psd_matches_within_10_percent() {
 fn windy_head_on(seed: u64) -> SimConfig {
     let mut raw = load_raw("examples/head-on.toml");
     raw.time.duration_s = 20.0;
-    raw.wind = Some(quatvo_sim::scenario::WindSection {
+    raw.wind = Some(quatvo_io::scenario::WindSection {
         steady_n_m_s: [0.0, 8.0, 0.0],
         turbulence: Turbulence::Moderate,
         seed,

@@ -18,8 +18,10 @@
 use crate::draw::Draw;
 use crate::file::Arm;
 use glam::DVec3;
-use quatvo_sim::scenario::{ObstacleSection, PlaneMode};
-use quatvo_sim::{Metrics, Observer, ScenarioFile, SimConfig, SimError, Simulation, StepView};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_io::scenario::{ObstacleSection, PlaneMode};
+use quatvo_sim::{Metrics, Observer, SimConfig, SimError, Simulation, StepView};
 use std::path::Path;
 
 /// The base scenario of a campaign, parsed once.
@@ -30,13 +32,13 @@ pub struct Base {
     /// Its folder (for relative aircraft files).
     pub dir: std::path::PathBuf,
     /// The old key names the base file used (warnings).
-    pub renamed: Vec<quatvo_sim::scenario::RenamedKey>,
+    pub renamed: Vec<quatvo_io::scenario::RenamedKey>,
 }
 
 impl Base {
     /// The base scenario at `path`.
     pub fn from_path(path: &Path) -> Result<Self, SimError> {
-        let text = quatvo_sim::input::read_text(path)?;
+        let text = quatvo_io::input::read_text(path)?;
         let parsed = ScenarioFile::parse(&text, &path.display().to_string())?;
         let mut raw = parsed.scenario;
         raw.obstacles.clear();
@@ -66,7 +68,7 @@ impl Base {
             Arm::None => raw.avoidance.enabled = false,
             Arm::Quatvo => {}
             // ORCA takes every intruder in range at once.
-            Arm::Orca => raw.avoidance.decision = quatvo_sim::scenario::DecisionKey::AllThreats,
+            Arm::Orca => raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats,
             Arm::Fixed(delta) => {
                 raw.avoidance.plane_mode = PlaneMode::Fixed;
                 raw.avoidance.fixed_plane_deg = Some(delta.to_degrees());

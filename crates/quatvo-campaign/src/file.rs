@@ -13,7 +13,7 @@ pub const MAX_ENCOUNTERS: u64 = 100_000_000;
 pub enum CampaignError {
     /// A file could not be read.
     #[error(transparent)]
-    Input(#[from] quatvo_sim::input::InputError),
+    Input(#[from] quatvo_io::input::InputError),
     /// A folder is not a campaign or shard folder.
     #[error("{dir}: not a campaign folder (no readable shard.json): {source}")]
     NotAFolder {
@@ -21,7 +21,7 @@ pub enum CampaignError {
         dir: String,
         /// Why shard.json could not be read.
         #[source]
-        source: quatvo_sim::input::InputError,
+        source: quatvo_io::input::InputError,
     },
     /// A campaign folder could not be written.
     #[error("{path}: {source}")]
@@ -188,14 +188,14 @@ pub struct Campaign {
     pub arms: Vec<Arm>,
     /// The old key names the base file used, once it was read
     /// ([`crate::shard::load`]): warnings for the user.
-    pub base_renamed: Vec<quatvo_sim::scenario::RenamedKey>,
+    pub base_renamed: Vec<quatvo_io::scenario::RenamedKey>,
 }
 
 impl Campaign {
     /// Reads and validates a campaign file.
     pub fn from_path(path: &Path) -> Result<Self, CampaignError> {
         let origin = path.display().to_string();
-        let text = quatvo_sim::input::read_text(path)?;
+        let text = quatvo_io::input::read_text(path)?;
         Self::from_toml_str(&text, &origin, path.parent())
     }
 
@@ -238,7 +238,7 @@ impl Campaign {
         }
         check_geometry(&file.geometry).map_err(|(k, p)| bad(&format!("geometry.{k}"), p))?;
         // The base must lie in the campaign file's folder.
-        let base_path = quatvo_sim::input::resolve(&file.base, dir, dir.is_some())
+        let base_path = quatvo_io::input::resolve(&file.base, dir, dir.is_some())
             .map_err(|e| bad("base", e.to_string()))?;
         Ok(Self {
             file,

@@ -1,4 +1,4 @@
-//! A campaign's output folder, written as one set (`quatvo_sim::output::
+//! A campaign's output folder, written as one set (`quatvo_io::output::
 //! OutputSet`): `runs.parquet`, `summary.json`, and `summary.md` with its
 //! SVG plots: the CDF of the minimum separation per arm, the risk ratio
 //! per arm with its interval, and for each equipped arm the drawn miss
@@ -7,9 +7,9 @@
 use crate::campaign::{Row, Summary};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use quatvo_io::output::{OutputSet, write_atomic};
+use quatvo_io::plot::{PALETTE, Res, svg};
 use quatvo_sim::SimError;
-use quatvo_sim::output::{OutputSet, write_atomic};
-use quatvo_sim::plot::{PALETTE, Res, svg};
 use std::fmt::Write as _;
 use std::path::Path;
 

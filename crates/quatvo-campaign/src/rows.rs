@@ -117,7 +117,7 @@ fn column<'a, T: 'static>(b: &'a RecordBatch, name: &str) -> Result<&'a T, Strin
 
 /// Reads rows back from a parquet file (written by [`to_parquet`]).
 pub fn from_parquet(path: &std::path::Path) -> Result<Vec<Row>, String> {
-    let bytes = quatvo_sim::input::read_bytes(path, quatvo_sim::input::MAX_BINARY_BYTES)
+    let bytes = quatvo_io::input::read_bytes(path, quatvo_io::input::MAX_BINARY_BYTES)
         .map_err(|e| e.to_string())?;
     from_parquet_bytes(bytes).map_err(|e| format!("{}: {e}", path.display()))
 }

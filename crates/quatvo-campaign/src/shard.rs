@@ -75,7 +75,7 @@ pub fn load(
     path: &Path,
     encounters: Option<u64>,
 ) -> Result<(Campaign, String, std::path::PathBuf), CampaignError> {
-    let text = quatvo_sim::input::read_text(path)?;
+    let text = quatvo_io::input::read_text(path)?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
     let mut c = Campaign::from_toml_str(&text, &path.display().to_string(), Some(&dir))?;
     // The base is checked here, before any output or checkpoint exists.
@@ -167,7 +167,7 @@ impl Shard {
         let r_ps =
             Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius_m);
         crate::report::write_dir(out, &self.summary, &self.rows, r_ps).map_err(io)?;
-        quatvo_sim::output::write_atomic(&out.join("shard.json"), self.info_json().as_bytes())
+        quatvo_io::output::write_atomic(&out.join("shard.json"), self.info_json().as_bytes())
             .map_err(io)
     }
 
@@ -175,7 +175,7 @@ impl Shard {
     pub fn read(dir: &Path) -> Result<Self, CampaignError> {
         let path = dir.join("shard.json");
         let text =
-            quatvo_sim::input::read_text(&path).map_err(|source| CampaignError::NotAFolder {
+            quatvo_io::input::read_text(&path).map_err(|source| CampaignError::NotAFolder {
                 dir: dir.display().to_string(),
                 source,
             })?;

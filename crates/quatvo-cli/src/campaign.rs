@@ -69,8 +69,8 @@ pub fn run(a: &RunArgs) -> ExitCode {
         }
         Err(e) => return fail(e, 64),
     };
-    let checked = quatvo_sim::output::check_target(&a.out).and_then(|()| {
-        quatvo_sim::output::check_not_input(&a.out, &[a.file.as_path(), c.base_path.as_path()])
+    let checked = quatvo_io::output::check_target(&a.out).and_then(|()| {
+        quatvo_io::output::check_not_input(&a.out, &[a.file.as_path(), c.base_path.as_path()])
     });
     if let Err(e) = checked {
         return fail(e, 1);
@@ -151,7 +151,7 @@ fn fly_chunked(
         let _ = std::fs::remove_dir_all(partial);
     }
     std::fs::create_dir_all(partial).map_err(|e| format!("{}: {e}", partial.display()))?;
-    quatvo_sim::output::write_atomic(&key_file, key.as_bytes()).map_err(|e| e.to_string())?;
+    quatvo_io::output::write_atomic(&key_file, key.as_bytes()).map_err(|e| e.to_string())?;
     let bar = progress(range.end - range.start);
     let mut rows = Vec::new();
     let mut start = range.start;
@@ -164,7 +164,7 @@ fn fly_chunked(
         } else {
             let r = fly_range(c, start..end, &|| bar.inc(1)).map_err(|e| e.to_string())?;
             let bytes = quatvo_campaign::rows::to_parquet(&r, c.file.seed)?;
-            quatvo_sim::output::write_atomic(&file, &bytes).map_err(|e| e.to_string())?;
+            quatvo_io::output::write_atomic(&file, &bytes).map_err(|e| e.to_string())?;
             r
         };
         rows.extend(chunk);
@@ -211,8 +211,8 @@ fn merge_inner(dirs: &[PathBuf], out: &Path) -> Result<u64, String> {
         }
     }
     let inputs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
-    quatvo_sim::output::check_target(out)
-        .and_then(|()| quatvo_sim::output::check_not_input(out, &inputs))
+    quatvo_io::output::check_target(out)
+        .and_then(|()| quatvo_io::output::check_not_input(out, &inputs))
         .map_err(|e| e.to_string())?;
     merge_shards(dirs, out).map_err(|e| e.to_string())
 }

@@ -16,7 +16,9 @@
 mod campaign;
 
 use clap::{Arg, ArgAction, Command};
-use quatvo_sim::{ScenarioFile, SimConfig, SimError, Summary, input, output};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::{ScenarioFile, input, output};
+use quatvo_sim::{SimConfig, SimError, Summary};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -349,7 +351,7 @@ fn import_daa_inner(
     output::check_not_input(out, &[daa, template]).map_err(|e| e.to_string())?;
     refuse_link(out)?;
     let text = input::read_text(daa).map_err(|e| e.to_string())?;
-    let parsed = quatvo_sim::daa::read_daa(&text).map_err(|e| format!("{}: {e}", daa.display()))?;
+    let parsed = quatvo_io::daa::read_daa(&text).map_err(|e| format!("{}: {e}", daa.display()))?;
     let tpl_text = input::read_text(template).map_err(|e| e.to_string())?;
     let tpl = ScenarioFile::parse(&tpl_text, &template.display().to_string())
         .map_err(|e| e.to_string())?;
@@ -360,7 +362,7 @@ fn import_daa_inner(
     let stem = out
         .file_stem()
         .map_or("imported".into(), |s| s.to_string_lossy().into_owned());
-    let mut imp = quatvo_sim::daa::to_scenario(&parsed, &tpl, &stem)
+    let mut imp = quatvo_io::daa::to_scenario(&parsed, &tpl, &stem)
         .map_err(|e| format!("{}: {e}", daa.display()))?;
     imp.scenario.name = stem.clone();
     imp.scenario.description = format!(
@@ -457,7 +459,7 @@ fn load(
     let text = input::read_text(scenario)?;
     let parsed = ScenarioFile::parse(&text, &shown)?;
     let raw = parsed.scenario;
-    let at = quatvo_sim::scenario::InputDir {
+    let at = quatvo_io::scenario::InputDir {
         dir: scenario.parent(),
         allow_outside,
     };
@@ -498,7 +500,7 @@ fn run(
         return exit_for(&e);
     }
     let wall = std::time::Instant::now();
-    let mut traffic = quatvo_sim::daa::DaaTraffic::new(&config);
+    let mut traffic = quatvo_io::daa::DaaTraffic::new(&config);
     let mut extra: Vec<&mut dyn quatvo_sim::Observer> = Vec::new();
     if daa.is_some() {
         extra.push(&mut traffic);

@@ -326,7 +326,7 @@ pub struct SimConfigBuilder {
     pub sensing: Option<SensingSpec>,
     /// The old key names (and track headers) its files used: warnings for
     /// the user, which shape nothing.
-    pub renamed: Vec<crate::renamed::RenamedKey>,
+    pub renamed: Vec<crate::renamed_key::RenamedKey>,
 }
 
 /// A validated simulation configuration. Immutable: change it through
@@ -440,15 +440,15 @@ impl SimConfigBuilder {
 
 impl SimConfig {
     /// The old key names its scenario file used, each a one-line warning
-    /// for the user ([`crate::renamed::RenamedKey`]'s `Display`).
+    /// for the user ([`crate::renamed_key::RenamedKey`]'s `Display`).
     #[must_use]
-    pub fn renamed_keys(&self) -> &[crate::renamed::RenamedKey] {
+    pub fn renamed_keys(&self) -> &[crate::renamed_key::RenamedKey] {
         &self.builder.renamed
     }
 
     /// The same configuration, noting the old key names its file used.
     #[must_use]
-    pub fn with_renamed_keys(mut self, mut renamed: Vec<crate::renamed::RenamedKey>) -> Self {
+    pub fn with_renamed_keys(mut self, mut renamed: Vec<crate::renamed_key::RenamedKey>) -> Self {
         renamed.append(&mut self.builder.renamed);
         self.builder.renamed = renamed;
         self
@@ -554,7 +554,7 @@ fn check_sensing(s: &SensingSpec, time: &TimeConfig) -> Result<u64, ConfigError>
 }
 
 /// The law options by name, for the file layer.
-pub(crate) fn law_options(as_printed: bool) -> LawOptions {
+pub fn law_options(as_printed: bool) -> LawOptions {
     if as_printed {
         LawOptions::AS_PRINTED
     } else {

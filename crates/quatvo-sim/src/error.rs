@@ -32,7 +32,7 @@ pub enum SimError {
     /// A user file could not be read: missing, not a regular file, too
     /// large, not text, or outside its folder.
     #[error(transparent)]
-    Input(#[from] crate::input::InputError),
+    Input(#[from] crate::input_error::InputError),
     /// The scenario file is not valid TOML for the schema (unknown or
     /// missing key, wrong type); the message names the key.
     #[error("{file}: {message}")]

@@ -1,18 +1,17 @@
-//! The standard observers of a run: [`Recorder`] (samples in memory, with an
-//! optional bound on how many are kept), [`CsvTrajectory`] and
-//! [`CsvGuidance`] (rows streamed to a writer as the run goes), and
-//! [`GuidanceLog`]; plus [`run`], which flies a configuration with the
-//! metrics, a recorder and a guidance log.
+//! The standard in-memory observers of a run: [`Recorder`] (samples, with
+//! an optional bound on how many are kept) and [`GuidanceLog`], the row
+//! layout of `guidance.csv` ([`GuidanceRow`]; `quatvo-io` streams it);
+//! plus [`run`], which flies a configuration with the metrics, a recorder
+//! and a guidance log.
 
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::metrics::{Metrics, Summary};
-use crate::record::{CsvRecords, Record};
+use crate::record::Record;
 use crate::stepper::{Observer, Simulation, StepView};
 use glam::{DVec3, DVec4};
 use quatvo_guidance::{GuidanceCommand, Subtask};
 use quatvo_math::{aero_angles, euler_zyx};
-use std::io::Write;
 
 /// The most samples kept in memory for the plots of one run (a bounded
 /// [`Recorder`]).
@@ -131,52 +130,6 @@ impl Observer for Recorder {
     }
 }
 
-/// Streams one UAV's samples to `trajectory.csv` form as the run goes.
-pub struct CsvTrajectory<W: Write> {
-    uav: usize,
-    out: CsvRecords<W>,
-}
-
-impl<W: Write> CsvTrajectory<W> {
-    /// Writes the header to `out` (a distance column per obstacle and per
-    /// other UAV).
-    pub fn new(config: &SimConfig, uav: usize, out: W) -> Result<Self, SimError> {
-        let others: Vec<&str> = config
-            .uavs()
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != uav)
-            .map(|(_, u)| u.spec().name.as_str())
-            .collect();
-        let n = config.obstacles().len();
-        Ok(Self {
-            uav,
-            out: CsvRecords::with_uavs(out, n, &others).map_err(io("trajectory.csv"))?,
-        })
-    }
-
-    /// Flushes and returns the writer.
-    pub fn finish(self) -> Result<W, SimError> {
-        self.out.finish().map_err(io("trajectory.csv"))
-    }
-}
-
-fn io(path: &'static str) -> impl Fn(std::io::Error) -> SimError {
-    move |source| SimError::Io {
-        path: path.into(),
-        source,
-    }
-}
-
-impl<W: Write> Observer for CsvTrajectory<W> {
-    fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
-        if v.uav != self.uav || !v.record_due {
-            return Ok(());
-        }
-        self.out.write(&sample(v)).map_err(io("trajectory.csv"))
-    }
-}
-
 /// The `guidance.csv` header, with units.
 pub const GUIDANCE_CSV_HEADER: &str = "t_s,mode_y,reason,obstacle,distance_m,lambda_deg,\
 in_conflict,plane_delta_deg,plane_alpha_deg,fig5_case,section_shape,selection_source,\
@@ -250,60 +203,6 @@ impl GuidanceRow {
     }
 }
 
-/// Streams one UAV's guidance decisions to `guidance.csv` form: the mode,
-/// its reason, λ, the plane chosen, the Fig. 5 case, the selection source
-/// and v_avo, one row per guidance step.
-pub struct CsvGuidance<W: Write> {
-    uav: usize,
-    out: csv::Writer<W>,
-    error: Option<csv::Error>,
-}
-
-impl<W: Write> CsvGuidance<W> {
-    /// Writes the header to `out`.
-    pub fn new(uav: usize, out: W) -> Result<Self, SimError> {
-        let mut out = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(out);
-        out.write_record(GUIDANCE_CSV_HEADER.split(','))
-            .map_err(|e| io("guidance.csv")(e.into()))?;
-        Ok(Self {
-            uav,
-            out,
-            error: None,
-        })
-    }
-
-    /// Flushes and returns the writer (or the first write error).
-    pub fn finish(self) -> Result<W, SimError> {
-        if let Some(e) = self.error {
-            return Err(io("guidance.csv")(e.into()));
-        }
-        self.out
-            .into_inner()
-            .map_err(|e| io("guidance.csv")(e.into_error()))
-    }
-}
-
-impl<W: Write> Observer for CsvGuidance<W> {
-    fn on_guidance(&mut self, uav: usize, g: &GuidanceCommand) {
-        if uav == self.uav
-            && self.error.is_none()
-            && let Err(e) = self.out.serialize(GuidanceRow::new(g))
-        {
-            self.error = Some(e);
-        }
-    }
-
-    fn on_step(&mut self, _: &StepView<'_>) -> Result<(), SimError> {
-        // The first error stops the run.
-        match self.error.take() {
-            Some(e) => Err(io("guidance.csv")(e.into())),
-            None => Ok(()),
-        }
-    }
-}
-
 /// Keeps one UAV's guidance decisions in memory.
 #[derive(Clone, Debug, Default)]
 pub struct GuidanceLog {
@@ -369,39 +268,4 @@ pub fn run_with(
         records: rec.records,
         guidance: log.commands,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A bounded recorder keeps evenly spaced samples: the oracle is the
-    /// record interval times a power of two, and the last sample.
-    #[test]
-    fn a_bounded_recorder_thins_evenly_and_keeps_the_last_sample() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../scenarios/examples/no-obstacle.toml"
-        );
-        let config = SimConfig::from_path(std::path::Path::new(path)).unwrap();
-        let mut full = Recorder::new(&config, 0);
-        let mut few = Recorder::bounded(&config, 0, 64);
-        Simulation::new(&config)
-            .unwrap()
-            .run_until(f64::INFINITY, &mut [&mut full, &mut few])
-            .unwrap();
-        assert!(few.records.len() <= 64 && few.records.len() >= 16);
-        let dt = few.records[1].t_s - few.records[0].t_s;
-        let base = config.time().spec.record_interval_s;
-        let ratio = dt / base;
-        assert!(
-            (ratio.log2() - ratio.log2().round()).abs() < 1e-9,
-            "{ratio}"
-        );
-        let n = few.records.len();
-        for w in few.records[..n - 1].windows(2) {
-            assert!((w[1].t_s - w[0].t_s - dt).abs() < 1e-9);
-        }
-        assert_eq!(few.records.last(), full.records.last());
-    }
 }

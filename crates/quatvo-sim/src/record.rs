@@ -1,6 +1,7 @@
-//! The recorder: samples of the closed loop at a fixed interval, and their
-//! CSV form (a header with units; empty fields where a value does not apply,
-//! never NaN).
+//! The recorder's samples of the closed loop at a fixed interval, and their
+//! row layout: the header with units and each row's fields ([`Cell`]s,
+//! empty where a value does not apply, never NaN). `quatvo-io` writes them
+//! as CSV, the Python package as arrays.
 
 use glam::{DQuat, DVec3, DVec4};
 use std::fmt::Write as _;
@@ -182,47 +183,4 @@ impl serde::Serialize for Record {
         }
         t.end()
     }
-}
-
-/// A CSV writer of records: the header with units, then one row per
-/// record, streamed.
-pub struct CsvRecords<W: std::io::Write> {
-    out: csv::Writer<W>,
-}
-
-impl<W: std::io::Write> CsvRecords<W> {
-    /// Writes the header for `n_obstacles` obstacles.
-    pub fn new(out: W, n_obstacles: usize) -> std::io::Result<Self> {
-        Self::with_uavs(out, n_obstacles, &[])
-    }
-
-    /// Writes the header for `n_obstacles` obstacles and the other UAVs
-    /// named `other_uavs`.
-    pub fn with_uavs(out: W, n_obstacles: usize, other_uavs: &[&str]) -> std::io::Result<Self> {
-        let mut out = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(out);
-        out.write_record(csv_header_with_uavs(n_obstacles, other_uavs).split(','))?;
-        Ok(Self { out })
-    }
-
-    /// Appends one row.
-    pub fn write(&mut self, r: &Record) -> std::io::Result<()> {
-        self.out.serialize(r).map_err(std::io::Error::other)
-    }
-
-    /// Flushes and returns the inner writer.
-    pub fn finish(self) -> std::io::Result<W> {
-        self.out.into_inner().map_err(|e| e.into_error())
-    }
-}
-
-/// The whole recording as CSV text.
-#[must_use]
-pub fn to_csv(records: &[Record], n_obstacles: usize) -> String {
-    let mut w = CsvRecords::new(Vec::new(), n_obstacles).expect("writing to memory");
-    for r in records {
-        w.write(r).expect("writing to memory");
-    }
-    String::from_utf8(w.finish().expect("writing to memory")).expect("CSV is UTF-8")
 }

@@ -61,7 +61,11 @@ impl Observer for Saturation {
             .max(applied.surfaces_rad.abs().max_element());
         let s = &v.applied.saturation;
         let surf = s.surfaces.iter().any(|c| *c);
-        for (acc, on) in self.clipped_s.iter_mut().zip([s.thrust || surf, s.thrust, surf]) {
+        for (acc, on) in self
+            .clipped_s
+            .iter_mut()
+            .zip([s.thrust || surf, s.thrust, surf])
+        {
             if on {
                 *acc += self.dt_s;
             }

@@ -2,7 +2,7 @@
 //! under `scenarios/`.
 #![allow(dead_code)] // not every helper is used by every build of the tests
 
-use quatvo_sim::ScenarioFile;
+use quatvo_io::ScenarioFile;
 use std::path::{Path, PathBuf};
 
 /// `scenarios/<rel>`.

@@ -5,6 +5,7 @@
 
 use quatvo_control::LawOptions;
 use quatvo_guidance::ModeLogic;
+use quatvo_io::LoadScenario as _;
 use quatvo_sim::{CommandHold, SimConfig, SimConfigBuilder, run};
 use std::path::Path;
 

@@ -10,6 +10,7 @@
 //! docs/reproduction.md (between its `sweep:begin` and `sweep:end` marks).
 
 use crate::aircraft::{UNCALIBRATED_CD0, with_uncalibrated};
+use quatvo_io::LoadScenario as _;
 use quatvo_sim::{SimConfig, run};
 use std::path::Path;
 

@@ -29,6 +29,7 @@ use parry3d_f64::math::Pose;
 use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::Ball;
 use quatvo_geometry::{AvoidanceCase, PAPER_PLANES_RAD, SFrame, VoCone, select_avoidance};
+use quatvo_io::LoadScenario as _;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -276,7 +277,7 @@ const DAA_TOKENS: [&str; 10] = [
 fn daa_case(
     rng: &mut StdRng,
     texts: &[String],
-    template: &quatvo_sim::ScenarioFile,
+    template: &quatvo_io::ScenarioFile,
 ) -> (bool, bool) {
     let text = &texts[rng.random_range(0..texts.len())];
     let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
@@ -296,13 +297,13 @@ fn daa_case(
         _ => {}
     }
     let out = lines.join("\n");
-    match quatvo_sim::daa::read_daa(&out) {
+    match quatvo_io::daa::read_daa(&out) {
         Ok(f) => {
             let nf = f
                 .states
                 .iter()
                 .any(|s| !(s.t_s.is_finite() && s.p_n.is_finite() && s.v_n.is_finite()));
-            let _ = quatvo_sim::daa::to_scenario(&f, template, "fuzz");
+            let _ = quatvo_io::daa::to_scenario(&f, template, "fuzz");
             (nf, false)
         }
         Err(e) => (false, e.to_string().is_empty()),
@@ -342,7 +343,7 @@ pub fn fuzz_cases(cases: u64, seed: u64, corpus: &Corpus) -> Findings {
     let template = corpus
         .scenarios
         .iter()
-        .find_map(|t| quatvo_sim::ScenarioFile::from_toml_str(t, "<template>").ok());
+        .find_map(|t| quatvo_io::ScenarioFile::from_toml_str(t, "<template>").ok());
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
     for n in 0..cases {

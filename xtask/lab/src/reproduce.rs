@@ -13,8 +13,10 @@ use crate::claims::{
     CheckResult, ClaimResult, Flown, Runs, Verdict, evaluate, evaluate_checks, fmt_opt,
 };
 use quatvo_geometry::safe_distance_bound;
-use quatvo_sim::plot::{PlotContext, PlotRun, write_comparison_plots, write_run_plots_with_twin};
-use quatvo_sim::{SimConfig, output, run};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::output;
+use quatvo_io::plot::{PlotContext, PlotRun, write_comparison_plots, write_run_plots_with_twin};
+use quatvo_sim::{SimConfig, run};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -269,7 +271,7 @@ pub fn write_between_marks(path: &Path, name: &str, text: &str) -> Result<(), St
         ));
     };
     let new = format!("{}{begin}{text}{}", &doc[..a], &doc[b..]);
-    quatvo_sim::output::write_atomic(path, new.as_bytes()).map_err(|e| e.to_string())
+    quatvo_io::output::write_atomic(path, new.as_bytes()).map_err(|e| e.to_string())
 }
 
 pub fn md_table(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> String {

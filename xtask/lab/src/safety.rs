@@ -8,8 +8,10 @@
 //! fails if a run with quatvo's defaults that the limit calls avoidable
 //! ends in a conflict (the other two settings are reported, not required).
 
-use quatvo_sim::scenario::ObstacleSection;
-use quatvo_sim::{ScenarioFile, SimConfig, Summary, run};
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_io::scenario::ObstacleSection;
+use quatvo_sim::{SimConfig, Summary, run};
 use std::path::Path;
 
 /// The ownship's speed, m/s (north, level).

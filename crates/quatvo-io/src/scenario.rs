@@ -5,15 +5,7 @@
 //! degrees have `_deg` keys. Unknown keys are an error, and every error names
 //! the file, the key and the problem.
 
-use crate::config::{
-    CommandHold, FIRST_UAV_NAME, Gains, SimConfig, SimConfigBuilder, TimeSpec, UavSpec, law_options,
-};
-use crate::error::SimError;
 use crate::input;
-use crate::obstacle::{Motion, ObstacleTrack, TrackError};
-pub use crate::renamed::RenamedKey;
-use crate::sensing::{SensingSpec, TrackFilter};
-use crate::wind::{Turbulence, WindSpec};
 use glam::DVec3;
 use quatvo_dynamics::{AircraftParams, AircraftState};
 use quatvo_guidance::{
@@ -21,6 +13,14 @@ use quatvo_guidance::{
     Response, Responsibility,
 };
 use quatvo_math::quat_from_scalar_first;
+pub use quatvo_sim::RenamedKey;
+use quatvo_sim::SimError;
+use quatvo_sim::config::{
+    CommandHold, FIRST_UAV_NAME, Gains, SimConfig, SimConfigBuilder, TimeSpec, UavSpec, law_options,
+};
+use quatvo_sim::obstacle::{Motion, ObstacleTrack, TrackError};
+use quatvo_sim::sensing::{SensingSpec, TrackFilter};
+use quatvo_sim::wind::{Turbulence, WindSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -483,10 +483,10 @@ pub fn read_track_noting(path: &Path) -> Result<(Vec<[f64; 4]>, Option<RenamedKe
     for (k, rec) in r.records().enumerate() {
         let line = k + 2;
         let rec = rec.map_err(|e| format!("{name}: line {line}: {e}"))?;
-        if out.len() >= crate::obstacle::MAX_PATH_SAMPLES {
+        if out.len() >= quatvo_sim::obstacle::MAX_PATH_SAMPLES {
             return Err(format!(
                 "{name}: more than {} samples",
-                crate::obstacle::MAX_PATH_SAMPLES
+                quatvo_sim::obstacle::MAX_PATH_SAMPLES
             ));
         }
         let mut x = [0.0; 4];
@@ -596,7 +596,8 @@ pub struct ScenarioFile {
 /// not have. Build a scenario in code from it:
 ///
 /// ```
-/// use quatvo_sim::scenario::{ObstacleSection, ScenarioFile};
+/// use quatvo_io::LoadScenario as _;
+/// use quatvo_io::scenario::{ObstacleSection, ScenarioFile};
 /// use quatvo_sim::{SimConfig, run};
 ///
 /// let mut s = ScenarioFile {
@@ -1050,16 +1051,37 @@ impl ScenarioFile {
     }
 }
 
-impl SimConfig {
+/// Loading a [`SimConfig`] from scenario files, text or a parsed
+/// [`ScenarioFile`]: the file layer's constructors of the core's
+/// configuration (`use quatvo_io::LoadScenario as _;`, then
+/// `SimConfig::from_path(path)`).
+pub trait LoadScenario: Sized {
     /// Reads and validates a scenario file; the files it names must lie
     /// within its folder.
-    pub fn from_path(path: &Path) -> Result<Self, SimError> {
+    fn from_path(path: &Path) -> Result<Self, SimError> {
         Self::load(path, false)
     }
 
-    /// [`SimConfig::from_path`], reading the files the scenario names
+    /// [`LoadScenario::from_path`], reading the files the scenario names
     /// outside its folder too when `allow_outside` is set.
-    pub fn load(path: &Path, allow_outside: bool) -> Result<Self, SimError> {
+    fn load(path: &Path, allow_outside: bool) -> Result<Self, SimError>;
+
+    /// Parses and validates scenario text; `file` names it in errors and
+    /// `dir` resolves relative aircraft paths.
+    fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, SimError>;
+
+    /// Validates a parsed scenario; the files it names must lie within
+    /// `dir`.
+    fn from_file(raw: &ScenarioFile, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
+        Self::from_file_in(raw, file, InputDir::confined(dir))
+    }
+
+    /// [`LoadScenario::from_file`] with the paths taken from `at`.
+    fn from_file_in(raw: &ScenarioFile, file: &str, at: InputDir) -> Result<Self, SimError>;
+}
+
+impl LoadScenario for SimConfig {
+    fn load(path: &Path, allow_outside: bool) -> Result<Self, SimError> {
         let file = path.display().to_string();
         let text = input::read_text(path)?;
         let parsed = ScenarioFile::parse(&text, &file)?;
@@ -1070,21 +1092,12 @@ impl SimConfig {
         Ok(Self::from_file_in(&parsed.scenario, &file, at)?.with_renamed_keys(parsed.renamed))
     }
 
-    /// Parses and validates scenario text; `file` names it in errors and
-    /// `dir` resolves relative aircraft paths.
-    pub fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
+    fn from_toml_str(text: &str, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
         let parsed = ScenarioFile::parse(text, file)?;
         Ok(Self::from_file(&parsed.scenario, file, dir)?.with_renamed_keys(parsed.renamed))
     }
 
-    /// Validates a parsed scenario; the files it names must lie within
-    /// `dir`.
-    pub fn from_file(raw: &ScenarioFile, file: &str, dir: Option<&Path>) -> Result<Self, SimError> {
-        Self::from_file_in(raw, file, InputDir::confined(dir))
-    }
-
-    /// [`SimConfig::from_file`] with the paths taken from `at`.
-    pub fn from_file_in(raw: &ScenarioFile, file: &str, at: InputDir) -> Result<Self, SimError> {
+    fn from_file_in(raw: &ScenarioFile, file: &str, at: InputDir) -> Result<Self, SimError> {
         let fix_file = |e: SimError| match e {
             SimError::Invalid { key, problem, .. } => SimError::Invalid {
                 file: file.to_owned(),

@@ -9,12 +9,12 @@
 //!   (Fig. 11a–b): `comparison_trajectory.svg`, `comparison_distance.svg`.
 
 use crate::atomic::write_atomic;
-use crate::error::SimError;
-use crate::obstacle::ObstacleTrack;
-use crate::record::Record;
 use glam::DVec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use quatvo_sim::SimError;
+use quatvo_sim::obstacle::ObstacleTrack;
+use quatvo_sim::record::Record;
 use std::ops::Range;
 use std::path::Path;
 
@@ -412,7 +412,7 @@ fn time_panel(
 impl<'a> PlotContext<'a> {
     /// The context of `config`'s ownship.
     #[must_use]
-    pub fn of(config: &'a crate::SimConfig) -> Self {
+    pub fn of(config: &'a quatvo_sim::SimConfig) -> Self {
         let g = config.ownship().guidance();
         Self {
             title: config.name(),
@@ -430,8 +430,8 @@ impl<'a> PlotContext<'a> {
 /// each UAV's nearest separation, and `states.svg` of the first UAV.
 pub fn write_run_plots_all(
     dir: &Path,
-    config: &crate::SimConfig,
-    recorders: &[crate::observe::Recorder],
+    config: &quatvo_sim::SimConfig,
+    recorders: &[quatvo_sim::observe::Recorder],
 ) -> Result<(), SimError> {
     let Some(first) = recorders.first() else {
         return Ok(());
@@ -468,14 +468,15 @@ pub fn write_run_plots_all(
 }
 
 /// The ownship's records of `config` flown without avoidance, when there is
-/// something to avoid (at most [`crate::observe::PLOT_SAMPLES`] samples).
-pub fn no_avoidance_twin(config: &crate::SimConfig) -> Result<Option<Vec<Record>>, SimError> {
+/// something to avoid (at most [`quatvo_sim::observe::PLOT_SAMPLES`] samples).
+pub fn no_avoidance_twin(config: &quatvo_sim::SimConfig) -> Result<Option<Vec<Record>>, SimError> {
     if !config.avoids_anything() {
         return Ok(None);
     }
     let off = config.without_avoidance()?;
-    let mut rec = crate::observe::Recorder::bounded(&off, 0, crate::observe::PLOT_SAMPLES);
-    crate::Simulation::new(&off)?.run_until(f64::INFINITY, &mut [&mut rec])?;
+    let mut rec =
+        quatvo_sim::observe::Recorder::bounded(&off, 0, quatvo_sim::observe::PLOT_SAMPLES);
+    quatvo_sim::Simulation::new(&off)?.run_until(f64::INFINITY, &mut [&mut rec])?;
     Ok(Some(rec.records))
 }
 
@@ -483,7 +484,7 @@ pub fn no_avoidance_twin(config: &crate::SimConfig) -> Result<Option<Vec<Record>
 /// no-avoidance twin flown here.
 pub fn write_run_plots_with_twin(
     dir: &Path,
-    config: &crate::SimConfig,
+    config: &quatvo_sim::SimConfig,
     records: &[Record],
 ) -> Result<(), SimError> {
     let twin = no_avoidance_twin(config)?;

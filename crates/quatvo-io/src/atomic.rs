@@ -2,7 +2,7 @@
 //! temporary sibling and a rename ([`write_atomic`]). The output sets of
 //! `output.rs` and the plots both write through it.
 
-use crate::error::SimError;
+use quatvo_sim::SimError;
 use std::io::Write;
 use std::path::Path;
 

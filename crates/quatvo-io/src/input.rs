@@ -20,67 +20,7 @@ pub const MAX_TEXT_BYTES: u64 = 64 << 20;
 /// The largest binary input read (a shard's runs.parquet), bytes: 4 GiB.
 pub const MAX_BINARY_BYTES: u64 = 4 << 30;
 
-/// Why a user file could not be read. Its `Display` never quotes the file.
-#[derive(Debug, thiserror::Error)]
-pub enum InputError {
-    /// The path is the empty string.
-    #[error("the path is empty")]
-    Empty,
-    /// Not a regular file (a folder, a device such as `/dev/zero`, a FIFO).
-    #[error("{path}: is not a regular file")]
-    NotAFile {
-        /// The path.
-        path: String,
-    },
-    /// Larger than the cap.
-    #[error("{path}: is larger than {max} bytes")]
-    TooLarge {
-        /// The path.
-        path: String,
-        /// The cap, bytes.
-        max: u64,
-    },
-    /// Not UTF-8 text.
-    #[error("{path}: is not UTF-8 text")]
-    NotText {
-        /// The path.
-        path: String,
-    },
-    /// Resolves outside the folder it must stay within.
-    #[error(
-        "{path}: is outside {dir} (the folder of the file that names it); copy it into \
-         that folder, or pass --allow-outside to `quatvo run` or `validate`"
-    )]
-    Outside {
-        /// The path, as given.
-        path: String,
-        /// The folder.
-        dir: String,
-    },
-    /// What the operating system said.
-    #[error("{path}: {source}")]
-    Io {
-        /// The path.
-        path: String,
-        /// The error.
-        source: std::io::Error,
-    },
-}
-
-impl InputError {
-    /// The path it is about (`None` for an empty one).
-    #[must_use]
-    pub fn path(&self) -> Option<&str> {
-        match self {
-            InputError::Empty => None,
-            InputError::NotAFile { path }
-            | InputError::TooLarge { path, .. }
-            | InputError::NotText { path }
-            | InputError::Outside { path, .. }
-            | InputError::Io { path, .. } => Some(path),
-        }
-    }
-}
+pub use quatvo_sim::InputError;
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> InputError + '_ {
     move |source| InputError::Io {

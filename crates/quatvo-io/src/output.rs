@@ -5,12 +5,13 @@
 
 pub use crate::atomic::write_atomic;
 use crate::atomic::{io_at, parent_of};
-use crate::config::SimConfig;
-use crate::error::SimError;
-use crate::metrics::{Metrics, Summary};
-pub use crate::observe::PLOT_SAMPLES;
-use crate::observe::{CsvGuidance, CsvTrajectory, Recorder};
-use crate::stepper::{Observer, Simulation};
+use crate::csv_observe::{CsvGuidance, CsvTrajectory};
+use quatvo_sim::SimError;
+use quatvo_sim::config::SimConfig;
+use quatvo_sim::metrics::{Metrics, Summary};
+pub use quatvo_sim::observe::PLOT_SAMPLES;
+use quatvo_sim::observe::Recorder;
+use quatvo_sim::stepper::{Observer, Simulation};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
@@ -268,15 +269,16 @@ pub fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
 /// `summary.json` into `dir` (each atomically).
 pub fn write_run(
     dir: &Path,
-    result: &crate::RunResult,
+    result: &quatvo_sim::RunResult,
     config: &SimConfig,
 ) -> Result<(), SimError> {
     let others: Vec<&str> = config.uavs()[1..]
         .iter()
         .map(|u| u.spec().name.as_str())
         .collect();
-    let mut w = crate::record::CsvRecords::with_uavs(Vec::new(), config.obstacles().len(), &others)
-        .map_err(io_at(dir))?;
+    let mut w =
+        crate::csv_observe::CsvRecords::with_uavs(Vec::new(), config.obstacles().len(), &others)
+            .map_err(io_at(dir))?;
     for r in &result.records {
         w.write(r).map_err(io_at(dir))?;
     }

@@ -444,7 +444,7 @@ pub struct DaaTraffic {
 impl DaaTraffic {
     /// The recorder for `config`.
     #[must_use]
-    pub fn new(config: &crate::SimConfig) -> Self {
+    pub fn new(config: &quatvo_sim::SimConfig) -> Self {
         Self {
             names: config
                 .uavs()
@@ -463,8 +463,8 @@ impl DaaTraffic {
     }
 }
 
-impl crate::Observer for DaaTraffic {
-    fn on_step(&mut self, v: &crate::StepView<'_>) -> Result<(), crate::SimError> {
+impl quatvo_sim::Observer for DaaTraffic {
+    fn on_step(&mut self, v: &quatvo_sim::StepView<'_>) -> Result<(), quatvo_sim::SimError> {
         if !v.record_due {
             return Ok(());
         }

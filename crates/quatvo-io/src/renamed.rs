@@ -6,8 +6,6 @@
 //! place old names appear: the schema, the JSON Schema and
 //! docs/scenarios.md know only the new ones.
 
-use std::fmt;
-
 /// Old → new key names of one table.
 type Renames = &'static [(&'static str, &'static str)];
 
@@ -68,24 +66,7 @@ const SECTIONS: &[(&str, Renames)] = &[
     ("wind", WIND),
 ];
 
-/// An old key name that was read under its new name.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct RenamedKey {
-    /// The key as written (`time.duration`, `obstacles[0].position`).
-    pub old: String,
-    /// Its new name (`time.duration_s`).
-    pub new: String,
-}
-
-impl fmt::Display for RenamedKey {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "`{}` is now `{}`; the old name is read until quatvo 0.2",
-            self.old, self.new
-        )
-    }
-}
+pub use quatvo_sim::RenamedKey;
 
 /// Both an old key and its new name were given: (the old key, the problem).
 pub(crate) type Clash = (String, String);
