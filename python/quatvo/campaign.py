@@ -39,8 +39,9 @@ class Shard:
 
     @property
     def info(self) -> dict[str, Any]:
-        """shard.json: the campaign file's text and digest, its encounter
-        count and this shard's ``range`` ([start, end))."""
+        """shard.json: the campaign file's text, the provenance (``digest``:
+        SHA-256 of every input, ``quatvo_version``, ``inputs``), the
+        encounter count and this shard's ``range`` ([start, end))."""
         return json.loads(self.info_json)
 
     def write(self, out: PathLike) -> None:

@@ -18,7 +18,9 @@ fn err(e: impl std::fmt::Display) -> PyErr {
 }
 
 fn parts<'py>(py: Python<'py>, s: &Shard) -> PyResult<Parts<'py>> {
-    let parquet = quatvo_campaign::rows::to_parquet(&s.rows, s.summary.seed).map_err(err)?;
+    let parquet =
+        quatvo_campaign::rows::to_parquet(&s.rows, s.summary.seed, &s.summary.provenance.digest)
+            .map_err(err)?;
     let summary = serde_json::to_string_pretty(&s.summary).map_err(err)?;
     Ok((s.info_json(), PyBytes::new(py, &parquet), summary))
 }

@@ -55,6 +55,23 @@ def test_the_rows_load_in_pyarrow(whole):
     assert set(t.column("arm").to_pylist()) == set(whole.summary["arms"])
 
 
+def test_the_rows_carry_the_digest_of_every_input(cli_folder):
+    """runs.parquet's key-value metadata holds summary.json's digest, and
+    the campaign file's own SHA-256 in it is hashlib's (the oracle)."""
+    import hashlib
+    import json
+
+    import pyarrow.parquet as pq
+
+    summary = json.loads((cli_folder / "summary.json").read_text())
+    meta = pq.read_metadata(cli_folder / "runs.parquet").metadata
+    assert meta[b"quatvo.digest"].decode() == summary["digest"]
+    files = {f["role"]: f for f in summary["inputs"]}
+    assert files["campaign"]["sha256"] == hashlib.sha256(CAMPAIGN.read_bytes()).hexdigest()
+    base = CAMPAIGN.parent / files["base"]["path"]
+    assert files["base"]["sha256"] == hashlib.sha256(base.read_bytes()).hexdigest()
+
+
 def test_a_merge_that_misses_encounters_names_the_gap():
     first = quatvo.campaign.run_shard(CAMPAIGN, 1, 3, encounters=N)
     with pytest.raises(quatvo.CampaignError, match="0..4 of 12"):

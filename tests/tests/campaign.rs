@@ -179,3 +179,44 @@ fn regress_placing_and_flying_none_at_once_is_the_same_as_apart() {
         assert_eq!(at_once, apart, "encounter {i}");
     }
 }
+
+/// The provenance of a campaign (summary.json, shard.json, runs.parquet,
+/// the resume key) is SHA-256 of its inputs: the same files in two folders
+/// at different paths give the same digest, and editing the aircraft file
+/// the base names (one byte more) changes it and is named. The oracle for
+/// the hash itself is the published SHA-256 test vector of "abc".
+#[test]
+fn the_digest_covers_every_input_and_no_path() {
+    let root = scenario_path("campaigns");
+    let aircraft = std::fs::read_to_string(scenario_path("aircraft/aerosonde.toml")).unwrap();
+    let folder = |tag: &str, aircraft: &str| {
+        let dir = tempfile::Builder::new().prefix(tag).tempdir().unwrap();
+        std::fs::copy(root.join("example.toml"), dir.path().join("example.toml")).unwrap();
+        let base = std::fs::read_to_string(root.join("base-head-on.toml")).unwrap();
+        let base = base.replacen("model = \"paper-uav\"", "model = \"plane.toml\"", 1);
+        std::fs::write(dir.path().join("base-head-on.toml"), base).unwrap();
+        std::fs::write(dir.path().join("plane.toml"), aircraft).unwrap();
+        dir
+    };
+    let provenance = |dir: &tempfile::TempDir| {
+        let (c, _, _) =
+            quatvo_campaign::shard::load(&dir.path().join("example.toml"), None).unwrap();
+        c.provenance.unwrap()
+    };
+    let (a, b) = (folder("one", &aircraft), folder("other-path", &aircraft));
+    let (pa, pb) = (provenance(&a), provenance(&b));
+    assert_eq!(pa, pb, "the same files at two paths");
+    let roles: Vec<&str> = pa.inputs.iter().map(|f| f.role.as_str()).collect();
+    assert_eq!(roles, ["campaign", "base", "aircraft"]);
+    let edited = folder("edited", &format!("{aircraft}\n"));
+    let pe = provenance(&edited);
+    assert_ne!(pa.digest, pe.digest);
+    let why = pa.difference(&pe).unwrap();
+    assert!(why.contains("aircraft file `plane.toml` differs"), "{why}");
+    // The published SHA-256 test vector (FIPS 180-2, appendix B.1).
+    let vector = quatvo_campaign::provenance::sha256_hex(b"abc");
+    assert_eq!(
+        vector,
+        "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+    );
+}

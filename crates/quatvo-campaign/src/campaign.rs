@@ -5,6 +5,7 @@
 use crate::draw::{Draw, draw};
 use crate::encounter::{Base, Outcome, fly, place_and_fly_none};
 use crate::file::{Arm, Campaign, CampaignError};
+use crate::provenance::Provenance;
 use crate::stats::{RiskRatio, Z95, risk_ratio, wilson};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -125,15 +126,17 @@ pub struct Summary {
     pub encounters: u64,
     /// The campaign's seed.
     pub seed: u64,
-    /// FNV-1a (64 bit) of the campaign file's bytes, hex.
-    pub file_digest: String,
+    /// What the results are of: the SHA-256 of every input (`digest`),
+    /// the quatvo version and the inputs themselves.
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// One line per arm, by name.
     pub arms: BTreeMap<String, ArmSummary>,
 }
 
 /// The summary of `rows` (any order: they are sorted by encounter first).
 #[must_use]
-pub fn summarise(c: &Campaign, file_digest: &str, rows: &[Row]) -> Summary {
+pub fn summarise(c: &Campaign, provenance: &Provenance, rows: &[Row]) -> Summary {
     let mut rows: Vec<&Row> = rows.iter().collect();
     rows.sort_by_key(|r| r.draw.index);
     let reference: BTreeMap<u64, bool> = rows
@@ -155,7 +158,7 @@ pub fn summarise(c: &Campaign, file_digest: &str, rows: &[Row]) -> Summary {
         name: c.file.name.clone(),
         encounters: n,
         seed: c.file.seed,
-        file_digest: file_digest.to_owned(),
+        provenance: provenance.clone(),
         arms,
     }
 }
@@ -200,15 +203,4 @@ fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u
         p95_extra_time_s: p95,
         alert_rate: mine.iter().filter(|r| r.outcome.alert).count() as f64 / n.max(1) as f64,
     }
-}
-
-/// FNV-1a, 64 bit, of `bytes`, as 16 hex digits.
-#[must_use]
-pub fn fnv1a64(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
 }

@@ -189,6 +189,9 @@ pub struct Campaign {
     /// The old key names the base file used, once it was read
     /// ([`crate::shard::load`]): warnings for the user.
     pub base_renamed: Vec<quatvo_io::scenario::RenamedKey>,
+    /// What its results are of (the SHA-256 of every input), once its
+    /// files were read ([`crate::shard::load`]).
+    pub provenance: Option<crate::provenance::Provenance>,
 }
 
 impl Campaign {
@@ -246,6 +249,7 @@ impl Campaign {
             base_path,
             arms,
             base_renamed: Vec::new(),
+            provenance: None,
         })
     }
 }

@@ -6,7 +6,8 @@
 //! (seed, index) ([`draw()`]), the placement of the intruder against the
 //! ownship's unequipped path and the flight of one arm to the early end
 //! ([`encounter`]), the campaign's parallel run and summary
-//! ([`campaign`]), shards and their merge ([`shard`]), and the statistics ([`stats`]: Wilson intervals, the
+//! ([`campaign`]), the SHA-256 of every input a result is of
+//! ([`provenance`]), shards and their merge ([`shard`]), and the statistics ([`stats`]: Wilson intervals, the
 //! paired risk ratio).
 //!
 //! With the default feature `outputs`: the campaign folder (runs.parquet,
@@ -31,6 +32,7 @@ pub mod draw;
 pub mod encounter;
 pub mod file;
 pub mod orca;
+pub mod provenance;
 #[cfg(feature = "outputs")]
 pub mod report;
 #[cfg(feature = "outputs")]
@@ -39,6 +41,7 @@ pub mod rows;
 pub mod shard;
 pub mod stats;
 
-pub use campaign::{ArmSummary, Row, Summary, fly_range, fnv1a64, summarise};
+pub use campaign::{ArmSummary, Row, Summary, fly_range, summarise};
 pub use draw::{Draw, draw};
 pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, Span};
+pub use provenance::{InputFile, Provenance};

@@ -24,7 +24,8 @@ fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
 pub fn write_dir(dir: &Path, summary: &Summary, rows: &[Row], r_ps: f64) -> Result<(), SimError> {
     let set = OutputSet::begin(dir)?;
     let p = set.path();
-    let parquet = crate::rows::to_parquet(rows, summary.seed).map_err(|e| io(dir, e))?;
+    let parquet = crate::rows::to_parquet(rows, summary.seed, &summary.provenance.digest)
+        .map_err(|e| io(dir, e))?;
     write_atomic(&p.join("runs.parquet"), &parquet)?;
     let json = serde_json::to_string_pretty(summary).map_err(|e| io(dir, e))?;
     write_atomic(&p.join("summary.json"), json.as_bytes())?;
@@ -57,8 +58,8 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
     let _ = writeln!(m, "# Campaign `{}`\n", s.name);
     let _ = writeln!(
         m,
-        "{} encounters, seed {}, campaign file FNV-1a {}. Every arm flies the same encounters.\n",
-        s.encounters, s.seed, s.file_digest
+        "{} encounters, seed {}, inputs SHA-256 `{}` (quatvo {}). Every arm flies the same encounters.\n",
+        s.encounters, s.seed, s.provenance.digest, s.provenance.quatvo_version
     );
     let _ = writeln!(
         m,

@@ -98,11 +98,20 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
     RecordBatch::try_new(schema(), cols).map_err(|e| e.to_string())
 }
 
-/// The parquet file's bytes for `rows`.
-pub fn to_parquet(rows: &[Row], campaign_seed: u64) -> Result<Vec<u8>, String> {
+/// The key of the inputs' digest in the file's key-value metadata.
+pub const DIGEST_KEY: &str = "quatvo.digest";
+
+/// The parquet file's bytes for `rows`, with `digest` (the SHA-256 of the
+/// campaign's inputs, [`crate::Provenance`]) under [`DIGEST_KEY`] in the
+/// file's key-value metadata.
+pub fn to_parquet(rows: &[Row], campaign_seed: u64, digest: &str) -> Result<Vec<u8>, String> {
     let batch = batch(rows, campaign_seed)?;
     let mut out = Vec::new();
-    let mut w = parquet::arrow::ArrowWriter::try_new(&mut out, batch.schema(), None)
+    let kv = parquet::file::metadata::KeyValue::new(DIGEST_KEY.to_owned(), digest.to_owned());
+    let props = parquet::file::properties::WriterProperties::builder()
+        .set_key_value_metadata(Some(vec![kv]))
+        .build();
+    let mut w = parquet::arrow::ArrowWriter::try_new(&mut out, batch.schema(), Some(props))
         .map_err(|e| e.to_string())?;
     w.write(&batch).map_err(|e| e.to_string())?;
     w.close().map_err(|e| e.to_string())?;

@@ -4,15 +4,17 @@
 //!
 //! A shard's folder is a campaign folder of its own (runs.parquet,
 //! summary.json, summary.md and the plots over its encounters) plus
-//! `shard.json` ([`ShardInfo`]: the campaign file's text and digest, and
-//! the encounter range). [`merge`] checks that the shards are of one
-//! campaign and cover its encounters once each. The command line and the
+//! `shard.json` ([`ShardInfo`]: the campaign file's text, the provenance
+//! of the results, and the encounter range). [`merge`] checks that the
+//! shards are of the same inputs, naming the file that differs, and cover
+//! its encounters once each. The command line and the
 //! Python package both go through this module, so their folders are the
 //! same bytes.
 
-use crate::campaign::{Row, Summary, fly_range, fnv1a64, summarise};
+use crate::campaign::{Row, Summary, fly_range, summarise};
 use crate::encounter::Base;
 use crate::file::{Campaign, CampaignError, MAX_ENCOUNTERS};
+use crate::provenance::Provenance;
 use std::ops::Range;
 use std::path::Path;
 
@@ -23,8 +25,9 @@ pub struct ShardInfo {
     pub file_text: String,
     /// Where the file was (resolves its `base`).
     pub file_dir: String,
-    /// Its digest ([`fnv1a64`] of the text).
-    pub digest: String,
+    /// What the rows are of: the SHA-256 of every input.
+    #[serde(flatten)]
+    pub provenance: Provenance,
     /// The campaign's encounters in all.
     pub encounters: u64,
     /// This shard's encounters, [start, end).
@@ -93,28 +96,96 @@ pub fn load(
         }
         c.file.encounters = n;
     }
+    c.provenance = Some(provenance_of(&c, &text, c.file.encounters)?);
     Ok((c, text, dir))
 }
 
+/// The provenance of `c`, read from `text` (the campaign file's bytes),
+/// with its base and the files the base names read now.
+pub fn provenance_of(
+    c: &Campaign,
+    text: &str,
+    encounters: u64,
+) -> Result<Provenance, CampaignError> {
+    let name = Path::new(&c.origin)
+        .file_name()
+        .map_or_else(|| c.origin.clone(), |n| n.to_string_lossy().into_owned());
+    let base_bytes = read(&c.base_path, &c.origin, "base")?;
+    let mut inputs = vec![
+        crate::provenance::InputFile {
+            role: "campaign".into(),
+            path: name,
+            sha256: crate::provenance::sha256_hex(text.as_bytes()),
+        },
+        crate::provenance::InputFile {
+            role: "base".into(),
+            path: c.file.base.clone(),
+            sha256: crate::provenance::sha256_hex(&base_bytes),
+        },
+    ];
+    let base_text = String::from_utf8_lossy(&base_bytes);
+    let base_file = c.base_path.display().to_string();
+    let scenario = quatvo_io::ScenarioFile::parse(&base_text, &base_file)
+        .map_err(|e| CampaignError::Base {
+            file: c.origin.clone(),
+            source: Box::new(e),
+        })?
+        .scenario;
+    let dir = c.base_path.parent().unwrap_or(Path::new("."));
+    let at = quatvo_io::scenario::InputDir::confined(Some(dir));
+    for (role, key, path) in scenario.named_files() {
+        let resolved = at.resolve(path).map_err(|source| CampaignError::Invalid {
+            file: base_file.clone(),
+            key: key.clone(),
+            problem: source.to_string(),
+        })?;
+        inputs.push(crate::provenance::InputFile {
+            role: role.into(),
+            path: path.to_owned(),
+            sha256: crate::provenance::sha256_hex(&read(&resolved, &base_file, &key)?),
+        });
+    }
+    Ok(Provenance::from_inputs(inputs, encounters))
+}
+
+/// The bytes of an input that `file` names under `key`.
+fn read(path: &Path, file: &str, key: &str) -> Result<Vec<u8>, CampaignError> {
+    quatvo_io::input::read_bytes(path, quatvo_io::input::MAX_TEXT_BYTES).map_err(|source| {
+        CampaignError::Invalid {
+            file: file.to_owned(),
+            key: key.to_owned(),
+            problem: source.to_string(),
+        }
+    })
+}
+
 impl Shard {
-    /// The shard of `c` (read from `text` in `dir`) over `range`, from its
-    /// flown `rows`.
-    #[must_use]
-    pub fn new(c: &Campaign, text: &str, dir: &Path, range: Range<u64>, rows: Vec<Row>) -> Self {
-        let digest = fnv1a64(text.as_bytes());
-        let summary = summarise(c, &digest, &rows);
+    /// The shard of `c` (read from `text` in `dir` by [`load`], which
+    /// fills its provenance) over `range`, from its flown `rows`.
+    pub fn new(
+        c: &Campaign,
+        text: &str,
+        dir: &Path,
+        range: Range<u64>,
+        rows: Vec<Row>,
+    ) -> Result<Self, CampaignError> {
+        let provenance = match &c.provenance {
+            Some(p) => p.clone(),
+            None => provenance_of(c, text, c.file.encounters)?,
+        };
+        let summary = summarise(c, &provenance, &rows);
         let file_dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_owned());
-        Self {
+        Ok(Self {
             info: ShardInfo {
                 file_text: text.to_owned(),
                 file_dir: file_dir.display().to_string(),
-                digest,
+                provenance,
                 encounters: c.file.encounters,
                 range: [range.start, range.end],
             },
             rows,
             summary,
-        }
+        })
     }
 
     /// Flies shard `k` of `n` of the campaign file at `path` on the current
@@ -128,7 +199,7 @@ impl Shard {
         let (c, text, dir) = load(path, encounters)?;
         let range = shard_range(c.file.encounters, k, n)?;
         let rows = fly_range(&c, range.clone(), &|| {})?;
-        Ok(Self::new(&c, &text, &dir, range, rows))
+        Self::new(&c, &text, &dir, range, rows)
     }
 
     /// The campaign this shard is of, re-read from its own text.
@@ -144,7 +215,7 @@ impl Shard {
     /// computed again, by the same code as when it was flown).
     pub fn from_parts(info: ShardInfo, rows: Vec<Row>) -> Result<Self, CampaignError> {
         let c = Self::campaign(&info)?;
-        let summary = summarise(&c, &info.digest, &rows);
+        let summary = summarise(&c, &info.provenance, &rows);
         Ok(Self {
             info,
             rows,
@@ -202,13 +273,19 @@ pub fn merge(shards: Vec<Shard>) -> Result<Shard, CampaignError> {
         .ok_or_else(|| merge_error("no shards to merge"))?
         .info
         .clone();
-    if shards
-        .iter()
-        .any(|s| s.info.digest != first.digest || s.info.encounters != first.encounters)
-    {
-        return Err(merge_error(
-            "the shards are of different campaigns (file digests or encounter counts differ)",
-        ));
+    for s in &shards {
+        if let Some(d) = first.provenance.difference(&s.info.provenance) {
+            return Err(merge_error(format!(
+                "the shards of encounters {:?} and {:?} are of different inputs: {d}",
+                first.range, s.info.range
+            )));
+        }
+        if s.info.encounters != first.encounters {
+            return Err(merge_error(format!(
+                "the shards are of campaigns of {} and {} encounters",
+                first.encounters, s.info.encounters
+            )));
+        }
     }
     let mut ranges: Vec<[u64; 2]> = shards.iter().map(|s| s.info.range).collect();
     ranges.sort_unstable();

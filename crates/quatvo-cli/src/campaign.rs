@@ -7,7 +7,7 @@
 //! thread pool, the progress bar and the checkpoints of `--resume`.
 
 use quatvo_campaign::shard::{self, Shard};
-use quatvo_campaign::{Campaign, fly_range, fnv1a64};
+use quatvo_campaign::{Campaign, Provenance, fly_range};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -82,20 +82,30 @@ pub fn run(a: &RunArgs) -> ExitCode {
         Ok(p) => p,
         Err(e) => return fail(e, 64),
     };
-    let key = format!(
-        "{}-{}-{}-{}",
-        fnv1a64(text.as_bytes()),
-        c.file.encounters,
-        range.start,
-        range.end
-    );
+    let Some(provenance) = c.provenance.clone() else {
+        return fail("the campaign's inputs were not read", 1);
+    };
+    let key = CheckpointKey {
+        provenance,
+        encounters: c.file.encounters,
+        range: [range.start, range.end],
+    };
     let wall = std::time::Instant::now();
     let partial = partial_dir(&a.out);
     let rows = match pool.install(|| fly_chunked(&c, range.clone(), &partial, &key, a)) {
         Ok(r) => r,
+        Err(e) => {
+            // Nothing to resume from: leave no checkpoint folder behind.
+            if chunks_in(&partial).is_empty() && !a.resume {
+                let _ = std::fs::remove_dir_all(&partial);
+            }
+            return fail(e, 1);
+        }
+    };
+    let s = match Shard::new(&c, &text, &dir, range.clone(), rows) {
+        Ok(s) => s,
         Err(e) => return fail(e, 1),
     };
-    let s = Shard::new(&c, &text, &dir, range.clone(), rows);
     if let Err(e) = s.write(&a.out) {
         return fail(e, 1);
     }
@@ -126,49 +136,126 @@ fn partial_dir(out: &Path) -> PathBuf {
     out.with_file_name(name)
 }
 
-/// Flies `range` in chunks of `a.chunk` encounters, each written to
-/// `partial` as `rows-<start>.parquet` when done. With `--resume`, the
-/// chunks of an interrupted run of the same campaign, range and count
-/// (`key`) are read instead of flown again; without it, any old
-/// checkpoints are dropped. Encounters are deterministic, so a resumed run
-/// gives the same rows as an uninterrupted one.
+/// What the checkpoints of a run are of (`DIR.partial/key`, JSON): a
+/// resume takes them only for the same inputs, count and range.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct CheckpointKey {
+    provenance: Provenance,
+    encounters: u64,
+    range: [u64; 2],
+}
+
+impl CheckpointKey {
+    /// Why checkpoints of `old` cannot be resumed as `self`, if they cannot.
+    fn refusal(&self, old: Option<&Self>) -> Option<String> {
+        let Some(old) = old else {
+            return Some("they are of another campaign or an older quatvo".into());
+        };
+        if old.encounters != self.encounters || old.range != self.range {
+            return Some(format!(
+                "they are of encounters {:?} of {}, this run is of {:?} of {}",
+                old.range, old.encounters, self.range, self.encounters
+            ));
+        }
+        old.provenance
+            .difference(&self.provenance)
+            .map(|d| format!("since they were written, {d}"))
+    }
+}
+
+/// The checkpoint file of encounters `start..end`.
+fn chunk_name(start: u64, end: u64) -> String {
+    format!("rows-{start}-{end}.parquet")
+}
+
+/// The checkpoints in `partial`, by their first encounter: (end, file).
+fn chunks_in(partial: &Path) -> std::collections::BTreeMap<u64, (u64, PathBuf)> {
+    let mut out = std::collections::BTreeMap::new();
+    for e in std::fs::read_dir(partial).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let range = name
+            .strip_prefix("rows-")
+            .and_then(|r| r.strip_suffix(".parquet"))
+            .and_then(|r| r.split_once('-'))
+            .and_then(|(a, b)| Some((a.parse::<u64>().ok()?, b.parse::<u64>().ok()?)));
+        if let Some((start, end)) = range.filter(|(a, b)| a < b) {
+            out.insert(start, (end, e.path()));
+        }
+    }
+    out
+}
+
+/// Flies `range` in chunks of at most `a.chunk` encounters, each written
+/// to `partial` as `rows-<start>-<end>.parquet` when done. With
+/// `--resume`, the checkpoints of an interrupted run of the same inputs,
+/// count and range (`key`) are read instead of flown again, whatever chunk
+/// size wrote them, and the gaps between them are flown; checkpoints of
+/// anything else are refused with the reason (the file that changed).
+/// Without it, any old checkpoints are dropped. Encounters are
+/// deterministic, so a resumed run gives the same rows as an uninterrupted
+/// one.
 fn fly_chunked(
     c: &Campaign,
     range: std::ops::Range<u64>,
     partial: &Path,
-    key: &str,
+    key: &CheckpointKey,
     a: &RunArgs,
 ) -> Result<Vec<quatvo_campaign::Row>, String> {
     let key_file = partial.join("key");
-    let same = std::fs::read_to_string(&key_file).is_ok_and(|k| k == key);
-    if a.resume && partial.exists() && !same {
-        return Err(format!(
-            "{}: the checkpoints are of another campaign, count or shard; remove them or run without --resume",
-            partial.display()
-        ));
+    let old: Option<CheckpointKey> = std::fs::read_to_string(&key_file)
+        .ok()
+        .and_then(|k| serde_json::from_str(&k).ok());
+    let refusal = key.refusal(old.as_ref());
+    if a.resume && partial.exists() {
+        if let Some(why) = &refusal {
+            return Err(format!(
+                "{}: the checkpoints cannot be resumed: {why}; remove them or run without --resume",
+                partial.display()
+            ));
+        }
     }
-    if !a.resume || !same {
+    if !a.resume || refusal.is_some() {
         let _ = std::fs::remove_dir_all(partial);
     }
     std::fs::create_dir_all(partial).map_err(|e| format!("{}: {e}", partial.display()))?;
-    quatvo_io::output::write_atomic(&key_file, key.as_bytes()).map_err(|e| e.to_string())?;
+    let key_json = serde_json::to_string_pretty(key).map_err(|e| e.to_string())?;
+    quatvo_io::output::write_atomic(&key_file, key_json.as_bytes()).map_err(|e| e.to_string())?;
+    let kept = chunks_in(partial);
     let bar = progress(range.end - range.start);
     let mut rows = Vec::new();
     let mut start = range.start;
     while start < range.end {
-        let end = (start + a.chunk).min(range.end);
-        let file = partial.join(format!("rows-{start}.parquet"));
-        let chunk = if file.exists() {
-            bar.inc(end - start);
-            quatvo_campaign::rows::from_parquet(&file)?
-        } else {
-            let r = fly_range(c, start..end, &|| bar.inc(1)).map_err(|e| e.to_string())?;
-            let bytes = quatvo_campaign::rows::to_parquet(&r, c.file.seed)?;
-            quatvo_io::output::write_atomic(&file, &bytes).map_err(|e| e.to_string())?;
-            r
+        let chunk = match kept.get(&start).filter(|(end, _)| *end <= range.end) {
+            Some((end, file)) => {
+                let r = quatvo_campaign::rows::from_parquet(file)?;
+                let want = (end - start) * c.arms.len() as u64;
+                if r.len() as u64 != want {
+                    return Err(format!(
+                        "{}: holds {} rows, not {want}; remove the checkpoints",
+                        file.display(),
+                        r.len()
+                    ));
+                }
+                bar.inc(end - start);
+                start = *end;
+                r
+            }
+            None => {
+                let next_kept = kept
+                    .range(start + 1..)
+                    .next()
+                    .map_or(range.end, |(s, _)| *s);
+                let end = (start + a.chunk).min(range.end).min(next_kept);
+                let r = fly_range(c, start..end, &|| bar.inc(1)).map_err(|e| e.to_string())?;
+                let digest = &key.provenance.digest;
+                let bytes = quatvo_campaign::rows::to_parquet(&r, c.file.seed, digest)?;
+                let file = partial.join(chunk_name(start, end));
+                quatvo_io::output::write_atomic(&file, &bytes).map_err(|e| e.to_string())?;
+                start = end;
+                r
+            }
         };
         rows.extend(chunk);
-        start = end;
     }
     bar.finish_and_clear();
     Ok(rows)

@@ -779,40 +779,40 @@ fn campaign_is_the_same_for_any_threads_and_shards() {
     assert!(!dir.join("bad").exists());
 }
 
-/// A campaign killed part way (SIGKILL, after two checkpoints) and run
-/// again with `--resume` gives the same summary.json bytes and
-/// runs.parquet as one never interrupted, and leaves no checkpoints.
-#[test]
-fn campaign_resumes_after_a_kill_to_the_same_result() {
-    let dir = temp_dir("resume");
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/campaigns/example.toml");
-    let f = file.to_str().unwrap();
-    let out = |name: &str| dir.join(name).to_str().unwrap().to_owned();
-    let args = |o: &str| {
-        vec![
-            "campaign".to_owned(),
-            f.to_owned(),
-            "--out".into(),
-            out(o),
-            "--encounters".into(),
-            "24".into(),
-            "--chunk".into(),
-            "3".into(),
-            "--threads".into(),
-            "1".into(),
-        ]
-    };
-    let whole = quatvo(&args("whole").iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
-    );
+/// The arguments of a campaign run of the example (24 encounters, one
+/// thread) from `file` into `out`, in chunks of `chunk`.
+fn campaign_args(file: &Path, out: &Path, encounters: u32, chunk: u32) -> Vec<String> {
+    [
+        "campaign",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--encounters",
+        &encounters.to_string(),
+        "--chunk",
+        &chunk.to_string(),
+        "--threads",
+        "1",
+    ]
+    .map(str::to_owned)
+    .to_vec()
+}
+
+fn quatvo_owned(args: &[String]) -> Output {
+    quatvo(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+/// Starts `args` and kills it (SIGKILL) once `DIR.partial` holds `n`
+/// checkpoints; the output folder must not exist then.
+fn kill_after_checkpoints(args: &[String], out: &Path, n: usize) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_quatvo"))
-        .args(args("cut"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let partial = dir.join("cut.partial");
+    let mut name = out.file_name().unwrap().to_owned();
+    name.push(".partial");
+    let partial = out.with_file_name(name);
     let chunks = || {
         std::fs::read_dir(&partial)
             .map(|d| {
@@ -825,24 +825,155 @@ fn campaign_resumes_after_a_kill_to_the_same_result() {
             .unwrap_or(0)
     };
     let t0 = std::time::Instant::now();
-    while chunks() < 2 && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
+    while chunks() < n && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
     }
     child.kill().unwrap();
     let _ = child.wait();
-    assert!(
-        !dir.join("cut").exists(),
-        "killed before the end: no output set"
-    );
-    assert!(chunks() >= 2, "checkpoints kept");
-    let mut resumed = args("cut");
+    assert!(!out.exists(), "killed before the end: no output set");
+    assert!(chunks() >= n, "checkpoints kept");
+}
+
+/// The example campaign and its base, copied into a fresh folder (so a
+/// test can edit the base).
+fn campaign_copy(tag: &str) -> (PathBuf, PathBuf) {
+    let dir = temp_dir(tag);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/campaigns");
+    for f in ["example.toml", "base-head-on.toml"] {
+        std::fs::copy(root.join(f), dir.join(f)).unwrap();
+    }
+    (dir.clone(), dir.join("example.toml"))
+}
+
+/// A campaign killed part way (SIGKILL, after two checkpoints) and run
+/// again with `--resume` gives the same summary.json bytes and
+/// runs.parquet as one never interrupted (the oracle), and leaves no
+/// checkpoints.
+#[test]
+fn campaign_resumes_after_a_kill_to_the_same_result() {
+    let (dir, file) = campaign_copy("resume");
+    let whole = quatvo_owned(&campaign_args(&file, &dir.join("whole"), 24, 3));
+    assert!(whole.status.success(), "{}", err_of(&whole));
+    let cut = dir.join("cut");
+    let args = campaign_args(&file, &cut, 24, 3);
+    kill_after_checkpoints(&args, &cut, 2);
+    let mut resumed = args.clone();
     resumed.push("--resume".into());
-    let r = quatvo(&resumed.iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = quatvo_owned(&resumed);
+    assert!(r.status.success(), "{}", err_of(&r));
     let read = |d: &str, f: &str| std::fs::read(dir.join(d).join(f)).unwrap();
     assert_eq!(read("whole", "summary.json"), read("cut", "summary.json"));
     assert_eq!(read("whole", "runs.parquet"), read("cut", "runs.parquet"));
-    assert!(!partial.exists(), "checkpoints removed at the end");
+    assert!(
+        !dir.join("cut.partial").exists(),
+        "checkpoints removed at the end"
+    );
+}
+
+/// Before: killed after 3 checkpoints of 16 and resumed with `--chunk 32`,
+/// a 200-encounter campaign exited 0 with 168 encounters (672 rows). Now
+/// the checkpoints are read whatever chunk size wrote them and the gaps
+/// flown: the same bytes as one run never interrupted.
+#[test]
+fn a_resume_with_another_chunk_size_loses_no_encounter() {
+    let (dir, file) = campaign_copy("resume-chunk");
+    let whole = quatvo_owned(&campaign_args(&file, &dir.join("whole"), 40, 40));
+    assert!(whole.status.success(), "{}", err_of(&whole));
+    let cut = dir.join("cut");
+    kill_after_checkpoints(&campaign_args(&file, &cut, 40, 3), &cut, 3);
+    let mut resumed = campaign_args(&file, &cut, 40, 8);
+    resumed.push("--resume".into());
+    let r = quatvo_owned(&resumed);
+    assert!(r.status.success(), "{}", err_of(&r));
+    let read = |d: &str, f: &str| std::fs::read(dir.join(d).join(f)).unwrap();
+    assert_eq!(read("whole", "summary.json"), read("cut", "summary.json"));
+    assert_eq!(read("whole", "runs.parquet"), read("cut", "runs.parquet"));
+}
+
+/// Before: a resume after the base scenario was edited exited 0 with rows
+/// of two campaigns. Now it is refused, naming the base file, and the
+/// checkpoints are kept.
+#[test]
+fn a_resume_after_the_base_changed_is_refused_naming_the_base() {
+    let (dir, file) = campaign_copy("resume-base");
+    let cut = dir.join("cut");
+    let args = campaign_args(&file, &cut, 24, 3);
+    kill_after_checkpoints(&args, &cut, 2);
+    let base = dir.join("base-head-on.toml");
+    let text = std::fs::read_to_string(&base).unwrap();
+    let edited = text.replacen(
+        "protected_radius_m = 100.0",
+        "protected_radius_m = 120.0",
+        1,
+    );
+    assert_ne!(text, edited);
+    std::fs::write(&base, edited).unwrap();
+    let mut resumed = args.clone();
+    resumed.push("--resume".into());
+    let r = quatvo_owned(&resumed);
+    assert_eq!(r.status.code(), Some(1), "{}", err_of(&r));
+    assert!(
+        err_of(&r).contains("base file `base-head-on.toml` differs"),
+        "{}",
+        err_of(&r)
+    );
+    assert!(!cut.exists());
+    assert!(
+        dir.join("cut.partial").join("key").exists(),
+        "checkpoints kept"
+    );
+}
+
+/// Before: shards flown with different bases merged without complaint
+/// (the digest covered only the campaign file). Now the merge is refused,
+/// naming the base file.
+#[test]
+fn a_merge_of_shards_of_different_bases_is_refused_naming_the_base() {
+    let (dir, file) = campaign_copy("merge-bases");
+    let f = file.to_str().unwrap();
+    let shard = |k: &str, out: &str| {
+        let o = dir.join(out);
+        let o = quatvo(&[
+            "campaign",
+            f,
+            "--encounters",
+            "4",
+            "--shard",
+            k,
+            "--out",
+            o.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", err_of(&o));
+    };
+    shard("1/2", "s1");
+    let base = dir.join("base-head-on.toml");
+    let text = std::fs::read_to_string(&base).unwrap();
+    std::fs::write(
+        &base,
+        text.replacen(
+            "protected_radius_m = 100.0",
+            "protected_radius_m = 120.0",
+            1,
+        ),
+    )
+    .unwrap();
+    shard("2/2", "s2");
+    let (s1, s2, m) = (dir.join("s1"), dir.join("s2"), dir.join("m"));
+    let o = quatvo(&[
+        "campaign",
+        "merge",
+        s1.to_str().unwrap(),
+        s2.to_str().unwrap(),
+        "--out",
+        m.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+    assert!(
+        err_of(&o).contains("base file `base-head-on.toml` differs"),
+        "{}",
+        err_of(&o)
+    );
+    assert!(!m.exists());
 }
 
 /// A copy of the head-on example in a fresh folder of its own.

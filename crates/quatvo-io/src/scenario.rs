@@ -847,12 +847,29 @@ impl ScenarioFile {
     #[must_use]
     pub fn input_paths(&self, dir: Option<&Path>) -> Vec<PathBuf> {
         let base = dir.unwrap_or(Path::new("."));
-        let models = std::iter::once(&self.aircraft.model)
-            .chain(self.uavs.iter().map(|u| &u.aircraft.model));
-        let files = models
-            .filter(|m| is_aircraft_path(m))
-            .chain(self.obstacles.iter().filter_map(|o| o.track.as_ref()));
-        files.map(|f| base.join(f)).collect()
+        let files = self.named_files().into_iter();
+        files.map(|(_, _, f)| base.join(f)).collect()
+    }
+
+    /// The files this scenario names, in file order, as written: each
+    /// (`"aircraft"` or `"track"`, the key that names it, the path).
+    #[must_use]
+    pub fn named_files(&self) -> Vec<(&'static str, String, &str)> {
+        let models = std::iter::once(("aircraft.model".to_owned(), &self.aircraft.model)).chain(
+            (self.uavs.iter().enumerate())
+                .map(|(i, u)| (format!("uavs[{i}].aircraft.model"), &u.aircraft.model)),
+        );
+        let aircraft = models
+            .filter(|(_, m)| is_aircraft_path(m))
+            .map(|(k, m)| ("aircraft", k, m.as_str()));
+        let tracks = (self.obstacles.iter().enumerate()).filter_map(|(i, o)| {
+            Some((
+                "track",
+                format!("obstacles[{i}].track"),
+                o.track.as_deref()?,
+            ))
+        });
+        aircraft.chain(tracks).collect()
     }
 
     /// A scenario from typed values (a Python dict, a generated table),
