@@ -32,6 +32,10 @@ pub struct ShardInfo {
     pub encounters: u64,
     /// This shard's encounters, [start, end).
     pub range: [u64; 2],
+    /// Which shard it is, [K, N] (`--shard K/N`); absent for a whole
+    /// campaign or a merge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[u64; 2]>,
 }
 
 /// A flown shard: its description, its rows (encounter order, then arm
@@ -160,15 +164,16 @@ fn read(path: &Path, file: &str, key: &str) -> Result<Vec<u8>, CampaignError> {
 }
 
 impl Shard {
-    /// The shard of `c` (read from `text` in `dir` by [`load`], which
-    /// fills its provenance) over `range`, from its flown `rows`.
+    /// Shard `k` of `n` of `c` (read from `text` in `dir` by [`load`],
+    /// which fills its provenance) over `range`, from its flown `rows`.
     pub fn new(
         c: &Campaign,
         text: &str,
         dir: &Path,
-        range: Range<u64>,
+        (k, n): (u64, u64),
         rows: Vec<Row>,
     ) -> Result<Self, CampaignError> {
+        let range = shard_range(c.file.encounters, k, n)?;
         let provenance = match &c.provenance {
             Some(p) => p.clone(),
             None => provenance_of(c, text, c.file.encounters)?,
@@ -182,6 +187,7 @@ impl Shard {
                 provenance,
                 encounters: c.file.encounters,
                 range: [range.start, range.end],
+                shard: (n > 1).then_some([k, n]),
             },
             rows,
             summary,
@@ -198,8 +204,8 @@ impl Shard {
     ) -> Result<Self, CampaignError> {
         let (c, text, dir) = load(path, encounters)?;
         let range = shard_range(c.file.encounters, k, n)?;
-        let rows = fly_range(&c, range.clone(), &|| {})?;
-        Self::new(&c, &text, &dir, range, rows)
+        let rows = fly_range(&c, range, &|| {})?;
+        Self::new(&c, &text, &dir, (k, n), rows)
     }
 
     /// The campaign this shard is of, re-read from its own text.
@@ -316,6 +322,7 @@ pub fn merge(shards: Vec<Shard>) -> Result<Shard, CampaignError> {
     rows.sort_by_key(|r| r.draw.index);
     let info = ShardInfo {
         range: [0, first.encounters],
+        shard: None,
         ..first
     };
     Shard::from_parts(info, rows)

@@ -102,7 +102,7 @@ pub fn run(a: &RunArgs) -> ExitCode {
             return fail(e, 1);
         }
     };
-    let s = match Shard::new(&c, &text, &dir, range.clone(), rows) {
+    let s = match Shard::new(&c, &text, &dir, (k, n), rows) {
         Ok(s) => s,
         Err(e) => return fail(e, 1),
     };
@@ -221,7 +221,7 @@ fn fly_chunked(
     let key_json = serde_json::to_string_pretty(key).map_err(|e| e.to_string())?;
     quatvo_io::output::write_atomic(&key_file, key_json.as_bytes()).map_err(|e| e.to_string())?;
     let kept = chunks_in(partial);
-    let bar = progress(range.end - range.start);
+    let bar = crate::progress::Progress::new(&c.file.name, range.end - range.start);
     let mut rows = Vec::new();
     let mut start = range.start;
     while start < range.end {
@@ -257,22 +257,8 @@ fn fly_chunked(
         };
         rows.extend(chunk);
     }
-    bar.finish_and_clear();
+    bar.finish();
     Ok(rows)
-}
-
-fn progress(n: u64) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(n);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} encounters, {per_sec}, ETA {eta}",
-    ) {
-        bar.set_style(style);
-    }
-    bar
 }
 
 /// `quatvo campaign merge DIR... --out DIR`.

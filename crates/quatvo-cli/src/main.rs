@@ -9,11 +9,15 @@
 //!   `quatvo run … --daa OUT.daa` writes a run's traffic as `.daa`.
 //! - `quatvo campaign FILE --out DIR [--encounters N] [--threads N]
 //!   [--shard K/N]` flies an encounter campaign; `quatvo campaign merge
-//!   DIR... --out DIR` merges its shards.
+//!   DIR... --out DIR` merges its shards; `quatvo campaign status DIR...`
+//!   says which are done, interrupted or missing (exit 3 until complete).
 //!
-//! Exit codes: 0 success, 1 bad input, 2 simulation failure, 64 usage error.
+//! Exit codes: 0 success, 1 bad input, 2 simulation failure, 3 a campaign
+//! not yet complete (`status`), 64 usage error.
 
 mod campaign;
+mod progress;
+mod status;
 
 use clap::{Arg, ArgAction, Command};
 use quatvo_io::LoadScenario as _;
@@ -139,9 +143,13 @@ Output files (in DIR, replaced as one set):
                   unresolved, mean/p95 extra time, alert rate
   summary.md      the same as a table, with min-separation-cdf.svg,
                   risk-ratio.svg and miss-vs-angle-<arm>.svg
-  shard.json      what `merge` needs: the file, its digest, the range
+  shard.json      what `merge` needs: the file, the SHA-256 of every input,
+                  the range and K/N
 While it runs, finished chunks of encounters are kept in DIR.partial;
---resume goes on from them after an interruption (removed at the end).
+--resume goes on from them after an interruption (removed at the end), and
+is refused if an input changed. Progress: a bar on a terminal, plain lines
+otherwise (batch logs). `quatvo campaign status DIR...` lists what is done,
+interrupted and missing.
 Results are the same for any --threads, any --shard split (merged) and
 any interruption (resumed).";
 
@@ -202,6 +210,19 @@ fn campaign_cli() -> Command {
                 .value_parser(clap::value_parser!(u64).range(1..)),
         )
         .subcommand(
+            Command::new("status")
+                .about(
+                    "How far a campaign's shards got: done, interrupted or not flown, and \
+                     the shards and encounters missing (exit 0: complete, 3: not yet)",
+                )
+                .arg(
+                    path("dirs", "The shards' output folders")
+                        .value_name("DIR")
+                        .num_args(1..)
+                        .required(true),
+                ),
+        )
+        .subcommand(
             Command::new("merge")
                 .about("Merge the folders of a campaign's shards into one")
                 .arg(
@@ -221,6 +242,13 @@ fn campaign_cli() -> Command {
 
 fn campaign_cmd(m: &clap::ArgMatches) -> ExitCode {
     let p = |m: &clap::ArgMatches, k: &str| m.get_one::<PathBuf>(k).cloned().unwrap_or_default();
+    if let Some(("status", mm)) = m.subcommand() {
+        let dirs: Vec<PathBuf> = mm
+            .get_many::<PathBuf>("dirs")
+            .map(|v| v.cloned().collect())
+            .unwrap_or_default();
+        return status::status(&dirs);
+    }
     if let Some(("merge", mm)) = m.subcommand() {
         let dirs: Vec<PathBuf> = mm
             .get_many::<PathBuf>("dirs")

@@ -1194,3 +1194,57 @@ fn an_old_key_name_is_read_with_a_one_line_warning_naming_the_new_key() {
         "{err}"
     );
 }
+
+/// `campaign status` lists the shards not yet flown (by K/N) and the
+/// encounters no folder holds (exit 3), then says complete (exit 0) once
+/// every shard is done; a campaign whose stderr is not a terminal (here a
+/// pipe, as in a Slurm log) writes plain progress lines, the last at
+/// 100 %.
+#[test]
+fn campaign_status_lists_the_missing_shards_and_progress_goes_to_logs() {
+    let (dir, file) = campaign_copy("status");
+    let f = file.to_str().unwrap();
+    let out = |k: u32| dir.join(format!("s{k}"));
+    let fly = |k: u32| {
+        let o = out(k);
+        let args = [
+            "campaign",
+            f,
+            "--encounters",
+            "6",
+            "--shard",
+            &format!("{k}/3"),
+            "--out",
+            o.to_str().unwrap(),
+        ];
+        let r = quatvo(&args);
+        assert!(r.status.success(), "{}", err_of(&r));
+        r
+    };
+    let first = fly(1);
+    assert!(
+        err_of(&first).contains("2/2 encounters (100 %)"),
+        "{}",
+        err_of(&first)
+    );
+    fly(3);
+    let dirs: Vec<String> = (1..=3)
+        .map(|k| out(k).to_str().unwrap().to_owned())
+        .collect();
+    let status = || {
+        let mut args = vec!["campaign", "status"];
+        args.extend(dirs.iter().map(String::as_str));
+        quatvo(&args)
+    };
+    let s = status();
+    let text = String::from_utf8_lossy(&s.stdout).into_owned();
+    assert_eq!(s.status.code(), Some(3), "{text}");
+    assert!(text.contains("s2: not flown"), "{text}");
+    assert!(text.contains("missing shards: 2/3"), "{text}");
+    assert!(text.contains("missing encounters: 2..4 of 6"), "{text}");
+    fly(2);
+    let s = status();
+    let text = String::from_utf8_lossy(&s.stdout).into_owned();
+    assert_eq!(s.status.code(), Some(0), "{text}");
+    assert!(text.contains("complete: 6 encounters"), "{text}");
+}
