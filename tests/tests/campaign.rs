@@ -14,37 +14,46 @@ fn example() -> Campaign {
 /// The primer's test of a generator: flown without avoidance, each
 /// encounter's horizontal closest approach is the drawn horizontal miss,
 /// and the vertical separation there (signed: the intruder above or
-/// below) the drawn vertical miss, within 1 m
-/// (the unequipped ownship flies almost straight near the CPA).
+/// below) the drawn vertical miss, within 1 m (the unequipped ownship
+/// flies almost straight near the CPA), in still air and in an 8 m/s
+/// crosswind, where the unequipped track is not the still-air one: the
+/// intruder is placed against the track as flown.
 #[test]
 fn the_unequipped_arm_meets_the_drawn_miss_distances_within_1_m() {
     let c = example();
-    let base = Base::from_path(&c.base_path).unwrap();
-    for i in 0..20 {
-        let d = draw(&c.file.geometry, c.file.seed, i);
-        let intruder = place(&base, &d).unwrap();
-        let o = fly(&base, Arm::None, &d, &intruder, false).unwrap();
-        eprintln!(
-            "{i}: drawn h {:.2} v {:.2}; measured h {:.2} v {:.2}",
-            d.horizontal_miss_m,
-            d.vertical_miss_m,
-            o.min_horizontal_m,
-            o.vertical_at_horizontal_cpa_m
-        );
-        assert!(
-            (o.min_horizontal_m - d.horizontal_miss_m).abs() < 1.0,
-            "encounter {i}: horizontal {} against {}",
-            o.min_horizontal_m,
-            d.horizontal_miss_m
-        );
-        assert!(
-            (o.vertical_at_horizontal_cpa_m - d.vertical_miss_m).abs() < 1.0,
-            "encounter {i}: vertical {} against {}",
-            o.vertical_at_horizontal_cpa_m,
-            d.vertical_miss_m
-        );
-        let drawn_3d = d.horizontal_miss_m.hypot(d.vertical_miss_m);
-        assert!(o.min_separation_m <= drawn_3d + 1.0);
+    let still = Base::from_path(&c.base_path).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(&c.base_path).unwrap();
+    let windy = dir.path().join("windy.toml");
+    std::fs::write(
+        &windy,
+        format!("{text}\n[wind]\nsteady_n_m_s = [0.0, 8.0, 0.0]\n"),
+    )
+    .unwrap();
+    let windy = Base::from_path(&windy).unwrap();
+    for (air, base) in [("still", &still), ("crosswind", &windy)] {
+        for i in 0..20 {
+            let d = draw(&c.file.geometry, c.file.seed, i);
+            let intruder = place(base, &d).unwrap();
+            let o = fly(base, Arm::None, &d, &intruder, false).unwrap();
+            let at = format!(
+                "{air} {i}: drawn h {:.2} v {:.2}; measured h {:.2} v {:.2}",
+                d.horizontal_miss_m,
+                d.vertical_miss_m,
+                o.min_horizontal_m,
+                o.vertical_at_horizontal_cpa_m
+            );
+            assert!(
+                (o.min_horizontal_m - d.horizontal_miss_m).abs() < 1.0,
+                "{at}"
+            );
+            assert!(
+                (o.vertical_at_horizontal_cpa_m - d.vertical_miss_m).abs() < 1.0,
+                "{at}"
+            );
+            let drawn_3d = d.horizontal_miss_m.hypot(d.vertical_miss_m);
+            assert!(o.min_separation_m <= drawn_3d + 1.0, "{at}");
+        }
     }
 }
 
@@ -174,10 +183,76 @@ fn regress_placing_and_flying_none_at_once_is_the_same_as_apart() {
         let d = draw(&c.file.geometry, c.file.seed, i);
         let intruder = place(&base, &d).unwrap();
         let apart = fly(&base, Arm::None, &d, &intruder, true).unwrap();
-        let (placed, at_once) = quatvo_campaign::encounter::place_and_fly_none(&base, &d).unwrap();
+        let at_once = quatvo_campaign::encounter::place_and_fly_none(&base, &d).unwrap();
+        if quatvo_campaign::encounter::starts_inside(&base, &intruder) {
+            assert!(
+                at_once.is_none(),
+                "encounter {i}: refused before it is flown"
+            );
+            continue;
+        }
+        let (placed, at_once) = at_once.unwrap();
         assert_eq!(placed, intruder, "encounter {i}");
         assert_eq!(at_once, apart, "encounter {i}");
     }
+}
+
+/// The redraw rule, against the oracle of the initial geometry itself: a
+/// short-warning set (1–8 s to the CPA, so many draws start inside
+/// d_safe = 500 m) flies only encounters that start more than d_safe from
+/// the ownship, each a later draw of the encounter's own stream (the
+/// same for any range split), and summary.json counts the refused draws.
+#[test]
+fn encounters_that_start_within_the_alerting_range_are_drawn_again() {
+    let text = std::fs::read_to_string(scenario_path("campaigns/example.toml")).unwrap();
+    let text = text.replacen(
+        "time_to_cpa_s = [20.0, 40.0]",
+        "time_to_cpa_s = [1.0, 8.0]",
+        1,
+    );
+    let dir = scenario_path("campaigns");
+    let mut c = Campaign::from_toml_str(&text, "short.toml", Some(&dir)).unwrap();
+    c.file.arms = vec!["none".into()];
+    c.arms = vec![Arm::None];
+    let base = Base::from_path(&c.base_path).unwrap();
+    let rows = fly_range(&c, 0..12, &|| {}).unwrap();
+    let redrawn: Vec<u32> = rows.iter().map(|r| r.draw.redraws).collect();
+    assert!(
+        redrawn.iter().any(|&k| k > 0),
+        "{redrawn:?}: the rule is exercised"
+    );
+    for r in &rows {
+        let first = draw(&c.file.geometry, c.file.seed, r.draw.index);
+        let intruder = place(&base, &r.draw).unwrap();
+        let p0 = glam::DVec3::from_array(intruder.position_n_m.unwrap());
+        let own = glam::DVec3::from_array(base.raw.aircraft.position_n_m);
+        assert!(
+            own.distance(p0) > 500.0,
+            "encounter {} starts inside",
+            r.draw.index
+        );
+        if r.draw.redraws == 0 {
+            assert_eq!(r.draw, first);
+        } else {
+            let refused = place(&base, &first).unwrap();
+            let p = glam::DVec3::from_array(refused.position_n_m.unwrap());
+            assert!(
+                own.distance(p) <= 500.0,
+                "the first draw was refused for a reason"
+            );
+        }
+    }
+    let split: Vec<_> = [0..5, 5..12]
+        .into_iter()
+        .flat_map(|r| fly_range(&c, r, &|| {}).unwrap())
+        .collect();
+    assert_eq!(rows, split);
+    let p = quatvo_campaign::Provenance::from_inputs(Vec::new(), 12);
+    let s = quatvo_campaign::summarise(&c, &p, &rows);
+    assert_eq!(
+        s.redrawn,
+        redrawn.iter().map(|&k| u64::from(k)).sum::<u64>()
+    );
 }
 
 /// The provenance of a campaign (summary.json, shard.json, runs.parquet,
@@ -219,4 +294,63 @@ fn the_digest_covers_every_input_and_no_path() {
         vector,
         "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
     );
+}
+
+/// The early end against the oracle of flying each encounter to its end,
+/// on a set chosen to stress it: slow intruders (15–30 m/s) within ±40° of
+/// the ownship's course (overtaking and overtaken, closing at a few m/s),
+/// 25–60 s to the CPA, so the ownship is often still turning, or past its
+/// goal and turning back, when the range opens. Before: an encounter of
+/// this kind ended at 79.3 s with the ownship turning back, and flown to
+/// the end it alerted again (4 mode switches, not 2; 161.5 m, not
+/// 182.7 m). Every figure the early end keeps must be the full flight's.
+#[test]
+fn the_early_end_keeps_every_figure_of_the_full_flight_on_slow_overtaking_encounters() {
+    let text = std::fs::read_to_string(scenario_path("campaigns/example.toml")).unwrap();
+    let text = text
+        .replacen(
+            "time_to_cpa_s = [20.0, 40.0]",
+            "time_to_cpa_s = [25.0, 60.0]",
+            1,
+        )
+        .replacen(
+            "approach_angle_deg = [0.0, 360.0]",
+            "approach_angle_deg = [-40.0, 40.0]",
+            1,
+        )
+        .replacen(
+            "intruder_speed_m_s = [20.0, 80.0]",
+            "intruder_speed_m_s = [15.0, 30.0]",
+            1,
+        );
+    let dir = scenario_path("campaigns");
+    let c = Campaign::from_toml_str(&text, "slow.toml", Some(&dir)).unwrap();
+    assert_eq!(
+        c.file.geometry.intruder_speed_m_s,
+        quatvo_campaign::Span::Uniform([15.0, 30.0])
+    );
+    let base = Base::from_path(&c.base_path).unwrap();
+    let mut shortened = 0;
+    let n = 60;
+    for i in 0..n {
+        let d = draw(&c.file.geometry, c.file.seed, i);
+        let intruder = place(&base, &d).unwrap();
+        for arm in [Arm::None, Arm::Quatvo, Arm::Fixed(45f64.to_radians())] {
+            let early = fly(&base, arm, &d, &intruder, true).unwrap();
+            let full = fly(&base, arm, &d, &intruder, false).unwrap();
+            let at = format!(
+                "encounter {i} {arm:?}: ended {:.1} of {:.1} s",
+                early.end_time_s, full.end_time_s
+            );
+            assert_eq!(early.min_separation_m, full.min_separation_m, "{at}");
+            assert_eq!(early.los, full.los, "{at}");
+            assert_eq!(early.alert, full.alert, "{at}");
+            assert_eq!(early.mode_switches, full.mode_switches, "{at}");
+            assert_eq!(early.min_horizontal_m, full.min_horizontal_m, "{at}");
+            if early.end_time_s < full.end_time_s {
+                shortened += 1;
+            }
+        }
+    }
+    assert!(shortened >= n / 2, "{shortened} of {} ended early", 3 * n);
 }

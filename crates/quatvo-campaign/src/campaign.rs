@@ -2,11 +2,12 @@
 //! (rayon), the results in encounter order whatever the thread count; and
 //! the per-arm summary.
 
-use crate::draw::{Draw, draw};
+use crate::draw::{Draw, redraw};
 use crate::encounter::{Base, Outcome, fly, place_and_fly_none};
 use crate::file::{Arm, Campaign, CampaignError};
 use crate::provenance::Provenance;
 use crate::stats::{RiskRatio, Z95, risk_ratio, wilson};
+use quatvo_io::scenario::ObstacleSection;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 
@@ -57,11 +58,39 @@ pub fn fly_range(
     Ok(rows)
 }
 
+/// The most draws of one encounter refused for starting within the
+/// alerting range before the campaign is refused.
+pub const MAX_REDRAWS: u32 = 100;
+
+/// Encounter `i`'s first draw that starts outside the alerting range
+/// ([`crate::encounter::starts_inside`]), placed, and its `none` arm flown.
+fn placed(
+    c: &Campaign,
+    base: &Base,
+    i: u64,
+) -> Result<(Draw, ObstacleSection, Outcome), CampaignError> {
+    for attempt in 0..=MAX_REDRAWS {
+        let d = redraw(&c.file.geometry, c.file.seed, i, attempt);
+        // The placement flight is the `none` arm's (it does not see the
+        // intruder): one simulation for both.
+        if let Some((intruder, none)) = place_and_fly_none(base, &d).map_err(|e| sim_err(c, e))? {
+            return Ok((d, intruder, none));
+        }
+    }
+    Err(CampaignError::Invalid {
+        file: c.origin.clone(),
+        key: "geometry".into(),
+        problem: format!(
+            "encounter {i}: {} draws in a row start within d_safe ({} m) of the ownship; \
+             draw longer times to the CPA or faster closing",
+            MAX_REDRAWS + 1,
+            base.raw.avoidance.safe_distance_m
+        ),
+    })
+}
+
 fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, CampaignError> {
-    let d = draw(&c.file.geometry, c.file.seed, i);
-    // The placement flight is the `none` arm's (it does not see the
-    // intruder): one simulation for both.
-    let (intruder, none_outcome) = place_and_fly_none(base, &d).map_err(|e| sim_err(c, e))?;
+    let (d, intruder, none_outcome) = placed(c, base, i)?;
     let outcomes: Vec<Outcome> = c
         .arms
         .iter()
@@ -115,6 +144,14 @@ pub struct ArmSummary {
     pub p95_extra_time_s: f64,
     /// Share of encounters with an alert.
     pub alert_rate: f64,
+    /// Losses of separation the physical limit called avoidable when the
+    /// arm was first warned (`quatvo_sim::limit`).
+    pub los_avoidable: u64,
+    /// Losses it called unavoidable.
+    pub los_unavoidable: u64,
+    /// Losses with no warning (the arm never entered its avoidance mode:
+    /// `none`, or a threat never seen).
+    pub los_unwarned: u64,
 }
 
 /// summary.json.
@@ -130,6 +167,9 @@ pub struct Summary {
     /// the quatvo version and the inputs themselves.
     #[serde(flatten)]
     pub provenance: Provenance,
+    /// Draws refused in all for starting within the alerting range, and
+    /// drawn again (`crate::draw::redraw`).
+    pub redrawn: u64,
     /// One line per arm, by name.
     pub arms: BTreeMap<String, ArmSummary>,
 }
@@ -159,6 +199,11 @@ pub fn summarise(c: &Campaign, provenance: &Provenance, rows: &[Row]) -> Summary
         encounters: n,
         seed: c.file.seed,
         provenance: provenance.clone(),
+        redrawn: rows
+            .iter()
+            .filter(|r| r.arm == "none")
+            .map(|r| u64::from(r.draw.redraws))
+            .sum(),
         arms,
     }
 }
@@ -183,6 +228,11 @@ fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u
     } else {
         risk_ratio(&pairs)
     };
+    let losses = |a: Option<bool>| {
+        (mine.iter())
+            .filter(|r| r.outcome.los && r.outcome.avoidable == a)
+            .count() as u64
+    };
     let mut extra: Vec<f64> = mine.iter().map(|r| r.extra_time_s).collect();
     extra.sort_by(f64::total_cmp);
     let mean = extra.iter().sum::<f64>() / extra.len().max(1) as f64;
@@ -202,5 +252,8 @@ fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u
         mean_extra_time_s: mean,
         p95_extra_time_s: p95,
         alert_rate: mine.iter().filter(|r| r.outcome.alert).count() as f64 / n.max(1) as f64,
+        los_avoidable: losses(Some(true)),
+        los_unavoidable: losses(Some(false)),
+        los_unwarned: losses(None),
     }
 }

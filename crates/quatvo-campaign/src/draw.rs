@@ -30,6 +30,9 @@ pub struct Draw {
     pub intruder_climb_m_s: f64,
     /// The seed of the encounter's wind gusts and sensor noise.
     pub noise_seed: u64,
+    /// How many draws of this encounter were refused before this one
+    /// ([`redraw`]: they started within the alerting range).
+    pub redraws: u32,
 }
 
 /// Encounter `index` of a campaign with `seed`: seven uniforms, one per
@@ -37,8 +40,27 @@ pub struct Draw {
 /// value does not depend on how the others are given), then the noise seed.
 #[must_use]
 pub fn draw(g: &GeometrySection, seed: u64, index: u64) -> Draw {
+    redraw(g, seed, index, 0)
+}
+
+/// Draw number `attempt` of encounter `index` (0: [`draw`]'s): the
+/// encounter's own stream read on past the `attempt` draws before it, so a
+/// redrawn encounter is still a function of (seed, index) alone.
+#[must_use]
+pub fn redraw(g: &GeometrySection, seed: u64, index: u64, attempt: u32) -> Draw {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(index);
+    for _ in 0..attempt {
+        let _ = one(g, index, &mut rng);
+    }
+    Draw {
+        redraws: attempt,
+        ..one(g, index, &mut rng)
+    }
+}
+
+/// The next draw from `rng`.
+fn one(g: &GeometrySection, index: u64, rng: &mut ChaCha8Rng) -> Draw {
     let mut u = [0.0; 7];
     for x in &mut u {
         *x = rng.random::<f64>();
@@ -53,6 +75,7 @@ pub fn draw(g: &GeometrySection, seed: u64, index: u64) -> Draw {
         intruder_speed_m_s: g.intruder_speed_m_s.at(u[5]),
         intruder_climb_m_s: g.intruder_climb_m_s.at(u[6]),
         noise_seed: rng.next_u64(),
+        redraws: 0,
     }
 }
 

@@ -11,9 +11,14 @@
 //! and the vertical separation is v: h and v are the miss distances at the
 //! horizontal CPA, as in the MIT Lincoln Laboratory encounter models.
 //!
-//! The early end: once every intruder's range is opening and beyond
-//! d_safe (and its lookahead gate), nothing the guidance does can bring it
-//! back within r_ps at constant velocity; the encounter ends there.
+//! The early end: once every intruder's range is opening and beyond the
+//! guidance's own threat gate ([`quatvo_guidance::threat_range_m`]), and
+//! the ownship flies straight where its guidance points it (not avoiding,
+//! its velocity within [`STRAIGHT_RAD`] of the desired direction: not
+//! turning back to a goal it overshot), nothing the guidance does can bring
+//! an intruder back within r_ps at constant velocity; the encounter ends
+//! there. `tests/tests/campaign.rs` holds it to flying each encounter to
+//! its end.
 
 use crate::draw::Draw;
 use crate::file::Arm;
@@ -141,22 +146,38 @@ fn intruder_at(own: &Track, draw: &Draw) -> ObstacleSection {
     ObstacleSection::constant(p0.to_array(), v_i.to_array())
 }
 
+/// Whether the placed `intruder` starts within the ownship's alerting
+/// range: the base's d_safe, the paper's range gate (and so within r_ps
+/// too). The field starts an encounter outside the alerting volume; such a
+/// draw is drawn again (`crate::draw::redraw`, docs/campaigns.md).
+#[must_use]
+pub fn starts_inside(base: &Base, intruder: &ObstacleSection) -> bool {
+    let own = DVec3::from_array(base.raw.aircraft.position_n_m);
+    let p0 = intruder.position_n_m.map_or(own, DVec3::from_array);
+    own.distance(p0) <= base.raw.avoidance.safe_distance_m
+}
+
 /// [`place`] and the `none` arm's [`fly`] (with the early end) in one
 /// simulation: the unequipped ownship does not see the intruder, so its
 /// flight to the CPA time is the `none` arm's; its steps are replayed to the
 /// same observers against the placed intruder, and the flight goes on
 /// from there. The outcome is the one [`fly`] gives, bit for bit
 /// (`tests/tests/campaign.rs`), for one simulation less per encounter.
+/// `None` when the intruder would start within the alerting range
+/// ([`starts_inside`]): the draw is refused before it is flown.
 pub fn place_and_fly_none(
     base: &Base,
     draw: &Draw,
-) -> Result<(ObstacleSection, Outcome), SimError> {
+) -> Result<Option<(ObstacleSection, Outcome)>, SimError> {
     let intruder_free = base.config(&base.scenario(Arm::None, draw, None))?;
     let mut sim = Simulation::new(&intruder_free)?;
     let t_c = draw.time_to_cpa_s;
     check_cpa_time(base, &intruder_free, t_c)?;
     let mut own = to_cpa_time(&mut sim, t_c)?;
     let intruder = intruder_at(&own, draw);
+    if starts_inside(base, &intruder) {
+        return Ok(None);
+    }
     let cfg = base.config(&base.scenario(Arm::None, draw, Some(intruder.clone())))?;
     let g = cfg.ownship().guidance();
     let mut metrics = Metrics::new(&cfg);
@@ -169,6 +190,11 @@ pub fn place_and_fly_none(
             sim.step(&mut [&mut own])?;
         }
         let seen = own.views[k];
+        // The replayed view has no guidance command: give the watch the
+        // decision the step saw.
+        if let Some((avoiding, d)) = seen.guided {
+            (watch.avoiding, watch.desired_x_n) = (avoiding, Some(d));
+        }
         states.clear();
         states.extend(obstacles.iter().map(|o| o.at(seen.t_s)));
         replay(&seen, obstacles, &states, &mut [&mut metrics, &mut watch])?;
@@ -182,7 +208,7 @@ pub fn place_and_fly_none(
             } else {
                 sim.state(0).map_or(seen.state.p_n, |x| x.p_n)
             };
-            return Ok((intruder, outcome(&metrics, &watch, end, g.goal_n)));
+            return Ok(Some((intruder, outcome(&metrics, &watch, end, g.goal_n))));
         }
     }
 }
@@ -238,6 +264,8 @@ struct Seen {
     applied: quatvo_dynamics::StepReport,
     arrived: bool,
     last: bool,
+    /// [`guided`]: the guidance decision the step saw.
+    guided: Option<(bool, DVec3)>,
 }
 
 impl Track {
@@ -272,6 +300,7 @@ impl Observer for Track {
                 applied: *v.applied,
                 arrived: v.arrived,
                 last: v.last,
+                guided: guided(v),
             });
         }
         Ok(())
@@ -309,6 +338,13 @@ pub struct Outcome {
     pub path_length_m: f64,
     /// Distance from the goal at the end, m.
     pub remaining_m: f64,
+    /// Whether the physical limit (`quatvo_sim::limit`) called every
+    /// threat avoidable when this arm was first warned of it (`None`: it
+    /// was never warned).
+    pub avoidable: Option<bool>,
+    /// That limit's margin: the best possible miss minus r_ps, m
+    /// (negative: unavoidable by that much).
+    pub avoidable_margin_m: Option<f64>,
 }
 
 /// Flies one arm of one encounter to its early end (or to arrival, or the
@@ -363,12 +399,28 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3) -> Outco
         end_time_s: s.sim_time_s,
         path_length_m: watch.path_m,
         remaining_m: (end_p - goal).length(),
+        avoidable: s.avoidable,
+        avoidable_margin_m: s.avoidable_margin_m,
     }
 }
+
+/// The step's latest guidance decision: avoiding, and the desired
+/// direction (the d-frame's x axis, n-frame).
+fn guided(v: &StepView<'_>) -> Option<(bool, DVec3)> {
+    v.command.map(|c| (c.avoiding, c.desired.q_n * DVec3::X))
+}
+
+/// How close the ownship's velocity must be to the direction its guidance
+/// points it for the early end to call it straight: 5°.
+pub const STRAIGHT_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// Watches the first UAV against every obstacle: the horizontal CPA, the
 /// path length, and whether every obstacle is past and clear.
 struct Watch {
+    /// The last guidance decision: avoiding, and the desired direction
+    /// (the d-frame's x axis, n-frame).
+    avoiding: bool,
+    desired_x_n: Option<DVec3>,
     safe_distance_m: f64,
     protected_radius_m: f64,
     lookahead_s: f64,
@@ -389,6 +441,8 @@ impl Watch {
             safe_distance_m: g.safe_distance_m,
             protected_radius_m: g.protected_radius_m,
             lookahead_s: g.lookahead_time_s,
+            avoiding: false,
+            desired_x_n: None,
             prev: Vec::new(),
             last_p: None,
             path_m: 0.0,
@@ -400,10 +454,24 @@ impl Watch {
     }
 }
 
+impl Watch {
+    /// Not avoiding, and flying within [`STRAIGHT_RAD`] of where the
+    /// guidance points.
+    fn straight(&self, v_n: DVec3) -> bool {
+        let along = self
+            .desired_x_n
+            .is_none_or(|d| v_n.angle_between(d) <= STRAIGHT_RAD);
+        !self.avoiding && along
+    }
+}
+
 impl Observer for Watch {
     fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
         if v.uav != 0 {
             return Ok(());
+        }
+        if let Some((avoiding, d)) = guided(v) {
+            (self.avoiding, self.desired_x_n) = (avoiding, Some(d));
         }
         let p = v.state.p_n;
         if let Some(q) = self.last_p {
@@ -432,7 +500,7 @@ impl Observer for Watch {
             clear &= d > self.prev[i] && d > gate;
             self.prev[i] = d;
         }
-        self.all_clear = clear;
+        self.all_clear = clear && self.straight(v.state.v_n());
         Ok(())
     }
 }

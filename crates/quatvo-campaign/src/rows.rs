@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 26] = [
+pub const COLUMNS: [(&str, DataType); 29] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -39,13 +39,19 @@ pub const COLUMNS: [(&str, DataType); 26] = [
     ("remaining_m", DataType::Float64),
     ("extra_time_s", DataType::Float64),
     ("extra_path_m", DataType::Float64),
+    ("redraws", DataType::UInt32),
+    ("avoidable", DataType::Boolean),
+    ("avoidable_margin_m", DataType::Float64),
 ];
+
+/// The columns that may be null (a value that does not apply).
+const NULLABLE: [&str; 2] = ["avoidable", "avoidable_margin_m"];
 
 fn schema() -> Arc<Schema> {
     Arc::new(Schema::new(
         COLUMNS
             .iter()
-            .map(|(n, t)| Field::new(*n, t.clone(), false))
+            .map(|(n, t)| Field::new(*n, t.clone(), NULLABLE.contains(n)))
             .collect::<Vec<_>>(),
     ))
 }
@@ -94,6 +100,17 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
         f(&|r| r.outcome.remaining_m),
         f(&|r| r.extra_time_s),
         f(&|r| r.extra_path_m),
+        Arc::new(UInt32Array::from(
+            rows.iter().map(|r| r.draw.redraws).collect::<Vec<_>>(),
+        )),
+        Arc::new(BooleanArray::from(
+            rows.iter().map(|r| r.outcome.avoidable).collect::<Vec<_>>(),
+        )),
+        Arc::new(Float64Array::from(
+            rows.iter()
+                .map(|r| r.outcome.avoidable_margin_m)
+                .collect::<Vec<_>>(),
+        )),
     ];
     RecordBatch::try_new(schema(), cols).map_err(|e| e.to_string())
 }
@@ -175,6 +192,10 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
     ];
     let (los, alert, arrived) = (bo("los")?, bo("alert")?, bo("arrived")?);
     let switches = column::<UInt32Array>(b, "mode_switches")?;
+    let redraws = column::<UInt32Array>(b, "redraws")?;
+    let avoidable = bo("avoidable")?;
+    let margin = f("avoidable_margin_m")?;
+    let opt_f = |a: &Float64Array, i: usize| a.is_valid(i).then(|| a.value(i));
     Ok((0..b.num_rows())
         .map(|i| Row {
             draw: Draw {
@@ -187,6 +208,7 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                 intruder_speed_m_s: d[5].value(i),
                 intruder_climb_m_s: d[6].value(i),
                 noise_seed: noise.value(i),
+                redraws: redraws.value(i),
             },
             arm: arm.value(i).to_owned(),
             outcome: Outcome {
@@ -203,6 +225,8 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                 end_time_s: o[6].value(i),
                 path_length_m: o[7].value(i),
                 remaining_m: o[8].value(i),
+                avoidable: avoidable.is_valid(i).then(|| avoidable.value(i)),
+                avoidable_margin_m: opt_f(margin, i),
             },
             extra_time_s: o[9].value(i),
             extra_path_m: o[10].value(i),
