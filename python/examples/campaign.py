@@ -5,7 +5,7 @@ orca) on this machine, writes the campaign folder as `quatvo campaign`
 would, and draws with matplotlib:
 
 - the CDF of the minimum separation per arm, with r_ps marked;
-- the risk ratio per arm with its 95 % paired-bootstrap interval;
+- the risk ratio per arm with its 95 % exact conditional interval;
 - the drawn horizontal miss distance against the approach angle for the
   quatvo arm, losses of separation in red.
 
@@ -60,7 +60,7 @@ def main() -> None:
     ci = [s["arms"][n]["risk_ratio_ci95"] or [0.0, 0.0] for n in names]
     err = np.array([[r - c[0] for r, c in zip(rr, ci)], [c[1] - r for r, c in zip(rr, ci)]])
     ax.bar(names, rr, yerr=np.clip(err, 0, None), capsize=6, color="tab:blue")
-    ax.set(ylabel="risk ratio against none", title="Risk ratio (95 % paired bootstrap)")
+    ax.set(ylabel="risk ratio against none", title="Risk ratio (95 % exact conditional)")
 
     ax = axes[2]
     q = arm == "quatvo"

@@ -34,7 +34,7 @@ class Shard:
     def summary(self) -> dict[str, Any]:
         """summary.json: per arm the losses of separation, their rate with
         its Wilson 95 % interval, the risk ratio against ``none`` with its
-        paired-bootstrap interval, and the extra flight time (s)."""
+        exact conditional interval, and the extra flight time (s)."""
         return json.loads(self.summary_json)
 
     @property

@@ -144,6 +144,9 @@ pub struct ArmSummary {
     pub p95_extra_time_s: f64,
     /// Share of encounters with an alert.
     pub alert_rate: f64,
+    /// Share of encounters with an alert whose unequipped flight (`none`)
+    /// kept separation: alerts that were not needed.
+    pub nuisance_alert_rate: f64,
     /// Losses of separation the physical limit called avoidable when the
     /// arm was first warned (`quatvo_sim::limit`).
     pub los_avoidable: u64,
@@ -252,6 +255,11 @@ fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u
         mean_extra_time_s: mean,
         p95_extra_time_s: p95,
         alert_rate: mine.iter().filter(|r| r.outcome.alert).count() as f64 / n.max(1) as f64,
+        nuisance_alert_rate: mine
+            .iter()
+            .filter(|r| r.outcome.alert && !reference.get(&r.draw.index).copied().unwrap_or(false))
+            .count() as f64
+            / n.max(1) as f64,
         los_avoidable: losses(Some(true)),
         los_unavoidable: losses(Some(false)),
         los_unwarned: losses(None),

@@ -68,8 +68,10 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
     let _ = writeln!(m, "|---|---|---|---|---|---|---|---|");
     for (name, a) in &s.arms {
         let rr = match (a.risk_ratio, a.risk_ratio_ci95) {
-            (Some(r), Some([lo, hi])) => format!("{r:.3} ({lo:.3}–{hi:.3})"),
-            (Some(r), None) => format!("{r:.3}"),
+            (Some(r), _) if name == "none" => format!("{r:.3}"),
+            (Some(0.0), Some([_, hi])) => format!("< {hi:.4} (no LoS: upper bound)"),
+            (Some(r), Some([lo, hi])) => format!("{r:.4} ({lo:.4}–{hi:.4})"),
+            (Some(r), None) => format!("{r:.4}"),
             _ => "undefined".into(),
         };
         let _ = writeln!(
@@ -88,11 +90,12 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
     }
     let _ = writeln!(
         m,
-        "\nLoS: the 3-D separation below r_ps. The risk ratio's interval: a paired \
-         bootstrap over encounters (4,000 resamples with a fixed seed, percentile); \
-         with no LoS in an arm, the rule of three gives its upper end. Extra time: the \
-         difference of the estimated arrival times (end time plus the remaining \
-         distance at v_d) against `none`.\n"
+        "\nLoS: the 3-D separation below r_ps. The risk ratio's interval is exact and \
+         conditional: Clopper-Pearson on the arm's share x/(x + y) of the losses of \
+         the arm (x) and of `none` (y), as a ratio; it errs wide, and covered 98 % of \
+         2,400 synthetic campaigns with 0-20 losses in the arm. With no LoS in an arm, \
+         its upper bound. Extra time: the difference of the estimated arrival times \
+         (end time plus the remaining distance at v_d) against `none`.\n"
     );
     let _ = writeln!(m, "![minimum separation](min-separation-cdf.svg)\n");
     let _ = writeln!(m, "![risk ratio](risk-ratio.svg)\n");

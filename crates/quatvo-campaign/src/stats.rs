@@ -1,19 +1,11 @@
-//! The campaign's statistics: Wilson score intervals for a rate, and the
-//! risk ratio of paired encounters with a paired bootstrap interval (the
-//! rule of three when the equipped arm has no loss of separation).
-
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
+//! The campaign's statistics: Wilson score intervals for a rate, exact
+//! (Clopper–Pearson) binomial intervals, and the risk ratio of paired
+//! encounters with an interval that holds at small counts: exact,
+//! conditional on the discordant pairs (the safety primer's "Small
+//! counts"; coverage checked by simulation in the tests).
 
 /// z for a two-sided 95 % interval.
 pub const Z95: f64 = 1.959_963_984_540_054;
-
-/// The bootstrap's resamples.
-pub const BOOTSTRAP_RESAMPLES: usize = 4000;
-
-/// The bootstrap's seed (fixed: the interval is a function of the data).
-pub const BOOTSTRAP_SEED: u64 = 0x005e_ed0f_b007;
 
 /// The Wilson score interval of `k` successes in `n` trials at `z`:
 /// (p̂ + z²/2n ± z·√(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n). `[0, 1]` for n = 0.
@@ -42,60 +34,100 @@ pub struct RiskRatio {
     pub method: &'static str,
 }
 
+/// The exact (Clopper–Pearson) interval of `k` successes in `n` trials at
+/// confidence 1 − `alpha`: the θ at which P(X ≥ k) and P(X ≤ k) are each
+/// α/2, from the inverse regularized incomplete beta function (Beta(k,
+/// n − k + 1) and Beta(k + 1, n − k) quantiles). `[0, 1]` for n = 0.
+#[must_use]
+pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> [f64; 2] {
+    if n == 0 || k > n {
+        return [0.0, 1.0];
+    }
+    let (kf, nf) = (k as f64, n as f64);
+    let lo = if k == 0 {
+        0.0
+    } else {
+        puruspe::invbetai(alpha / 2.0, kf, nf - kf + 1.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        puruspe::invbetai(1.0 - alpha / 2.0, kf + 1.0, nf - kf)
+    };
+    [lo.clamp(0.0, 1.0), hi.clamp(0.0, 1.0)]
+}
+
+/// The 2×2 table of paired outcomes: (LoS without, LoS with) per encounter.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Paired {
+    /// Both lost separation.
+    pub both: u64,
+    /// Only the reference (`none`) did.
+    pub only_without: u64,
+    /// Only the arm did.
+    pub only_with: u64,
+    /// Neither.
+    pub neither: u64,
+}
+
+impl Paired {
+    /// The table of `pairs[i] = (LoS without, LoS with)`.
+    #[must_use]
+    pub fn of(pairs: &[(bool, bool)]) -> Self {
+        let mut t = Self::default();
+        for &(x, y) in pairs {
+            match (x, y) {
+                (true, true) => t.both += 1,
+                (true, false) => t.only_without += 1,
+                (false, true) => t.only_with += 1,
+                (false, false) => t.neither += 1,
+            }
+        }
+        t
+    }
+}
+
 /// The risk ratio of an arm against the reference over the same
-/// encounters: `pairs[i] = (LoS without, LoS with)`. The interval is the
-/// percentile interval of [`BOOTSTRAP_RESAMPLES`] paired resamples of the
-/// encounters (resample j from the stream ([`BOOTSTRAP_SEED`], j)); with no LoS in the arm, the
-/// ratio is 0 and the interval's upper end the rule of three, (3/n)/p̂_none.
+/// encounters: `pairs[i] = (LoS without, LoS with)`, RR = x/y with x the
+/// arm's losses of separation and y the reference's (a + c and a + b in
+/// the paired table [`Paired`]).
+///
+/// The interval is exact and conditional: given x + y = t, x is
+/// Binomial(t, RR/(1 + RR)) when the two counts are independent Poisson
+/// counts over the same n encounters, so the Clopper–Pearson interval of
+/// that share maps to one of RR (θ/(1 − θ)). The pairing makes x and y
+/// positively correlated when losses are shared, and the reference's count
+/// is binomial, not Poisson: both make the true spread smaller than this
+/// interval assumes, so it errs wide. With no loss in the arm it is
+/// [0, upper bound]. It covers at least 95 % at the counts of a campaign
+/// (0–20 losses in the arm, none or half of them shared with the
+/// reference), where the percentile bootstrap it replaces, and the
+/// interval conditional on the discordant pairs alone, did not (`tests`:
+/// 2,400 synthetic campaigns).
 #[must_use]
 pub fn risk_ratio(pairs: &[(bool, bool)]) -> RiskRatio {
-    let n = pairs.len();
-    let (none, with) = counts(pairs.iter());
-    if none == 0 {
+    let t = Paired::of(pairs);
+    let (x, y) = (t.both + t.only_with, t.both + t.only_without);
+    if y == 0 {
         return RiskRatio {
             ratio: None,
             ci95: None,
             method: "undefined: no loss of separation without avoidance",
         };
     }
-    if with == 0 {
-        let p_none = none as f64 / n as f64;
-        return RiskRatio {
-            ratio: Some(0.0),
-            ci95: Some([0.0, (3.0 / n as f64) / p_none]),
-            method: "rule of three: no loss of separation in the arm",
-        };
-    }
-    let ratio = with as f64 / none as f64;
-    // Resample j draws from its own stream (seed, j): the same interval on
-    // any number of threads.
-    let mut ratios: Vec<f64> = (0..BOOTSTRAP_RESAMPLES as u64)
-        .into_par_iter()
-        .map(|j| {
-            let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
-            rng.set_stream(j);
-            let (a, b) = counts((0..n).map(|_| &pairs[rng.random_range(0..n)]));
-            if a == 0 {
-                f64::INFINITY
-            } else {
-                b as f64 / a as f64
-            }
-        })
-        .collect();
-    ratios.sort_by(f64::total_cmp);
-    let q =
-        |p: f64| ratios[((p * BOOTSTRAP_RESAMPLES as f64) as usize).min(BOOTSTRAP_RESAMPLES - 1)];
+    let [lo, hi] = clopper_pearson(x, x + y, 0.05);
+    let odds = |theta: f64| {
+        if theta >= 1.0 {
+            f64::INFINITY
+        } else {
+            theta / (1.0 - theta)
+        }
+    };
     RiskRatio {
-        ratio: Some(ratio),
-        ci95: Some([q(0.025), q(0.975)]),
-        method: "paired bootstrap over encounters, 4000 resamples, percentile",
+        ratio: Some(x as f64 / y as f64),
+        ci95: Some([odds(lo), odds(hi)]),
+        method: "exact conditional (Clopper-Pearson on x/(x + y), as a ratio)",
     }
-}
-
-fn counts<'a>(pairs: impl Iterator<Item = &'a (bool, bool)>) -> (u64, u64) {
-    pairs.fold((0, 0), |(a, b), &(x, y)| {
-        (a + u64::from(x), b + u64::from(y))
-    })
 }
 
 #[cfg(test)]
@@ -116,36 +148,111 @@ mod tests {
         assert!(lo == 0.0 && (hi - 0.2775).abs() < 5e-5, "{hi}");
     }
 
-    /// For paired binary outcomes with a = both, b = only without, c =
-    /// only with, the delta method gives Var(ln RR) ≈ (b + c)/((a + b)(a +
-    /// c)) (Agresti, Categorical Data Analysis, §10.1). With 2,000 pairs the
-    /// bootstrap interval's ends are within 5 % of exp(ln RR ± 1.96 σ).
+    /// P(X ≤ k) of Binomial(n, θ), summed term by term: the oracle.
+    fn binomial_cdf(k: u64, n: u64, theta: f64) -> f64 {
+        let mut pmf = (1.0 - theta).powi(n as i32);
+        let mut sum = pmf;
+        for i in 1..=k {
+            pmf *= (n - i + 1) as f64 / i as f64 * theta / (1.0 - theta);
+            sum += pmf;
+        }
+        sum
+    }
+
+    /// The exact interval's ends: the closed forms 1 − (α/2)^(1/n) for
+    /// k = 0 and (α/2)^(1/n) for k = n, and inside, the binomial tails
+    /// summed term by term are α/2 at each end.
     #[test]
-    fn bootstrap_interval_matches_the_paired_delta_method() {
-        let (a, b, c, d) = (60usize, 240usize, 15usize, 1685usize);
+    fn clopper_pearson_has_the_closed_form_ends_and_the_binomial_tails() {
+        for n in [1u64, 10, 100, 376] {
+            let [lo, hi] = clopper_pearson(0, n, 0.05);
+            assert!(lo == 0.0 && (hi - (1.0 - 0.025f64.powf(1.0 / n as f64))).abs() < 1e-12);
+            let [lo, hi] = clopper_pearson(n, n, 0.05);
+            assert!(hi == 1.0 && (lo - 0.025f64.powf(1.0 / n as f64)).abs() < 1e-12);
+        }
+        for (k, n) in [(1u64, 10u64), (3, 20), (1, 376), (17, 300), (150, 300)] {
+            let [lo, hi] = clopper_pearson(k, n, 0.05);
+            let upper_tail = 1.0 - binomial_cdf(k - 1, n, lo);
+            let lower_tail = binomial_cdf(k, n, hi);
+            assert!((upper_tail - 0.025).abs() < 1e-9, "{k}/{n}: {upper_tail}");
+            assert!((lower_tail - 0.025).abs() < 1e-9, "{k}/{n}: {lower_tail}");
+        }
+    }
+
+    /// With many discordant pairs the exact interval meets the delta
+    /// method's for paired outcomes with no concordant loss: Var(ln RR) ≈
+    /// 1/b + 1/c (Agresti, Categorical Data Analysis, §10.1), within 5 %.
+    #[test]
+    fn at_large_counts_the_interval_meets_the_paired_delta_method() {
+        let (b, c, d) = (400usize, 60usize, 1540usize);
         let mut pairs = Vec::new();
-        pairs.extend(std::iter::repeat_n((true, true), a));
         pairs.extend(std::iter::repeat_n((true, false), b));
         pairs.extend(std::iter::repeat_n((false, true), c));
         pairs.extend(std::iter::repeat_n((false, false), d));
         let r = risk_ratio(&pairs);
-        let rr = (a + c) as f64 / (a + b) as f64;
+        let rr = c as f64 / b as f64;
         assert!((r.ratio.unwrap() - rr).abs() < 1e-12);
-        let s = ((b + c) as f64 / (((a + b) * (a + c)) as f64)).sqrt();
+        let s = (1.0 / b as f64 + 1.0 / c as f64).sqrt();
         let [lo, hi] = r.ci95.unwrap();
         let (dlo, dhi) = ((rr.ln() - Z95 * s).exp(), (rr.ln() + Z95 * s).exp());
         assert!((lo / dlo - 1.0).abs() < 0.05, "{lo} vs {dlo}");
         assert!((hi / dhi - 1.0).abs() < 0.05, "{hi} vs {dhi}");
     }
 
+    /// Coverage by simulation: 2,400 synthetic campaigns of 2,000 paired
+    /// encounters with a known risk ratio (the reference loses separation
+    /// in 40 %; the arm in 0.5–20 expected encounters, none or half of its
+    /// losses also the reference's), drawn from a seeded stream. The
+    /// interval holds the true ratio in at least 95 % of them.
     #[test]
-    fn no_loss_in_the_arm_gives_the_rule_of_three() {
+    fn the_interval_covers_95_percent_at_small_counts() {
+        use rand::{Rng, SeedableRng};
+        let (n, p_none) = (2000usize, 0.4);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut covered, mut total) = (0, 0);
+        let mut lines = Vec::new();
+        for lambda in [0.5, 1.0, 2.0, 5.0, 10.0, 20.0] {
+            for shared in [0.0, 0.5] {
+                let q = lambda / n as f64;
+                let truth = q / p_none;
+                let mut hit = 0;
+                for _ in 0..200 {
+                    let pairs: Vec<(bool, bool)> = (0..n)
+                        .map(|_| {
+                            let without = rng.random::<f64>() < p_none;
+                            let p_with = if without {
+                                shared * q / p_none
+                            } else {
+                                (1.0 - shared) * q / (1.0 - p_none)
+                            };
+                            (without, rng.random::<f64>() < p_with)
+                        })
+                        .collect();
+                    let [lo, hi] = risk_ratio(&pairs).ci95.unwrap();
+                    hit += usize::from(lo <= truth && truth <= hi);
+                }
+                lines.push(format!("λ {lambda}, shared {shared}: {hit}/200"));
+                covered += hit;
+                total += 200;
+            }
+        }
+        let share = covered as f64 / total as f64;
+        assert!(share >= 0.95, "covered {share}: {lines:?}");
+        eprintln!("covered {share}: {lines:?}");
+    }
+
+    /// No loss in the arm: the ratio is 0 and the upper end is the exact
+    /// bound of 0 of the y = 30 losses in all, θ = 1 − 0.025^(1/30), as a
+    /// ratio θ/(1 − θ); no loss without avoidance leaves it undefined.
+    #[test]
+    fn no_loss_in_the_arm_gives_the_exact_upper_bound() {
         let mut pairs = vec![(true, false); 30];
         pairs.extend(vec![(false, false); 70]);
         let r = risk_ratio(&pairs);
         assert_eq!(r.ratio, Some(0.0));
-        let hi = r.ci95.unwrap()[1];
-        assert!((hi - (3.0 / 100.0) / 0.3).abs() < 1e-12);
+        let theta = 1.0 - 0.025f64.powf(1.0 / 30.0);
+        let [lo, hi] = r.ci95.unwrap();
+        assert!(lo == 0.0 && (hi - theta / (1.0 - theta)).abs() < 1e-12);
         assert_eq!(risk_ratio(&[(false, false); 5]).ratio, None);
     }
 }

@@ -123,7 +123,12 @@ pub fn run(a: &RunArgs) -> ExitCode {
             "  {name:<12} LoS {:>6} ({:.4}), risk ratio {}",
             arm.los,
             arm.los_rate,
-            arm.risk_ratio.map_or("-".into(), |r| format!("{r:.3}"))
+            match (arm.risk_ratio, arm.risk_ratio_ci95) {
+                (Some(0.0), Some([_, hi])) => format!("< {hi:.4} (upper bound)"),
+                (Some(r), Some([lo, hi])) => format!("{r:.4} ({lo:.4}-{hi:.4})"),
+                (Some(r), None) => format!("{r:.3}"),
+                (None, _) => "-".into(),
+            }
         );
     }
     ExitCode::SUCCESS

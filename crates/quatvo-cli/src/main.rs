@@ -139,7 +139,7 @@ Output files (in DIR, replaced as one set):
                   separations, LoS, alerts, mode switches, saturation, end
                   time, extra time and path against `none`
   summary.json    per arm: los, los_rate, los_rate_ci95 (Wilson),
-                  risk_ratio, risk_ratio_ci95 (paired bootstrap), induced,
+                  risk_ratio, risk_ratio_ci95 (exact conditional), induced,
                   unresolved, mean/p95 extra time, alert rate
   summary.md      the same as a table, with min-separation-cdf.svg,
                   risk-ratio.svg and miss-vs-angle-<arm>.svg
