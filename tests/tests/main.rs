@@ -8,6 +8,7 @@ mod campaign;
 mod closed_loop;
 mod common;
 mod daa;
+mod field_volumes;
 mod fuzz_short;
 mod layering;
 mod math_properties;

@@ -147,6 +147,32 @@ pub struct ArmSummary {
     /// Share of encounters with an alert whose unequipped flight (`none`)
     /// kept separation: alerts that were not needed.
     pub nuisance_alert_rate: f64,
+    /// Encounters with a near mid-air collision (the NMAC cylinder).
+    pub nmac: u64,
+    /// Their share.
+    pub nmac_rate: f64,
+    /// Its Wilson 95 % interval.
+    pub nmac_rate_ci95: [f64; 2],
+    /// P(NMAC | arm) / P(NMAC | none), as `risk_ratio` is for LoS.
+    pub nmac_risk_ratio: Option<f64>,
+    /// Its 95 % interval.
+    pub nmac_risk_ratio_ci95: Option<[f64; 2]>,
+    /// NMACs with the arm but not with `none`.
+    pub nmac_induced: u64,
+    /// Encounters with a loss of DAA well clear.
+    pub lowc: u64,
+    /// Their share.
+    pub lowc_rate: f64,
+    /// Its Wilson 95 % interval.
+    pub lowc_rate_ci95: [f64; 2],
+    /// P(LoWC | arm) / P(LoWC | none).
+    pub lowc_risk_ratio: Option<f64>,
+    /// Its 95 % interval.
+    pub lowc_risk_ratio_ci95: Option<[f64; 2]>,
+    /// Losses of well clear with the arm but not with `none`.
+    pub lowc_induced: u64,
+    /// Mean time in loss of well clear per encounter, s.
+    pub mean_lowc_time_s: f64,
     /// Losses of separation the physical limit called avoidable when the
     /// arm was first warned (`quatvo_sim::limit`).
     pub los_avoidable: u64,
@@ -182,10 +208,10 @@ pub struct Summary {
 pub fn summarise(c: &Campaign, provenance: &Provenance, rows: &[Row]) -> Summary {
     let mut rows: Vec<&Row> = rows.iter().collect();
     rows.sort_by_key(|r| r.draw.index);
-    let reference: BTreeMap<u64, bool> = rows
+    let reference: BTreeMap<u64, Outcome> = rows
         .iter()
         .filter(|r| r.arm == "none")
-        .map(|r| (r.draw.index, r.outcome.los))
+        .map(|r| (r.draw.index, r.outcome))
         .collect();
     let n = reference.len() as u64;
     let arms = c
@@ -211,18 +237,37 @@ pub fn summarise(c: &Campaign, provenance: &Provenance, rows: &[Row]) -> Summary
     }
 }
 
-fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u64) -> ArmSummary {
+/// One volume's losses in an arm: the count, its rate with the Wilson
+/// interval, the risk ratio against `none` with its interval, and the
+/// losses the arm induced.
+struct Losses {
+    count: u64,
+    rate: f64,
+    rate_ci95: [f64; 2],
+    ratio: RiskRatio,
+    induced: u64,
+}
+
+/// The losses `lost` counts in `mine` (the arm's rows), paired with
+/// `reference` (`none`'s outcome per encounter), over `n` encounters.
+fn losses(
+    name: &str,
+    mine: &[&&Row],
+    reference: &BTreeMap<u64, Outcome>,
+    n: u64,
+    lost: fn(&Outcome) -> bool,
+) -> Losses {
     let pairs: Vec<(bool, bool)> = mine
         .iter()
         .map(|r| {
             (
-                reference.get(&r.draw.index).copied().unwrap_or(false),
-                r.outcome.los,
+                reference.get(&r.draw.index).is_some_and(lost),
+                lost(&r.outcome),
             )
         })
         .collect();
-    let los = pairs.iter().filter(|p| p.1).count() as u64;
-    let rr = if name == "none" {
+    let count = pairs.iter().filter(|p| p.1).count() as u64;
+    let ratio = if name == "none" {
         RiskRatio {
             ratio: Some(1.0),
             ci95: None,
@@ -231,11 +276,30 @@ fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u
     } else {
         risk_ratio(&pairs)
     };
-    let losses = |a: Option<bool>| {
+    Losses {
+        count,
+        rate: count as f64 / n.max(1) as f64,
+        rate_ci95: wilson(count, n, Z95),
+        ratio,
+        induced: pairs.iter().filter(|p| p.1 && !p.0).count() as u64,
+    }
+}
+
+fn arm_summary(
+    name: &str,
+    mine: &[&&Row],
+    reference: &BTreeMap<u64, Outcome>,
+    n: u64,
+) -> ArmSummary {
+    let los = losses(name, mine, reference, n, |o| o.los);
+    let nmac = losses(name, mine, reference, n, |o| o.nmac);
+    let lowc = losses(name, mine, reference, n, |o| o.lowc);
+    let by_limit = |a: Option<bool>| {
         (mine.iter())
             .filter(|r| r.outcome.los && r.outcome.avoidable == a)
             .count() as u64
     };
+    let safe_without = |r: &&&Row| !reference.get(&r.draw.index).is_some_and(|o| o.los);
     let mut extra: Vec<f64> = mine.iter().map(|r| r.extra_time_s).collect();
     extra.sort_by(f64::total_cmp);
     let mean = extra.iter().sum::<f64>() / extra.len().max(1) as f64;
@@ -243,25 +307,40 @@ fn arm_summary(name: &str, mine: &[&&Row], reference: &BTreeMap<u64, bool>, n: u
         .get(((0.95 * extra.len() as f64).ceil() as usize).saturating_sub(1))
         .copied()
         .unwrap_or(0.0);
+    let share = |k: usize| k as f64 / n.max(1) as f64;
     ArmSummary {
-        los,
-        los_rate: los as f64 / n.max(1) as f64,
-        los_rate_ci95: wilson(los, n, Z95),
-        risk_ratio: rr.ratio,
-        risk_ratio_ci95: rr.ci95,
-        risk_ratio_method: rr.method,
-        induced: pairs.iter().filter(|p| p.1 && !p.0).count() as u64,
-        unresolved: pairs.iter().filter(|p| p.1 && p.0).count() as u64,
+        los: los.count,
+        los_rate: los.rate,
+        los_rate_ci95: los.rate_ci95,
+        risk_ratio: los.ratio.ratio,
+        risk_ratio_ci95: los.ratio.ci95,
+        risk_ratio_method: los.ratio.method,
+        induced: los.induced,
+        unresolved: los.count - los.induced,
         mean_extra_time_s: mean,
         p95_extra_time_s: p95,
-        alert_rate: mine.iter().filter(|r| r.outcome.alert).count() as f64 / n.max(1) as f64,
-        nuisance_alert_rate: mine
-            .iter()
-            .filter(|r| r.outcome.alert && !reference.get(&r.draw.index).copied().unwrap_or(false))
-            .count() as f64
-            / n.max(1) as f64,
-        los_avoidable: losses(Some(true)),
-        los_unavoidable: losses(Some(false)),
-        los_unwarned: losses(None),
+        alert_rate: share(mine.iter().filter(|r| r.outcome.alert).count()),
+        nuisance_alert_rate: share(
+            mine.iter()
+                .filter(|r| r.outcome.alert && safe_without(r))
+                .count(),
+        ),
+        nmac: nmac.count,
+        nmac_rate: nmac.rate,
+        nmac_rate_ci95: nmac.rate_ci95,
+        nmac_risk_ratio: nmac.ratio.ratio,
+        nmac_risk_ratio_ci95: nmac.ratio.ci95,
+        nmac_induced: nmac.induced,
+        lowc: lowc.count,
+        lowc_rate: lowc.rate,
+        lowc_rate_ci95: lowc.rate_ci95,
+        lowc_risk_ratio: lowc.ratio.ratio,
+        lowc_risk_ratio_ci95: lowc.ratio.ci95,
+        lowc_induced: lowc.induced,
+        mean_lowc_time_s: mine.iter().map(|r| r.outcome.lowc_time_s).sum::<f64>()
+            / mine.len().max(1) as f64,
+        los_avoidable: by_limit(Some(true)),
+        los_unavoidable: by_limit(Some(false)),
+        los_unwarned: by_limit(None),
     }
 }

@@ -208,7 +208,10 @@ pub fn place_and_fly_none(
             } else {
                 sim.state(0).map_or(seen.state.p_n, |x| x.p_n)
             };
-            return Ok(Some((intruder, outcome(&metrics, &watch, end, g.goal_n))));
+            return Ok(Some((
+                intruder,
+                outcome(&metrics, &watch, end, g.goal_n, t_c),
+            )));
         }
     }
 }
@@ -345,6 +348,15 @@ pub struct Outcome {
     /// That limit's margin: the best possible miss minus r_ps, m
     /// (negative: unavoidable by that much).
     pub avoidable_margin_m: Option<f64>,
+    /// A near mid-air collision (the base's `[separation]` cylinder).
+    pub nmac: bool,
+    /// A loss of DAA well clear (DO-365, as DAIDALUS defines it).
+    pub lowc: bool,
+    /// Time in loss of well clear, s.
+    pub lowc_time_s: f64,
+    /// How long before the drawn CPA the arm first alerted, s (negative:
+    /// after it; `None`: no alert).
+    pub first_alert_before_cpa_s: Option<f64>,
 }
 
 /// Flies one arm of one encounter to its early end (or to arrival, or the
@@ -375,11 +387,17 @@ pub fn fly(
         }
     }
     let end_p = sim.state(0).map_or(DVec3::ZERO, |x| x.p_n);
-    Ok(outcome(&metrics, &watch, end_p, g.goal_n))
+    Ok(outcome(
+        &metrics,
+        &watch,
+        end_p,
+        g.goal_n,
+        draw.time_to_cpa_s,
+    ))
 }
 
 /// The outcome from the observers of a flight that ended at `end_p`.
-fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3) -> Outcome {
+fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3, t_c: f64) -> Outcome {
     let s = metrics.summary();
     Outcome {
         min_separation_m: s.min_separation_m.unwrap_or(f64::INFINITY),
@@ -401,6 +419,10 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3) -> Outco
         remaining_m: (end_p - goal).length(),
         avoidable: s.avoidable,
         avoidable_margin_m: s.avoidable_margin_m,
+        nmac: s.nmac,
+        lowc: s.lowc,
+        lowc_time_s: s.lowc_time_s,
+        first_alert_before_cpa_s: s.avoidance_intervals_s.first().map(|i| t_c - i[0]),
     }
 }
 

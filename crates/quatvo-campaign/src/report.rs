@@ -53,6 +53,18 @@ fn file_safe(s: &str) -> String {
         .collect()
 }
 
+/// A risk ratio as summary.md shows it: the upper bound when the arm had
+/// no loss, else the ratio and its interval.
+fn ratio_cell(name: &str, ratio: Option<f64>, ci95: Option<[f64; 2]>) -> String {
+    match (ratio, ci95) {
+        (Some(r), _) if name == "none" => format!("{r:.3}"),
+        (Some(0.0), Some([_, hi])) => format!("< {hi:.4} (none: upper bound)"),
+        (Some(r), Some([lo, hi])) => format!("{r:.4} ({lo:.4}–{hi:.4})"),
+        (Some(r), None) => format!("{r:.4}"),
+        _ => "undefined".into(),
+    }
+}
+
 fn markdown(s: &Summary, equipped: &[&String]) -> String {
     let mut m = String::new();
     let _ = writeln!(m, "# Campaign `{}`\n", s.name);
@@ -63,26 +75,24 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
     );
     let _ = writeln!(
         m,
-        "| arm | LoS | LoS rate (Wilson 95 %) | risk ratio (95 %) | induced | unresolved | alert rate | mean / p95 extra time (s) |"
+        "| arm | LoS | LoS rate (Wilson 95 %) | risk ratio (95 %) | induced | unresolved | NMAC, risk ratio (95 %) | LoWC, risk ratio (95 %) | alert rate | mean / p95 extra time (s) |"
     );
-    let _ = writeln!(m, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(m, "|---|---|---|---|---|---|---|---|---|---|");
     for (name, a) in &s.arms {
-        let rr = match (a.risk_ratio, a.risk_ratio_ci95) {
-            (Some(r), _) if name == "none" => format!("{r:.3}"),
-            (Some(0.0), Some([_, hi])) => format!("< {hi:.4} (no LoS: upper bound)"),
-            (Some(r), Some([lo, hi])) => format!("{r:.4} ({lo:.4}–{hi:.4})"),
-            (Some(r), None) => format!("{r:.4}"),
-            _ => "undefined".into(),
-        };
+        let rr = ratio_cell(name, a.risk_ratio, a.risk_ratio_ci95);
+        let nmac = ratio_cell(name, a.nmac_risk_ratio, a.nmac_risk_ratio_ci95);
+        let lowc = ratio_cell(name, a.lowc_risk_ratio, a.lowc_risk_ratio_ci95);
         let _ = writeln!(
             m,
-            "| {name} | {} | {:.4} ({:.4}–{:.4}) | {rr} | {} | {} | {:.3} | {:.2} / {:.2} |",
+            "| {name} | {} | {:.4} ({:.4}–{:.4}) | {rr} | {} | {} | {}, {nmac} | {}, {lowc} | {:.3} | {:.2} / {:.2} |",
             a.los,
             a.los_rate,
             a.los_rate_ci95[0],
             a.los_rate_ci95[1],
             a.induced,
             a.unresolved,
+            a.nmac,
+            a.lowc,
             a.alert_rate,
             a.mean_extra_time_s,
             a.p95_extra_time_s
@@ -90,7 +100,9 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
     }
     let _ = writeln!(
         m,
-        "\nLoS: the 3-D separation below r_ps. The risk ratio's interval is exact and \
+        "\nLoS: the 3-D separation below r_ps. NMAC: the cylinder of the base's \
+         `[separation]` (default 152.4 m wide, 30.48 m tall). LoWC: DO-365 DAA well \
+         clear lost, as DAIDALUS defines it (DTHR, ZTHR, τ_mod; default Phase I). The risk ratio's interval is exact and \
          conditional: Clopper-Pearson on the arm's share x/(x + y) of the losses of \
          the arm (x) and of `none` (y), as a ratio; it errs wide, and covered 98 % of \
          2,400 synthetic campaigns with 0-20 losses in the arm. With no LoS in an arm, \

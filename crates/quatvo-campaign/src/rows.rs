@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 29] = [
+pub const COLUMNS: [(&str, DataType); 33] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -42,10 +42,18 @@ pub const COLUMNS: [(&str, DataType); 29] = [
     ("redraws", DataType::UInt32),
     ("avoidable", DataType::Boolean),
     ("avoidable_margin_m", DataType::Float64),
+    ("nmac", DataType::Boolean),
+    ("lowc", DataType::Boolean),
+    ("lowc_time_s", DataType::Float64),
+    ("first_alert_before_cpa_s", DataType::Float64),
 ];
 
 /// The columns that may be null (a value that does not apply).
-const NULLABLE: [&str; 2] = ["avoidable", "avoidable_margin_m"];
+const NULLABLE: [&str; 3] = [
+    "avoidable",
+    "avoidable_margin_m",
+    "first_alert_before_cpa_s",
+];
 
 fn schema() -> Arc<Schema> {
     Arc::new(Schema::new(
@@ -109,6 +117,14 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
         Arc::new(Float64Array::from(
             rows.iter()
                 .map(|r| r.outcome.avoidable_margin_m)
+                .collect::<Vec<_>>(),
+        )),
+        b(&|r| r.outcome.nmac),
+        b(&|r| r.outcome.lowc),
+        f(&|r| r.outcome.lowc_time_s),
+        Arc::new(Float64Array::from(
+            rows.iter()
+                .map(|r| r.outcome.first_alert_before_cpa_s)
                 .collect::<Vec<_>>(),
         )),
     ];
@@ -195,6 +211,8 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
     let redraws = column::<UInt32Array>(b, "redraws")?;
     let avoidable = bo("avoidable")?;
     let margin = f("avoidable_margin_m")?;
+    let (nmac, lowc) = (bo("nmac")?, bo("lowc")?);
+    let (lowc_time, first_alert) = (f("lowc_time_s")?, f("first_alert_before_cpa_s")?);
     let opt_f = |a: &Float64Array, i: usize| a.is_valid(i).then(|| a.value(i));
     Ok((0..b.num_rows())
         .map(|i| Row {
@@ -227,6 +245,10 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                 remaining_m: o[8].value(i),
                 avoidable: avoidable.is_valid(i).then(|| avoidable.value(i)),
                 avoidable_margin_m: opt_f(margin, i),
+                nmac: nmac.value(i),
+                lowc: lowc.value(i),
+                lowc_time_s: lowc_time.value(i),
+                first_alert_before_cpa_s: opt_f(first_alert, i),
             },
             extra_time_s: o[9].value(i),
             extra_path_m: o[10].value(i),

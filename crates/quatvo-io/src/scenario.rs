@@ -13,6 +13,7 @@ use quatvo_guidance::{
     Response, Responsibility,
 };
 use quatvo_math::quat_from_scalar_first;
+use quatvo_sim::FieldVolumes;
 pub use quatvo_sim::RenamedKey;
 use quatvo_sim::SimError;
 use quatvo_sim::config::{
@@ -587,6 +588,10 @@ pub struct ScenarioFile {
     /// A flat ground (optional; none: no ground).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<TerrainSection>,
+    /// The volumes the field scores separation by, beside r_ps: the NMAC
+    /// cylinder and DO-365 DAA well clear (default: the published ones).
+    #[serde(default, skip_serializing_if = "FieldVolumes::is_default")]
+    pub separation: FieldVolumes,
 }
 
 /// The head-on example's settings without its obstacle
@@ -644,6 +649,7 @@ impl Default for ScenarioFile {
             wind: None,
             sensing: None,
             terrain: None,
+            separation: FieldVolumes::DO_365,
         }
     }
 }
@@ -966,6 +972,7 @@ impl ScenarioFile {
             obstacles,
             wind: self.wind.as_ref().map_or(WindSpec::CALM, WindSection::spec),
             sensing: self.sensing.as_ref().map(|s| s.spec(t.guidance_period_s)),
+            volumes: self.separation,
             renamed,
         })
     }

@@ -324,6 +324,8 @@ pub struct SimConfigBuilder {
     /// Each UAV's sensing of the traffic (`None`: the true states,
     /// Assumption 3).
     pub sensing: Option<SensingSpec>,
+    /// The volumes the field scores separation by (NMAC, DAA well clear).
+    pub volumes: crate::volumes::FieldVolumes,
     /// The old key names (and track headers) its files used: warnings for
     /// the user, which shape nothing.
     pub renamed: Vec<crate::renamed_key::RenamedKey>,
@@ -420,6 +422,13 @@ impl SimConfigBuilder {
             "wind.steady_n",
             bounded(&self.wind.steady_n.to_array(), MAX_WIND_M_S),
         )?;
+        self.volumes
+            .validate()
+            .map_err(|(param, v)| ConfigError::Sim {
+                param,
+                index: None,
+                problem: v.to_string(),
+            })?;
         let steps_per_sensing = self
             .sensing
             .as_ref()
@@ -493,6 +502,11 @@ impl SimConfig {
     #[must_use]
     pub fn wind(&self) -> &WindSpec {
         &self.builder.wind
+    }
+    /// The volumes the field scores separation by.
+    #[must_use]
+    pub fn volumes(&self) -> &crate::volumes::FieldVolumes {
+        &self.builder.volumes
     }
     /// The sensing, and its period in plant steps.
     #[must_use]

@@ -36,7 +36,9 @@
 //!     Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy, Response,
 //!     Responsibility,
 //! };
-//! use quatvo_sim::{CommandHold, Gains, SimConfigBuilder, TimeSpec, UavSpec, WindSpec, run};
+//! use quatvo_sim::{
+//!     CommandHold, FieldVolumes, Gains, SimConfigBuilder, TimeSpec, UavSpec, WindSpec, run,
+//! };
 //!
 //! let guidance = GuidanceConfig {
 //!     goal_n: DVec3::new(1000.0, 0.0, -100.0),
@@ -90,6 +92,7 @@
 //!     obstacles: Vec::new(),
 //!     wind: WindSpec::CALM,
 //!     sensing: None,
+//!     volumes: FieldVolumes::DO_365,
 //!     renamed: Vec::new(),
 //! }
 //! .build()
@@ -121,6 +124,7 @@ mod separation;
 pub mod stepper;
 mod summary;
 mod threat_limit;
+pub mod volumes;
 pub mod wind;
 
 pub use config::{
@@ -135,4 +139,5 @@ pub use obstacle::{MAX_PATH_SAMPLES, MAX_SPEED_M_S, Motion, ObstacleTrack, Track
 pub use renamed_key::RenamedKey;
 pub use sensing::{SensingSpec, Sensor, TrackFilter};
 pub use stepper::{Observer, Simulation, StepView, Stop};
+pub use volumes::{FieldVolumes, VolumeLosses};
 pub use wind::{Dryden, DrydenParams, Turbulence, WindSpec};

@@ -11,6 +11,7 @@ use crate::separation::PairSeparation;
 pub use crate::separation::Separation;
 pub use crate::summary::{Outcome, Summary, UavSummary, WindSummary};
 pub use crate::threat_limit::ThreatLimit;
+pub use crate::volumes::VolumeLosses;
 use crate::{Observer, SimConfig, SimError, StepView};
 use quatvo_guidance::GuidanceCommand;
 
@@ -32,6 +33,7 @@ pub struct UavMetrics {
     saturation: Saturation,
     modes: ModeSwitches,
     attitude: AttitudeExtremes,
+    volumes: VolumeLosses,
 }
 
 impl UavMetrics {
@@ -53,6 +55,7 @@ impl UavMetrics {
             saturation: Saturation::new(config, uav),
             modes: ModeSwitches::new(uav),
             attitude: AttitudeExtremes::new(config, uav),
+            volumes: VolumeLosses::new(config, uav),
         }
     }
 
@@ -84,6 +87,12 @@ impl UavMetrics {
     #[must_use]
     pub fn attitude(&self) -> &AttitudeExtremes {
         &self.attitude
+    }
+
+    /// Its losses of the field's volumes (NMAC, DAA well clear).
+    #[must_use]
+    pub fn volumes(&self) -> &VolumeLosses {
+        &self.volumes
     }
 
     /// The summary so far (complete after the last step).
@@ -127,6 +136,10 @@ impl UavMetrics {
             min_height_m: height,
             bank_limit_deg: self.bank_limit_rad.map(f64::to_degrees),
             bank_limit_load_factor: self.bank_limit_rad.map(|b| 1.0 / b.cos()),
+            nmac: self.volumes.nmac(),
+            lowc: self.volumes.lowc(),
+            lowc_time_s: self.volumes.lowc_time_s(),
+            first_lowc_time_s: self.volumes.first_lowc_s(),
         }
     }
 
@@ -143,6 +156,9 @@ impl UavMetrics {
             avoidable_margin_m: self.threats.margin_m(),
             max_bank_deg: self.attitude.max_bank_rad().to_degrees(),
             max_beta_deg: self.attitude.max_beta_rad().to_degrees(),
+            nmac: self.volumes.nmac(),
+            lowc: self.volumes.lowc(),
+            lowc_time_s: self.volumes.lowc_time_s(),
         }
     }
 }
@@ -161,6 +177,7 @@ impl Observer for UavMetrics {
         self.separation.on_step(v)?;
         self.attitude.on_step(v)?;
         self.saturation.on_step(v)?;
+        self.volumes.on_step(v)?;
         if v.arrived && self.arrival_s.is_none() {
             self.arrival_s = Some(v.t_s);
         }

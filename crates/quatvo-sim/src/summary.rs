@@ -39,6 +39,13 @@ pub struct UavSummary {
     pub max_bank_deg: f64,
     /// The largest sideslip |β| (relative to the air) it flew, degrees.
     pub max_beta_deg: f64,
+    /// Whether it had a near mid-air collision with anything
+    /// ([`crate::FieldVolumes`]).
+    pub nmac: bool,
+    /// Whether it lost DAA well clear with anything.
+    pub lowc: bool,
+    /// Time it spent in loss of well clear, s.
+    pub lowc_time_s: f64,
 }
 
 /// The metrics of one run (`summary.json`). Every key is always present;
@@ -115,6 +122,15 @@ pub struct Summary {
     pub bank_limit_deg: Option<f64>,
     /// The load factor of a level turn at that bank, 1/cos φ_max.
     pub bank_limit_load_factor: Option<f64>,
+    /// Whether the first UAV had a near mid-air collision (the NMAC
+    /// cylinder of `[separation]`) with any obstacle or UAV.
+    pub nmac: bool,
+    /// Whether it lost DAA well clear (DO-365, as DAIDALUS defines it).
+    pub lowc: bool,
+    /// Time it spent in loss of well clear, s.
+    pub lowc_time_s: f64,
+    /// When its first loss of well clear began, s.
+    pub first_lowc_time_s: Option<f64>,
 }
 
 /// `summary.json`'s `wind`.

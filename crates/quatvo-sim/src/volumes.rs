@@ -1,0 +1,246 @@
+//! The volumes the field scores a pair by, beside quatvo's own protected
+//! sphere: the NMAC cylinder and DO-365 "DAA well clear", as NASA's
+//! DAIDALUS defines it (its `WCV_TAUMOD` detector with the `WCV_TCOA`
+//! vertical test), and [`VolumeLosses`], one UAV's losses of them over a
+//! run.
+//!
+//! For a pair, s is the relative position and v the relative velocity
+//! (ownship minus intruder; n-frame, m and m/s), s_h and v_h their
+//! horizontal parts, s_z and v_z their vertical ones.
+//! - **NMAC:** |s_h| < `nmac_horizontal_m` and |s_z| < `nmac_vertical_m`.
+//! - **Loss of well clear:** the horizontal test and the vertical test
+//!   hold together. Horizontal: |s_h| ≤ DTHR, or the horizontal miss at
+//!   the horizontal CPA, |s_h + t_cpa·v_h| with t_cpa = −s_h·v_h/|v_h|²,
+//!   is at most DTHR and the modified tau τ_mod = (DTHR² − |s_h|²)/(s_h·v_h)
+//!   (closing only: s_h·v_h < 0) lies in [0, TTHR]. Vertical: |s_z| ≤
+//!   ZTHR, or the time to co-altitude −s_z/v_z (converging only) lies in
+//!   [0, TCOA].
+
+use crate::{Observer, SimConfig, SimError, StepView};
+use glam::{DVec2, DVec3};
+use quatvo_math::require::{Violation, non_negative, positive};
+
+/// The field's volumes, with the published defaults: NMAC 500 ft by
+/// 100 ft, and DO-365's Phase I well clear (DTHR 0.66 nmi, ZTHR 450 ft,
+/// τ_mod 35 s, TCOA 0). `[separation]` in a scenario file.
+#[derive(
+    Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(deny_unknown_fields, default)]
+pub struct FieldVolumes {
+    /// NMAC: horizontal separation below this, m (default 152.4: 500 ft).
+    pub nmac_horizontal_m: f64,
+    /// NMAC: with the vertical separation below this, m (default 30.48:
+    /// 100 ft).
+    pub nmac_vertical_m: f64,
+    /// Well clear: the distance threshold DTHR, m (default 1,219.2:
+    /// 0.66 nmi, DO-365 Phase I).
+    pub dthr_m: f64,
+    /// Well clear: the vertical threshold ZTHR, m (default 137.16: 450 ft).
+    pub zthr_m: f64,
+    /// Well clear: the modified-tau threshold TTHR, s (default 35).
+    pub tau_mod_s: f64,
+    /// Well clear: the time-to-co-altitude threshold TCOA, s (default 0).
+    pub tcoa_s: f64,
+}
+
+impl Default for FieldVolumes {
+    fn default() -> Self {
+        Self::DO_365
+    }
+}
+
+impl FieldVolumes {
+    /// NMAC 500 ft × 100 ft; DO-365 Phase I DAA well clear.
+    pub const DO_365: Self = Self {
+        nmac_horizontal_m: 152.4,
+        nmac_vertical_m: 30.48,
+        dthr_m: 1219.2,
+        zthr_m: 137.16,
+        tau_mod_s: 35.0,
+        tcoa_s: 0.0,
+    };
+
+    /// Whether these are the defaults (a file need not write them).
+    #[must_use]
+    pub fn is_default(&self) -> bool {
+        *self == Self::DO_365
+    }
+
+    /// Checks each threshold: the distances positive, the times zero or
+    /// positive, all finite; the failing parameter (`separation.dthr_m`)
+    /// and the problem.
+    pub fn validate(&self) -> Result<(), (&'static str, Violation)> {
+        let check = |name, r: Result<f64, Violation>| r.map(|_| ()).map_err(|v| (name, v));
+        check(
+            "separation.nmac_horizontal_m",
+            positive(self.nmac_horizontal_m),
+        )?;
+        check("separation.nmac_vertical_m", positive(self.nmac_vertical_m))?;
+        check("separation.dthr_m", positive(self.dthr_m))?;
+        check("separation.zthr_m", positive(self.zthr_m))?;
+        check("separation.tau_mod_s", non_negative(self.tau_mod_s))?;
+        check("separation.tcoa_s", non_negative(self.tcoa_s))
+    }
+
+    /// Whether relative position `s_n` is a near mid-air collision.
+    #[must_use]
+    pub fn nmac(&self, s_n: DVec3) -> bool {
+        s_n.truncate().length() < self.nmac_horizontal_m && s_n.z.abs() < self.nmac_vertical_m
+    }
+
+    /// Whether relative position `s_n` and velocity `v_n` are a loss of
+    /// DAA well clear.
+    #[must_use]
+    pub fn lowc(&self, s_n: DVec3, v_n: DVec3) -> bool {
+        self.horizontal(s_n.truncate(), v_n.truncate()) && self.vertical(s_n.z, v_n.z)
+    }
+
+    fn horizontal(&self, s: DVec2, v: DVec2) -> bool {
+        if s.length() <= self.dthr_m {
+            return true;
+        }
+        let sv = s.dot(v);
+        let vv = v.length_squared();
+        if vv == 0.0 || sv >= 0.0 {
+            return false;
+        }
+        let miss = (s + v * (-sv / vv)).length();
+        miss <= self.dthr_m && tau_mod_s(self.dthr_m, s, v).is_some_and(|t| t <= self.tau_mod_s)
+    }
+
+    fn vertical(&self, sz: f64, vz: f64) -> bool {
+        if sz.abs() <= self.zthr_m {
+            return true;
+        }
+        sz * vz < 0.0 && -sz / vz <= self.tcoa_s
+    }
+}
+
+/// The modified tau of horizontal relative position `s` and velocity `v`
+/// for the distance `dmod_m`: (DMOD² − |s|²)/(s·v) when closing (s·v < 0),
+/// s; `None` when not closing. Negative inside DMOD.
+#[must_use]
+pub fn tau_mod_s(dmod_m: f64, s: DVec2, v: DVec2) -> Option<f64> {
+    let sv = s.dot(v);
+    (sv < 0.0).then(|| (dmod_m * dmod_m - s.length_squared()) / sv)
+}
+
+/// One UAV's losses of the field's volumes against every obstacle and
+/// every other UAV, on the true states: whether it had an NMAC or a loss
+/// of well clear, the time it spent in loss of well clear (plant steps ×
+/// the step), and when that began. An [`Observer`] of that UAV alone.
+#[derive(Clone, Debug)]
+pub struct VolumeLosses {
+    uav: usize,
+    volumes: FieldVolumes,
+    dt_s: f64,
+    nmac: bool,
+    lowc_time_s: f64,
+    first_lowc_s: Option<f64>,
+}
+
+impl VolumeLosses {
+    /// The losses of UAV `uav` of `config`, against its volumes.
+    #[must_use]
+    pub fn new(config: &SimConfig, uav: usize) -> Self {
+        Self {
+            uav,
+            volumes: *config.volumes(),
+            dt_s: config.time().spec.plant_step_s,
+            nmac: false,
+            lowc_time_s: 0.0,
+            first_lowc_s: None,
+        }
+    }
+
+    /// Whether any pair was ever a near mid-air collision.
+    #[must_use]
+    pub fn nmac(&self) -> bool {
+        self.nmac
+    }
+
+    /// Whether any pair ever lost well clear.
+    #[must_use]
+    pub fn lowc(&self) -> bool {
+        self.first_lowc_s.is_some()
+    }
+
+    /// Time in loss of well clear with any pair, s.
+    #[must_use]
+    pub fn lowc_time_s(&self) -> f64 {
+        self.lowc_time_s
+    }
+
+    /// When the first loss of well clear began, s.
+    #[must_use]
+    pub fn first_lowc_s(&self) -> Option<f64> {
+        self.first_lowc_s
+    }
+}
+
+impl Observer for VolumeLosses {
+    fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
+        if v.uav != self.uav {
+            return Ok(());
+        }
+        let (p, vel) = (v.state.p_n, v.state.v_n());
+        let obstacles = v.obstacle_states.iter().map(|o| Some((o.p_n, o.v_n)));
+        let uavs = (v.uav_positions_n.iter().zip(v.uav_velocities_n).enumerate())
+            .map(|(j, (q, w))| q.zip(*w).filter(|_| j != self.uav));
+        let mut lost = false;
+        for (q, w) in obstacles.chain(uavs).flatten() {
+            let (s, r) = (p - q, vel - w);
+            self.nmac |= self.volumes.nmac(s);
+            lost |= self.volumes.lowc(s, r);
+        }
+        if lost {
+            self.lowc_time_s += self.dt_s;
+            self.first_lowc_s.get_or_insert(v.t_s);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// By hand, with the defaults: a pair 150 m apart and 30 m above is an
+    /// NMAC, 153 m or 31 m is not; both thresholds are strict.
+    #[test]
+    fn the_nmac_cylinder_by_hand_geometry() {
+        let v = FieldVolumes::DO_365;
+        assert!(v.nmac(DVec3::new(150.0, 0.0, -30.0)));
+        assert!(v.nmac(DVec3::new(100.0, 100.0, 0.0)));
+        assert!(!v.nmac(DVec3::new(153.0, 0.0, 0.0)));
+        assert!(!v.nmac(DVec3::new(0.0, 0.0, 31.0)));
+        assert!(!v.nmac(DVec3::new(152.4, 0.0, 0.0)));
+    }
+
+    /// DAIDALUS's τ_mod by hand: head-on at 100 m/s from 5 km, DMOD
+    /// 1,219.2 m: (1,219.2² − 5,000²)/(−5,000·100) = 47.027 s; so not yet
+    /// a loss (TTHR 35 s), but 3.7 km out (τ_mod 33.0 s) it is; a pass
+    /// 1.3 km abeam (beyond DTHR at the CPA) never is; nor is a pair
+    /// opening, nor one 500 ft above (ZTHR 450 ft) with no vertical speed.
+    #[test]
+    fn lowc_follows_daidaluss_taumod_definition_on_constructed_encounters() {
+        let w = FieldVolumes::DO_365;
+        let tau = tau_mod_s(1219.2, DVec2::new(5000.0, 0.0), DVec2::new(-100.0, 0.0)).unwrap();
+        assert!((tau - (1219.2f64.powi(2) - 5000f64.powi(2)) / -500_000.0).abs() < 1e-12);
+        assert!((tau - 47.027).abs() < 1e-3, "{tau}");
+        let head_on = DVec3::new(-100.0, 0.0, 0.0);
+        assert!(!w.lowc(DVec3::new(5000.0, 0.0, 0.0), head_on));
+        assert!(w.lowc(DVec3::new(3700.0, 0.0, 0.0), head_on));
+        assert!(!w.lowc(DVec3::new(3700.0, 1300.0, 0.0), head_on));
+        assert!(!w.lowc(DVec3::new(3700.0, 0.0, 0.0), -head_on));
+        assert!(!w.lowc(DVec3::new(3700.0, 0.0, 152.4), head_on));
+        assert!(w.lowc(DVec3::new(1000.0, 0.0, 100.0), DVec3::ZERO));
+        // TCOA: 300 m above, closing vertically at 20 m/s: co-altitude in
+        // 15 s; a TCOA of 20 s counts it, the default 0 does not.
+        let tcoa = FieldVolumes { tcoa_s: 20.0, ..w };
+        let s = DVec3::new(1000.0, 0.0, -300.0);
+        let v = DVec3::new(0.0, 0.0, 20.0);
+        assert!(tcoa.lowc(s, v) && !w.lowc(s, v));
+    }
+}

@@ -1,0 +1,107 @@
+//! The field's volumes in summary.json (`nmac`, `lowc`, `lowc_time_s`)
+//! against hand-computed geometry: an unequipped UAV flying north at
+//! 40 m/s and an intruder flying south at 40 m/s, passing at a chosen
+//! offset at t = 60 s (4.8 km apart at the start, so the loss of well
+//! clear begins in flight). The verdicts follow from the offset alone (NMAC:
+//! 152.4 m by 30.48 m; well clear: DTHR 1,219.2 m, ZTHR 137.16 m), and
+//! the time in loss of well clear from DAIDALUS's definition in closed
+//! form: it begins when τ_mod = TTHR (or the range reaches DTHR) while
+//! closing, and ends when the range leaves DTHR after the CPA.
+
+use quatvo_io::LoadScenario as _;
+use quatvo_io::ScenarioFile;
+use quatvo_io::scenario::ObstacleSection;
+use quatvo_sim::{SimConfig, Summary, run};
+
+const CPA_S: f64 = 60.0;
+const SPEED_M_S: f64 = 40.0;
+
+/// The pass: the intruder `east_m` to the east and `up_m` above the
+/// ownship's track at the CPA, head-on; avoidance off.
+fn pass(east_m: f64, up_m: f64) -> Summary {
+    let mut s = ScenarioFile {
+        name: "pass".into(),
+        ..ScenarioFile::default()
+    };
+    s.avoidance.enabled = false;
+    s.time.duration_s = 100.0;
+    s.goal.position_n_m = [6000.0, 0.0, -100.0];
+    s.time.plant_step_s = 0.01;
+    let meet = SPEED_M_S * CPA_S;
+    s.obstacles.push(ObstacleSection::constant(
+        [meet + SPEED_M_S * CPA_S, east_m, -100.0 - up_m],
+        [-SPEED_M_S, 0.0, 0.0],
+    ));
+    run(&SimConfig::from_file(&s, "<test>", None).unwrap())
+        .unwrap()
+        .summary
+}
+
+/// The time in loss of well clear of a straight pass at miss `h` (m) and
+/// closing speed `v` (m/s), by DAIDALUS's definition: with the range r(t)
+/// along the pass, the horizontal test holds from the first time τ_mod =
+/// (D² − r²)/(r·ṙ) ≤ T while closing, or r ≤ D, until r = D on the way out.
+fn lowc_time_closed_form(h: f64, v: f64, d: f64, t: f64) -> f64 {
+    // Along-track distance x before the CPA: r² = x² + h², r·ṙ = −x·v.
+    // τ_mod = T ⟺ x² + h² − d² = T·x·v ⟺ x = (Tv + √(T²v² − 4(h² − d²)))/2.
+    let x_in = 0.5 * (t * v + (t * t * v * v - 4.0 * (h * h - d * d)).sqrt());
+    let x_out = (d * d - h * h).sqrt();
+    (x_in + x_out) / v
+}
+
+#[test]
+fn nmac_and_well_clear_verdicts_by_hand_computed_geometry() {
+    // (east, up): NMAC? LoWC?
+    let cases = [
+        (100.0, 0.0, true, true),
+        (0.0, 20.0, true, true),
+        (200.0, 0.0, false, true),
+        (0.0, 40.0, false, true),
+        (1000.0, 0.0, false, true),
+        (1300.0, 0.0, false, false),
+        (0.0, 150.0, false, false),
+    ];
+    for (east, up, nmac, lowc) in cases {
+        let s = pass(east, up);
+        assert_eq!(
+            (s.nmac, s.lowc),
+            (nmac, lowc),
+            "{east} m east, {up} m up: {s:?}"
+        );
+        assert_eq!(s.lowc, s.first_lowc_time_s.is_some());
+    }
+}
+
+#[test]
+fn the_time_in_loss_of_well_clear_matches_daidaluss_definition_in_closed_form() {
+    for east in [0.0, 600.0, 1000.0] {
+        let s = pass(east, 0.0);
+        let expected = lowc_time_closed_form(east, 2.0 * SPEED_M_S, 1219.2, 35.0);
+        // The run counts whole 10 ms plant steps: one step at each end.
+        assert!(
+            (s.lowc_time_s - expected).abs() < 0.02,
+            "{east} m: {} s against {expected} s",
+            s.lowc_time_s
+        );
+    }
+}
+
+/// A bad threshold is refused with its key named, not flown.
+#[test]
+fn a_bad_separation_threshold_is_named() {
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/examples/head-on.toml"),
+    )
+    .unwrap();
+    for (line, key) in [
+        ("dthr_m = -5.0", "separation.dthr_m"),
+        ("nmac_vertical_m = nan", "separation.nmac_vertical_m"),
+        ("tau_mod_s = -1.0", "separation.tau_mod_s"),
+    ] {
+        let text = format!("{base}\n[separation]\n{line}\n");
+        let e = SimConfig::from_toml_str(&text, "bad.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("`{key}`")), "{line}: {e}");
+    }
+}
