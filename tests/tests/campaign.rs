@@ -110,17 +110,17 @@ fn bad_campaign_files_name_the_key() {
     let cases = [
         ("encounters = 200", "encounters = 0", "`encounters`"),
         (
-            "arms = [\"none\", \"quatvo\", \"fixed:45\", \"orca\"]",
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\"]",
             "arms = [\"quatvo\"]",
             "`arms`",
         ),
         (
-            "arms = [\"none\", \"quatvo\", \"fixed:45\", \"orca\"]",
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\"]",
             "arms = [\"none\", \"fixed:x\"]",
             "`arms[1]`",
         ),
         (
-            "arms = [\"none\", \"quatvo\", \"fixed:45\", \"orca\"]",
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\"]",
             "arms = [\"none\", \"none\"]",
             "`arms[1]`",
         ),
@@ -353,4 +353,30 @@ fn the_early_end_keeps_every_figure_of_the_full_flight_on_slow_overtaking_encoun
         }
     }
     assert!(shortened >= n / 2, "{shortened} of {} ended early", 3 * n);
+}
+
+/// The `paper` arm flies the paper's method as its own files state it:
+/// every avoidance and guidance choice of `scenarios/paper/sim1.toml` (the
+/// range gate alone, the instantaneous VO, skid-to-turn with the paper's
+/// e-frame, one obstacle at a time, the four planes updated), on the
+/// campaign's encounters.
+#[test]
+fn the_paper_arm_takes_the_papers_own_choices() {
+    let c = example();
+    let base = Base::from_path(&c.base_path).unwrap();
+    let d = draw(&c.file.geometry, c.file.seed, 0);
+    let arm = base.scenario(Arm::parse("paper").unwrap(), &d, None);
+    let paper = crate::common::load_raw("paper/sim1.toml");
+    let (a, p) = (&arm.avoidance, &paper.avoidance);
+    assert_eq!(a.lookahead_time_s, p.lookahead_time_s);
+    assert_eq!(a.kinodynamic, p.kinodynamic);
+    assert_eq!(a.decision, p.decision);
+    assert_eq!(a.plane_mode, p.plane_mode);
+    assert_eq!(a.planes_deg, p.planes_deg);
+    assert_eq!(arm.guidance.bank_to_turn, paper.guidance.bank_to_turn);
+    assert_eq!(
+        arm.guidance.destination_frame,
+        paper.guidance.destination_frame
+    );
+    assert!(a.enabled);
 }

@@ -72,12 +72,15 @@ impl Base {
         match arm {
             Arm::None => raw.avoidance.enabled = false,
             Arm::Quatvo => {}
-            // ORCA takes every intruder in range at once.
-            Arm::Orca => raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats,
+            // The baselines take every intruder in range at once.
+            Arm::Orca | Arm::OrcaPlain | Arm::TcasLike => {
+                raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats;
+            }
             Arm::Fixed(delta) => {
                 raw.avoidance.plane_mode = PlaneMode::Fixed;
                 raw.avoidance.fixed_plane_deg = Some(delta.to_degrees());
             }
+            Arm::Paper => as_printed(&mut raw),
         }
         if let Some(w) = raw.wind.as_mut() {
             w.seed = draw.noise_seed;
@@ -91,6 +94,20 @@ impl Base {
     fn config(&self, raw: &ScenarioFile) -> Result<SimConfig, SimError> {
         SimConfig::from_file(raw, &raw.name, Some(&self.dir))
     }
+}
+
+/// The paper's method as printed (`scenarios/paper/sim1.toml`): the range
+/// gate d_safe alone, the instantaneous VO, skid-to-turn with the paper's
+/// e-frame, one obstacle at a time, the paper's four planes updated.
+fn as_printed(raw: &mut ScenarioFile) {
+    let a = &mut raw.avoidance;
+    a.lookahead_time_s = 0.0;
+    a.kinodynamic = false;
+    a.decision = quatvo_io::scenario::DecisionKey::MostUrgent;
+    a.plane_mode = PlaneMode::Updated;
+    a.planes_deg = vec![0.0, 45.0, -45.0, 90.0];
+    raw.guidance.bank_to_turn = false;
+    raw.guidance.destination_frame = quatvo_io::scenario::FrameKey::ShortestArc;
 }
 
 /// The intruder of `draw`, placed against the unequipped ownship.
@@ -371,12 +388,15 @@ pub fn fly(
     let cfg = base.config(&base.scenario(arm, draw, Some(intruder.clone())))?;
     let g = cfg.ownship().guidance();
     let mut sim = Simulation::new(&cfg)?;
-    if arm == Arm::Orca {
-        let orca = crate::orca::Orca {
-            time_horizon_s: g.lookahead_time_s.max(10.0),
-            time_step_s: g.period_s,
-        };
-        sim = sim.with_velocity_source(0, Box::new(orca));
+    let horizon_s = g.lookahead_time_s.max(10.0);
+    let source: Option<Box<dyn quatvo_guidance::VelocitySource>> = match arm {
+        Arm::Orca => Some(Box::new(crate::orca::Orca::fair(g, horizon_s))),
+        Arm::OrcaPlain => Some(Box::new(crate::orca::Orca::plain(horizon_s, g.period_s))),
+        Arm::TcasLike => Some(Box::new(crate::vertical::VerticalRule::default())),
+        _ => None,
+    };
+    if let Some(source) = source {
+        sim = sim.with_velocity_source(0, source);
     }
     let mut metrics = Metrics::new(&cfg);
     let mut watch = Watch::new(g);

@@ -148,17 +148,31 @@ pub enum Arm {
     Quatvo,
     /// One fixed plane δ, rad.
     Fixed(f64),
-    /// dodgy_3d's ORCA chooses the avoidance velocity.
+    /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
+    /// preferred velocity towards the goal, the full r_ps, and the same
+    /// response delay as quatvo's kinodynamic VO ([`crate::orca`]).
     Orca,
+    /// ORCA as it was first fed: the current velocity preferred, r_ps/2 a
+    /// side, no delay.
+    OrcaPlain,
+    /// The paper as printed: the d_safe gate alone, the instantaneous VO,
+    /// skid-to-turn, the most urgent obstacle, updated planes.
+    Paper,
+    /// A vertical rule in the style of TCAS ([`crate::vertical`]).
+    TcasLike,
 }
 
 impl Arm {
-    /// Parses an arm's name (`none`, `quatvo`, `fixed:<deg>`).
+    /// Parses an arm's name (`none`, `quatvo`, `paper`, `fixed:<deg>`,
+    /// `orca`, `orca-plain`, `tcas-like`).
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "none" => Ok(Arm::None),
             "quatvo" => Ok(Arm::Quatvo),
             "orca" => Ok(Arm::Orca),
+            "orca-plain" => Ok(Arm::OrcaPlain),
+            "paper" => Ok(Arm::Paper),
+            "tcas-like" => Ok(Arm::TcasLike),
             _ => {
                 let deg = s
                     .strip_prefix("fixed:")
@@ -166,7 +180,8 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, orca, or fixed:<deg> with |deg| ≤ 360"
+                            "`{s}` is not an arm: none, quatvo, paper, orca, orca-plain, tcas-like, \
+                             or fixed:<deg> with |deg| ≤ 360"
                         )
                     })?;
                 Ok(Arm::Fixed(deg.to_radians()))

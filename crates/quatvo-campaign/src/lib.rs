@@ -40,6 +40,7 @@ pub mod rows;
 #[cfg(feature = "outputs")]
 pub mod shard;
 pub mod stats;
+pub mod vertical;
 
 pub use campaign::{ArmSummary, Row, Summary, fly_range, summarise};
 pub use draw::{Draw, draw};

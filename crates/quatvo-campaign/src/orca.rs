@@ -3,12 +3,17 @@
 //! same guidance, control and plant as quatvo's. dodgy_3d works in f32 with
 //! its own glam (0.29); the conversion is at this edge only.
 //!
-//! Conventions: ORCA's agents are spheres of radius r_ps/2 each (so that
-//! their sum is r_ps), the intruders take no responsibility (they do not
-//! avoid), the time horizon is the guidance's look-ahead (at least 10 s),
-//! and the preferred velocity is the UAV's current one at its speed. ORCA
-//! may slow down; a fixed-wing aircraft may not, so the direction of ORCA's
-//! velocity is flown at the UAV's speed.
+//! Two settings. The fair one ([`Orca::fair`], the `orca` arm) gets what
+//! quatvo's own VO gets: its preferred velocity points at the goal, its
+//! agent has the full r_ps (the intruders are points), and the intruders
+//! are taken where they will be, relative to the UAV, once its response
+//! delay has passed (the kinodynamic VO's δ, half the roll-in). The plain
+//! one ([`Orca::plain`], `orca-plain`) is how ORCA was first fed here:
+//! spheres of r_ps/2 each, the current velocity preferred, no delay. In
+//! both the intruders take no responsibility (they do not avoid) and the
+//! time horizon is the guidance's look-ahead (at least 10 s). ORCA may slow
+//! down; a fixed-wing aircraft may not, so the direction of ORCA's velocity
+//! is flown at the UAV's speed.
 
 use glam::DVec3;
 use quatvo_guidance::{KinematicState, ObstacleState, VelocitySource};
@@ -21,6 +26,45 @@ pub struct Orca {
     pub time_horizon_s: f64,
     /// The guidance period, s (ORCA's time step).
     pub time_step_s: f64,
+    /// The goal its preferred velocity points at (`None`: the current
+    /// velocity is preferred).
+    pub goal_n: Option<DVec3>,
+    /// The UAV's agent has the whole protected radius (else half, and the
+    /// intruders the other half).
+    pub full_radius: bool,
+    /// The UAV's response (the kinodynamic VO's: δ(α) = delay + the time
+    /// to turn by α); the intruders' relative positions are advanced by
+    /// δ of the turn ORCA asks for (`Response::INSTANT`: not at all).
+    pub response: quatvo_guidance::Response,
+}
+
+/// The passes of the fixed point δ → ORCA's velocity → its turn α → δ(α).
+const DELAY_PASSES: usize = 3;
+
+impl Orca {
+    /// The fair setting for a UAV flying with guidance `g`.
+    #[must_use]
+    pub fn fair(g: &quatvo_guidance::GuidanceConfig, time_horizon_s: f64) -> Self {
+        Self {
+            time_horizon_s,
+            time_step_s: g.period_s,
+            goal_n: Some(g.goal_n),
+            full_radius: true,
+            response: g.response,
+        }
+    }
+
+    /// The plain setting.
+    #[must_use]
+    pub fn plain(time_horizon_s: f64, time_step_s: f64) -> Self {
+        Self {
+            time_horizon_s,
+            time_step_s,
+            goal_n: None,
+            full_radius: false,
+            response: quatvo_guidance::Response::INSTANT,
+        }
+    }
 }
 
 fn f32v(v: DVec3) -> dodgy_3d::Vec3 {
@@ -29,7 +73,11 @@ fn f32v(v: DVec3) -> dodgy_3d::Vec3 {
 
 impl VelocitySource for Orca {
     fn name(&self) -> &'static str {
-        "orca"
+        if self.full_radius {
+            "orca"
+        } else {
+            "orca-plain"
+        }
     }
 
     fn velocity(
@@ -41,30 +89,58 @@ impl VelocitySource for Orca {
         if intruders.is_empty() || !(speed > 0.0) {
             return None;
         }
+        // The same allowance for the turn as the kinodynamic VO: the
+        // intruders where they will be once the turn asked for is flown.
+        let mut v = self.solve(state, intruders, self.response.delay_s)?;
+        for _ in 1..DELAY_PASSES {
+            let alpha = state.v_n.angle_between(v);
+            v = self.solve(state, intruders, self.response.delay_for_s(alpha))?;
+        }
+        Some(v)
+    }
+}
+
+impl Orca {
+    /// ORCA's velocity at the UAV's speed with the intruders' relative
+    /// positions advanced by `delay_s`.
+    fn solve(
+        &self,
+        state: &KinematicState,
+        intruders: &[(ObstacleState, f64)],
+        delay_s: f64,
+    ) -> Option<DVec3> {
+        let speed = state.v_n.length();
         // Positions relative to the UAV keep f32's digits.
+        let r_ps = intruders[0].1;
+        let own_r = if self.full_radius { r_ps } else { 0.5 * r_ps };
         let me = dodgy_3d::Agent {
             position: dodgy_3d::Vec3::ZERO,
             velocity: f32v(state.v_n),
-            radius: 0.5 * intruders[0].1 as f32,
+            radius: own_r as f32,
             avoidance_responsibility: 1.0,
         };
         let others: Vec<Cow<'_, dodgy_3d::Agent>> = intruders
             .iter()
             .map(|(o, r)| {
+                let ahead = (o.v_n - state.v_n) * delay_s;
                 Cow::Owned(dodgy_3d::Agent {
-                    position: f32v(o.p_n - state.p_n),
+                    position: f32v(o.p_n - state.p_n + ahead),
                     velocity: f32v(o.v_n),
-                    radius: (r - 0.5 * intruders[0].1) as f32,
+                    radius: (r - own_r).max(0.0) as f32,
                     avoidance_responsibility: 0.0,
                 })
             })
             .collect();
+        let preferred = self
+            .goal_n
+            .and_then(|g| (g - state.p_n).try_normalize())
+            .map_or(state.v_n, |u| u * speed);
         let opts = dodgy_3d::AvoidanceOptions {
             time_horizon: self.time_horizon_s as f32,
         };
         let v = me.compute_avoiding_velocity(
             &others,
-            f32v(state.v_n),
+            f32v(preferred),
             speed as f32,
             self.time_step_s as f32,
             &opts,
@@ -93,10 +169,7 @@ mod tests {
             cooperative: false,
             protected_radius_m: None,
         };
-        let mut orca = Orca {
-            time_horizon_s: 25.0,
-            time_step_s: 0.5,
-        };
+        let mut orca = Orca::plain(25.0, 0.5);
         let v = orca.velocity(&state, &[(o, 100.0)]).unwrap();
         (state, o, v)
     }
@@ -123,6 +196,39 @@ mod tests {
     #[test]
     fn regress_dodgy_3d_orca_keeps_course_when_almost_exactly_head_on() {
         let (state, _, v) = head_on(1.0);
+        assert!((v - state.v_n).length() < 1e-3, "{v}");
+    }
+
+    /// With an intruder that is no threat (far behind, opening), the fair
+    /// setting flies towards the goal (east here) at the UAV's speed, and
+    /// the plain one keeps the current velocity (north): the preferred
+    /// velocities by construction.
+    #[test]
+    fn the_fair_setting_prefers_the_goal_and_the_plain_one_the_current_velocity() {
+        let state = KinematicState {
+            p_n: DVec3::ZERO,
+            v_n: DVec3::new(40.0, 0.0, 0.0),
+            q_nb: DQuat::IDENTITY,
+        };
+        let behind = ObstacleState {
+            p_n: DVec3::new(-3000.0, 0.0, 0.0),
+            v_n: DVec3::new(-40.0, 0.0, 0.0),
+            cooperative: false,
+            protected_radius_m: None,
+        };
+        let mut fair = Orca {
+            goal_n: Some(DVec3::new(0.0, 5000.0, 0.0)),
+            full_radius: true,
+            response: quatvo_guidance::Response {
+                delay_s: 0.36,
+                turn_rate_rad_s: 0.245,
+            },
+            ..Orca::plain(25.0, 0.5)
+        };
+        let v = fair.velocity(&state, &[(behind, 100.0)]).unwrap();
+        assert!((v - DVec3::new(0.0, 40.0, 0.0)).length() < 1e-3, "{v}");
+        let mut plain = Orca::plain(25.0, 0.5);
+        let v = plain.velocity(&state, &[(behind, 100.0)]).unwrap();
         assert!((v - state.v_n).length() < 1e-3, "{v}");
     }
 }
