@@ -47,6 +47,19 @@ fn the_unequipped_arm_meets_the_drawn_miss_distances_within_1_m() {
                 (o.min_horizontal_m - d.horizontal_miss_m).abs() < 1.0,
                 "{at}"
             );
+            // Exact placement leaves only the sampling of the minimum: the
+            // plant steps fall at most w·dt/2 along the relative track from
+            // the CPA (w ≤ 40 m/s + the intruder's speed), so the measured
+            // miss is at least the drawn one and at most √(h² + (w·dt/2)²).
+            // Before, the placement held the sample before t_c and was up
+            // to V·dt = 0.4 m off either way.
+            let (h, dt) = (d.horizontal_miss_m, base.raw.time.plant_step_s);
+            let half = 0.5 * (40.0 + d.intruder_speed_m_s) * dt;
+            let over = o.min_horizontal_m - h;
+            assert!(
+                over >= -1e-6 && over <= h.hypot(half) - h + 1e-6,
+                "{at}: {over}"
+            );
             assert!(
                 (o.vertical_at_horizontal_cpa_m - d.vertical_miss_m).abs() < 1.0,
                 "{at}"

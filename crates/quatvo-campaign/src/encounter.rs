@@ -135,10 +135,14 @@ fn check_cpa_time(base: &Base, cfg: &SimConfig, t_c: f64) -> Result<(), SimError
     })
 }
 
-/// Flies the unequipped ownship (no intruder) until the CPA time.
+/// Flies the unequipped ownship (no intruder) until a sample at or past
+/// the CPA time, so that [`Track::at`] interpolates there instead of
+/// holding the sample before it (a step's view shows the state at the
+/// step's start: stepping while the clock is before t_c stops one sample
+/// short, up to V·dt off, 0.4 m at 10 ms).
 fn to_cpa_time(sim: &mut Simulation, t_c: f64) -> Result<Track, SimError> {
     let mut own = Track::default();
-    while sim.time_s() < t_c && !sim.finished() {
+    while own.samples.last().is_none_or(|s| s.0 < t_c) && !sim.finished() {
         sim.step(&mut [&mut own])?;
     }
     Ok(own)
