@@ -36,8 +36,8 @@ pub struct RiskRatio {
 
 /// The exact (Clopper–Pearson) interval of `k` successes in `n` trials at
 /// confidence 1 − `alpha`: the θ at which P(X ≥ k) and P(X ≤ k) are each
-/// α/2, from the inverse regularized incomplete beta function (Beta(k,
-/// n − k + 1) and Beta(k + 1, n − k) quantiles). `[0, 1]` for n = 0.
+/// α/2, that is the α/2 quantile of Beta(k, n − k + 1) and the 1 − α/2
+/// quantile of Beta(k + 1, n − k). `[0, 1]` for n = 0.
 #[must_use]
 pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> [f64; 2] {
     if n == 0 || k > n {
@@ -47,14 +47,85 @@ pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> [f64; 2] {
     let lo = if k == 0 {
         0.0
     } else {
-        puruspe::invbetai(alpha / 2.0, kf, nf - kf + 1.0)
+        beta_quantile(alpha / 2.0, kf, nf - kf + 1.0)
     };
     let hi = if k == n {
         1.0
     } else {
-        puruspe::invbetai(1.0 - alpha / 2.0, kf + 1.0, nf - kf)
+        beta_quantile(1.0 - alpha / 2.0, kf + 1.0, nf - kf)
     };
-    [lo.clamp(0.0, 1.0), hi.clamp(0.0, 1.0)]
+    [lo, hi]
+}
+
+/// The `p` quantile of Beta(a, b) (a, b ≥ 1): the x in [0, 1] where
+/// [`incomplete_beta`] reaches p, by bisection, which stays in [0, 1] for
+/// any count.
+fn beta_quantile(p: f64, a: f64, b: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if incomplete_beta(a, b, mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The regularized incomplete beta function I_x(a, b) (a, b > 0, x in
+/// [0, 1]): the prefactor x^a (1 − x)^b / (a B(a, b)) from puruspe's
+/// `ln_gamma`, times the continued fraction of I_x evaluated by the
+/// modified Lentz method, on the side of x where it converges (x below
+/// (a + 1)/(a + b + 2), else through I_x(a, b) = 1 − I_{1−x}(b, a)).
+/// puruspe's own `betai` returned 0 for a = 10⁴, b = 10⁴ + 1 at x = 0.5
+/// (measured, 0.4.4); this one is checked against closed forms, the
+/// binomial tails summed term by term, and the normal limit (`tests`).
+fn incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let ln_front = puruspe::ln_gamma(a + b) - puruspe::ln_gamma(a) - puruspe::ln_gamma(b)
+        + a * x.ln()
+        + b * (1.0 - x).ln();
+    if x < (a + 1.0) / (a + b + 2.0) {
+        (ln_front.exp() * continued_fraction(a, b, x) / a).clamp(0.0, 1.0)
+    } else {
+        (1.0 - ln_front.exp() * continued_fraction(b, a, 1.0 - x) / b).clamp(0.0, 1.0)
+    }
+}
+
+/// The continued fraction of I_x(a, b), by the modified Lentz method.
+fn continued_fraction(a: f64, b: f64, x: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    let small = |v: f64| if v.abs() < TINY { TINY } else { v };
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 / small(1.0 - qab * x / qap);
+    let mut h = d;
+    for m in 1..100_000 {
+        let m = f64::from(m);
+        let m2 = 2.0 * m;
+        let even = m * (b - m) * x / ((qam + m2) * (a + m2));
+        d = 1.0 / small(1.0 + even * d);
+        c = small(1.0 + even / c);
+        h *= d * c;
+        let odd = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+        d = 1.0 / small(1.0 + odd * d);
+        c = small(1.0 + odd / c);
+        let step = d * c;
+        h *= step;
+        if (step - 1.0).abs() < 1e-15 {
+            break;
+        }
+    }
+    h
 }
 
 /// The 2×2 table of paired outcomes: (LoS without, LoS with) per encounter.
@@ -177,6 +248,21 @@ mod tests {
             assert!((upper_tail - 0.025).abs() < 1e-9, "{k}/{n}: {upper_tail}");
             assert!((lower_tail - 0.025).abs() < 1e-9, "{k}/{n}: {lower_tail}");
         }
+    }
+
+    /// Counts of a large campaign (every encounter lost well clear in both
+    /// arms: 10⁴ of 2·10⁴) give a finite interval around 1, not a panic;
+    /// its ends hold the binomial tails by the normal approximation, whose
+    /// error is far below the 1e-3 asked at n = 2·10⁴.
+    #[test]
+    fn regress_large_counts_give_an_interval_not_a_panic() {
+        let [lo, hi] = clopper_pearson(10_000, 20_000, 0.05);
+        let sd = (0.25f64 / 20_000.0).sqrt();
+        assert!((lo - (0.5 - Z95 * sd)).abs() < 1e-3, "{lo}");
+        assert!((hi - (0.5 + Z95 * sd)).abs() < 1e-3, "{hi}");
+        let pairs = vec![(true, true); 10_000];
+        let [lo, hi] = risk_ratio(&pairs).ci95.unwrap();
+        assert!(lo < 1.0 && 1.0 < hi && hi < 1.1, "{lo} {hi}");
     }
 
     /// With many discordant pairs the exact interval meets the delta
