@@ -42,8 +42,8 @@ fn cargo(args: &[&str]) -> Vec<u8> {
     out.stdout
 }
 
-#[test]
-fn crates_depend_only_on_lower_layers() {
+/// The workspace's own packages, as `cargo metadata` gives them.
+fn metadata() -> serde_json::Value {
     let stdout = cargo(&[
         "metadata",
         "--format-version",
@@ -51,7 +51,12 @@ fn crates_depend_only_on_lower_layers() {
         "--no-deps",
         "--offline",
     ]);
-    let meta: serde_json::Value = serde_json::from_slice(&stdout).unwrap();
+    serde_json::from_slice(&stdout).unwrap()
+}
+
+#[test]
+fn crates_depend_only_on_lower_layers() {
+    let meta = metadata();
     let packages = meta["packages"].as_array().unwrap();
     let mut seen = BTreeMap::new();
     let mut violations = Vec::new();
@@ -164,14 +169,7 @@ fn one_glam_in_the_normal_dependency_tree_but_dodgy_3ds() {
 /// file system, the network or a writer; quatvo-io, the layer above, does.
 #[test]
 fn the_sim_crate_does_no_io() {
-    let stdout = cargo(&[
-        "metadata",
-        "--format-version",
-        "1",
-        "--no-deps",
-        "--offline",
-    ]);
-    let meta: serde_json::Value = serde_json::from_slice(&stdout).unwrap();
+    let meta = metadata();
     let sim = meta["packages"]
         .as_array()
         .unwrap()

@@ -320,3 +320,65 @@ fn key_reference(schema: &serde_json::Value) -> String {
     out.push_str(&tables);
     out
 }
+
+/// Whether `node` of `schema` holds the key path `segments` (a table's
+/// properties, an array's items for `[{i}]`, through `$ref` and any
+/// `anyOf`/`oneOf`/`allOf` branch).
+fn schema_has(schema: &serde_json::Value, node: &serde_json::Value, segments: &[&str]) -> bool {
+    if let Some(r) = node.get("$ref").and_then(|r| r.as_str()) {
+        let name = r.rsplit('/').next().unwrap_or_default();
+        return schema["$defs"]
+            .get(name)
+            .is_some_and(|n| schema_has(schema, n, segments));
+    }
+    for branch in ["anyOf", "oneOf", "allOf"] {
+        if let Some(list) = node.get(branch).and_then(|b| b.as_array())
+            && list.iter().any(|b| schema_has(schema, b, segments))
+        {
+            return true;
+        }
+    }
+    let Some((first, rest)) = segments.split_first() else {
+        return true;
+    };
+    let (name, indexed) = match first.strip_suffix("[{i}]") {
+        Some(n) => (n, true),
+        None => (*first, false),
+    };
+    let Some(child) = node.get("properties").and_then(|p| p.get(name)) else {
+        return false;
+    };
+    if indexed {
+        let items = child.get("items").or_else(|| {
+            child
+                .get("anyOf")
+                .and_then(|a| a.as_array())
+                .and_then(|a| a.iter().find_map(|b| b.get("items")))
+        });
+        return items.is_some_and(|i| schema_has(schema, i, rest));
+    }
+    schema_has(schema, child, rest)
+}
+
+/// The table that names a validation error's key (quatvo-sim's
+/// `FILE_KEYS`) names only keys the schema has: a renamed or removed key
+/// cannot linger there.
+#[test]
+fn every_key_a_validation_error_names_is_in_the_schema() {
+    let schema = quatvo_io::scenario::json_schema();
+    let missing: Vec<&str> = quatvo_sim::validated_file_keys()
+        .filter(|k| !schema_has(&schema, &schema, &k.split('.').collect::<Vec<_>>()))
+        .collect();
+    assert!(missing.is_empty(), "not in the schema: {missing:?}");
+    // The check can fail: a key the schema lacks is found.
+    assert!(!schema_has(
+        &schema,
+        &schema,
+        &["avoidance", "lookahead_time"]
+    ));
+    assert!(schema_has(
+        &schema,
+        &schema,
+        &["obstacles[{i}]", "position_n_m"]
+    ));
+}

@@ -834,6 +834,29 @@ fn kill_after_checkpoints(args: &[String], out: &Path, n: usize) {
     assert!(chunks() >= n, "checkpoints kept");
 }
 
+/// Widens r_ps in the copied base of `dir` (100 → 120 m).
+fn edit_base(dir: &Path) {
+    let base = dir.join("base-head-on.toml");
+    let text = std::fs::read_to_string(&base).unwrap();
+    let edited = text.replacen(
+        "protected_radius_m = 100.0",
+        "protected_radius_m = 120.0",
+        1,
+    );
+    assert_ne!(text, edited);
+    std::fs::write(&base, edited).unwrap();
+}
+
+/// Exit 1, naming the base file as the input that differs.
+fn refused_naming_the_base(o: &Output) {
+    assert_eq!(o.status.code(), Some(1), "{}", err_of(o));
+    let err = err_of(o);
+    assert!(
+        err.contains("base file `base-head-on.toml` differs"),
+        "{err}"
+    );
+}
+
 /// The example campaign and its base, copied into a fresh folder (so a
 /// test can edit the base).
 fn campaign_copy(tag: &str) -> (PathBuf, PathBuf) {
@@ -899,24 +922,10 @@ fn a_resume_after_the_base_changed_is_refused_naming_the_base() {
     let cut = dir.join("cut");
     let args = campaign_args(&file, &cut, 24, 3);
     kill_after_checkpoints(&args, &cut, 2);
-    let base = dir.join("base-head-on.toml");
-    let text = std::fs::read_to_string(&base).unwrap();
-    let edited = text.replacen(
-        "protected_radius_m = 100.0",
-        "protected_radius_m = 120.0",
-        1,
-    );
-    assert_ne!(text, edited);
-    std::fs::write(&base, edited).unwrap();
+    edit_base(&dir);
     let mut resumed = args.clone();
     resumed.push("--resume".into());
-    let r = quatvo_owned(&resumed);
-    assert_eq!(r.status.code(), Some(1), "{}", err_of(&r));
-    assert!(
-        err_of(&r).contains("base file `base-head-on.toml` differs"),
-        "{}",
-        err_of(&r)
-    );
+    refused_naming_the_base(&quatvo_owned(&resumed));
     assert!(!cut.exists());
     assert!(
         dir.join("cut.partial").join("key").exists(),
@@ -946,17 +955,7 @@ fn a_merge_of_shards_of_different_bases_is_refused_naming_the_base() {
         assert!(o.status.success(), "{}", err_of(&o));
     };
     shard("1/2", "s1");
-    let base = dir.join("base-head-on.toml");
-    let text = std::fs::read_to_string(&base).unwrap();
-    std::fs::write(
-        &base,
-        text.replacen(
-            "protected_radius_m = 100.0",
-            "protected_radius_m = 120.0",
-            1,
-        ),
-    )
-    .unwrap();
+    edit_base(&dir);
     shard("2/2", "s2");
     let (s1, s2, m) = (dir.join("s1"), dir.join("s2"), dir.join("m"));
     let o = quatvo(&[
@@ -967,12 +966,7 @@ fn a_merge_of_shards_of_different_bases_is_refused_naming_the_base() {
         "--out",
         m.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
-    assert!(
-        err_of(&o).contains("base file `base-head-on.toml` differs"),
-        "{}",
-        err_of(&o)
-    );
+    refused_naming_the_base(&o);
     assert!(!m.exists());
 }
 

@@ -279,6 +279,12 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
     ),
 ];
 
+/// The scenario-file keys a validation error can name (`{i}` an index),
+/// for a tidy test to hold to the schema.
+pub fn validated_file_keys() -> impl Iterator<Item = &'static str> {
+    FILE_KEYS.iter().map(|(_, key, _)| *key)
+}
+
 fn degrees(v: Violation) -> Violation {
     let d = f64::to_degrees;
     match v {
