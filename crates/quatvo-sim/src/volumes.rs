@@ -86,18 +86,23 @@ impl FieldVolumes {
     /// Whether relative position `s_n` is a near mid-air collision.
     #[must_use]
     pub fn nmac(&self, s_n: DVec3) -> bool {
-        s_n.truncate().length() < self.nmac_horizontal_m && s_n.z.abs() < self.nmac_vertical_m
+        let r = self.nmac_horizontal_m;
+        s_n.z.abs() < self.nmac_vertical_m && s_n.truncate().length_squared() < r * r
     }
 
     /// Whether relative position `s_n` and velocity `v_n` are a loss of
     /// DAA well clear.
     #[must_use]
     pub fn lowc(&self, s_n: DVec3, v_n: DVec3) -> bool {
-        self.horizontal(s_n.truncate(), v_n.truncate()) && self.vertical(s_n.z, v_n.z)
+        self.vertical(s_n.z, v_n.z) && self.horizontal(s_n.truncate(), v_n.truncate())
     }
 
+    /// The horizontal test, without square roots: every comparison of a
+    /// distance with DTHR is made on squares (the same verdicts).
     fn horizontal(&self, s: DVec2, v: DVec2) -> bool {
-        if s.length() <= self.dthr_m {
+        let d2 = self.dthr_m * self.dthr_m;
+        let ss = s.length_squared();
+        if ss <= d2 {
             return true;
         }
         let sv = s.dot(v);
@@ -105,8 +110,9 @@ impl FieldVolumes {
         if vv == 0.0 || sv >= 0.0 {
             return false;
         }
-        let miss = (s + v * (-sv / vv)).length();
-        miss <= self.dthr_m && tau_mod_s(self.dthr_m, s, v).is_some_and(|t| t <= self.tau_mod_s)
+        // |s + t_cpa·v|² with t_cpa = −s·v/|v|², and τ_mod = (D² − |s|²)/(s·v).
+        let miss2 = (ss - sv * sv / vv).max(0.0);
+        miss2 <= d2 && (d2 - ss) / sv <= self.tau_mod_s
     }
 
     fn vertical(&self, sz: f64, vz: f64) -> bool {
