@@ -135,12 +135,15 @@ fn cli() -> Command {
 
 const CAMPAIGN_HELP: &str = "\
 Output files (in DIR, replaced as one set):
-  runs.parquet    one row per encounter and arm: the draw, the minimum
-                  separations, LoS, alerts, mode switches, saturation, end
-                  time, extra time and path against `none`
+  runs.parquet    one row per encounter and arm: the draw (and its
+                  redraws), the minimum separations, LoS, NMAC, loss of
+                  well clear, alerts, mode switches, saturation, end time,
+                  extra time and path against `none`, the physical limit
   summary.json    per arm: los, los_rate, los_rate_ci95 (Wilson),
                   risk_ratio, risk_ratio_ci95 (exact conditional), induced,
-                  unresolved, mean/p95 extra time, alert rate
+                  unresolved, the same for nmac_* and lowc_* (the field's
+                  volumes), mean/p95 extra time, alert and nuisance-alert
+                  rates; the SHA-256 of every input (digest, inputs)
   summary.md      the same as a table, with min-separation-cdf.svg,
                   risk-ratio.svg and miss-vs-angle-<arm>.svg
   shard.json      what `merge` needs: the file, the SHA-256 of every input,
