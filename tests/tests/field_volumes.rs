@@ -97,6 +97,8 @@ fn a_bad_separation_threshold_is_named() {
         ("dthr_m = -5.0", "separation.dthr_m"),
         ("nmac_vertical_m = nan", "separation.nmac_vertical_m"),
         ("tau_mod_s = -1.0", "separation.tau_mod_s"),
+        ("dthr_m = 1e308", "separation.dthr_m"),
+        ("tcoa_s = 1e9", "separation.tcoa_s"),
     ] {
         let text = format!("{base}\n[separation]\n{line}\n");
         let e = SimConfig::from_toml_str(&text, "bad.toml", None)

@@ -18,7 +18,14 @@
 
 use crate::{Observer, SimConfig, SimError, StepView};
 use glam::{DVec2, DVec3};
-use quatvo_math::require::{Violation, non_negative, positive};
+use quatvo_math::require::{Violation, bounded, non_negative, positive};
+
+/// The largest distance threshold accepted, m (100 km: far beyond any
+/// separation standard).
+pub const MAX_DISTANCE_M: f64 = 1e5;
+
+/// The largest time threshold accepted, s.
+pub const MAX_TIME_S: f64 = 1e4;
 
 /// The field's volumes, with the published defaults: NMAC 500 ft by
 /// 100 ft, and DO-365's Phase I well clear (DTHR 0.66 nmi, ZTHR 450 ft,
@@ -67,20 +74,27 @@ impl FieldVolumes {
         *self == Self::DO_365
     }
 
-    /// Checks each threshold: the distances positive, the times zero or
-    /// positive, all finite; the failing parameter (`separation.dthr_m`)
-    /// and the problem.
+    /// Checks each threshold: the distances positive and at most
+    /// [`MAX_DISTANCE_M`], the times zero or positive and at most
+    /// [`MAX_TIME_S`], all finite; the failing parameter
+    /// (`separation.dthr_m`) and the problem.
     pub fn validate(&self) -> Result<(), (&'static str, Violation)> {
-        let check = |name, r: Result<f64, Violation>| r.map(|_| ()).map_err(|v| (name, v));
-        check(
-            "separation.nmac_horizontal_m",
-            positive(self.nmac_horizontal_m),
-        )?;
-        check("separation.nmac_vertical_m", positive(self.nmac_vertical_m))?;
-        check("separation.dthr_m", positive(self.dthr_m))?;
-        check("separation.zthr_m", positive(self.zthr_m))?;
-        check("separation.tau_mod_s", non_negative(self.tau_mod_s))?;
-        check("separation.tcoa_s", non_negative(self.tcoa_s))
+        let distance = |name, v: f64| {
+            positive(v)
+                .and_then(|_| bounded(&[v], MAX_DISTANCE_M))
+                .map_err(|e| (name, e))
+        };
+        let time = |name, v: f64| {
+            non_negative(v)
+                .and_then(|_| bounded(&[v], MAX_TIME_S))
+                .map_err(|e| (name, e))
+        };
+        distance("separation.nmac_horizontal_m", self.nmac_horizontal_m)?;
+        distance("separation.nmac_vertical_m", self.nmac_vertical_m)?;
+        distance("separation.dthr_m", self.dthr_m)?;
+        distance("separation.zthr_m", self.zthr_m)?;
+        time("separation.tau_mod_s", self.tau_mod_s)?;
+        time("separation.tcoa_s", self.tcoa_s)
     }
 
     /// Whether relative position `s_n` is a near mid-air collision.
