@@ -868,19 +868,17 @@ fn campaign_copy(tag: &str) -> (PathBuf, PathBuf) {
     (dir.clone(), dir.join("example.toml"))
 }
 
-/// A campaign killed part way (SIGKILL, after two checkpoints) and run
-/// again with `--resume` gives the same summary.json bytes and
-/// runs.parquet as one never interrupted (the oracle), and leaves no
-/// checkpoints.
-#[test]
-fn campaign_resumes_after_a_kill_to_the_same_result() {
-    let (dir, file) = campaign_copy("resume");
-    let whole = quatvo_owned(&campaign_args(&file, &dir.join("whole"), 24, 3));
+/// Flies `n` encounters whole (the oracle), then again in chunks of
+/// `chunk` killed (SIGKILL) after `kills` checkpoints and resumed in chunks
+/// of `resume_chunk`: the same summary.json and runs.parquet bytes, and no
+/// checkpoints left.
+fn killed_and_resumed_is_whole(tag: &str, n: u32, chunk: u32, kills: usize, resume_chunk: u32) {
+    let (dir, file) = campaign_copy(tag);
+    let whole = quatvo_owned(&campaign_args(&file, &dir.join("whole"), n, n));
     assert!(whole.status.success(), "{}", err_of(&whole));
     let cut = dir.join("cut");
-    let args = campaign_args(&file, &cut, 24, 3);
-    kill_after_checkpoints(&args, &cut, 2);
-    let mut resumed = args.clone();
+    kill_after_checkpoints(&campaign_args(&file, &cut, n, chunk), &cut, kills);
+    let mut resumed = campaign_args(&file, &cut, n, resume_chunk);
     resumed.push("--resume".into());
     let r = quatvo_owned(&resumed);
     assert!(r.status.success(), "{}", err_of(&r));
@@ -893,24 +891,20 @@ fn campaign_resumes_after_a_kill_to_the_same_result() {
     );
 }
 
+/// A campaign killed part way (after two checkpoints) and run again with
+/// `--resume` gives the bytes of one never interrupted.
+#[test]
+fn campaign_resumes_after_a_kill_to_the_same_result() {
+    killed_and_resumed_is_whole("resume", 24, 3, 2, 3);
+}
+
 /// Before: killed after 3 checkpoints of 16 and resumed with `--chunk 32`,
 /// a 200-encounter campaign exited 0 with 168 encounters (672 rows). Now
 /// the checkpoints are read whatever chunk size wrote them and the gaps
 /// flown: the same bytes as one run never interrupted.
 #[test]
 fn a_resume_with_another_chunk_size_loses_no_encounter() {
-    let (dir, file) = campaign_copy("resume-chunk");
-    let whole = quatvo_owned(&campaign_args(&file, &dir.join("whole"), 40, 40));
-    assert!(whole.status.success(), "{}", err_of(&whole));
-    let cut = dir.join("cut");
-    kill_after_checkpoints(&campaign_args(&file, &cut, 40, 3), &cut, 3);
-    let mut resumed = campaign_args(&file, &cut, 40, 8);
-    resumed.push("--resume".into());
-    let r = quatvo_owned(&resumed);
-    assert!(r.status.success(), "{}", err_of(&r));
-    let read = |d: &str, f: &str| std::fs::read(dir.join(d).join(f)).unwrap();
-    assert_eq!(read("whole", "summary.json"), read("cut", "summary.json"));
-    assert_eq!(read("whole", "runs.parquet"), read("cut", "runs.parquet"));
+    killed_and_resumed_is_whole("resume-chunk", 40, 3, 3, 8);
 }
 
 /// Before: a resume after the base scenario was edited exited 0 with rows
