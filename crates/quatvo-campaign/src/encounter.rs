@@ -214,7 +214,7 @@ pub fn place_and_fly_none(
         // The replayed view has no guidance command: give the watch the
         // decision the step saw.
         if let Some((avoiding, d)) = seen.guided {
-            (watch.avoiding, watch.desired_x_n) = (avoiding, Some(d));
+            (watch.avoiding, watch.desired_q_nd) = (avoiding, Some(d));
         }
         states.clear();
         states.extend(obstacles.iter().map(|o| o.at(seen.t_s)));
@@ -289,7 +289,7 @@ struct Seen {
     arrived: bool,
     last: bool,
     /// [`guided`]: the guidance decision the step saw.
-    guided: Option<(bool, DVec3)>,
+    guided: Option<(bool, glam::DQuat)>,
 }
 
 impl Track {
@@ -450,10 +450,10 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3, t_c: f64
     }
 }
 
-/// The step's latest guidance decision: avoiding, and the desired
-/// direction (the d-frame's x axis, n-frame).
-fn guided(v: &StepView<'_>) -> Option<(bool, DVec3)> {
-    v.command.map(|c| (c.avoiding, c.desired.q_n * DVec3::X))
+/// The step's latest guidance decision: avoiding, and the desired frame
+/// q_nd (its x axis is rotated out only when the early end asks).
+fn guided(v: &StepView<'_>) -> Option<(bool, glam::DQuat)> {
+    v.command.map(|c| (c.avoiding, c.desired.q_n))
 }
 
 /// How close the ownship's velocity must be to the direction its guidance
@@ -463,10 +463,9 @@ pub const STRAIGHT_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// Watches the first UAV against every obstacle: the horizontal CPA, the
 /// path length, and whether every obstacle is past and clear.
 struct Watch {
-    /// The last guidance decision: avoiding, and the desired direction
-    /// (the d-frame's x axis, n-frame).
+    /// The last guidance decision: avoiding, and the desired frame q_nd.
     avoiding: bool,
-    desired_x_n: Option<DVec3>,
+    desired_q_nd: Option<glam::DQuat>,
     safe_distance_m: f64,
     protected_radius_m: f64,
     lookahead_s: f64,
@@ -488,7 +487,7 @@ impl Watch {
             protected_radius_m: g.protected_radius_m,
             lookahead_s: g.lookahead_time_s,
             avoiding: false,
-            desired_x_n: None,
+            desired_q_nd: None,
             prev: Vec::new(),
             last_p: None,
             path_m: 0.0,
@@ -505,8 +504,8 @@ impl Watch {
     /// guidance points.
     fn straight(&self, v_n: DVec3) -> bool {
         let along = self
-            .desired_x_n
-            .is_none_or(|d| v_n.angle_between(d) <= STRAIGHT_RAD);
+            .desired_q_nd
+            .is_none_or(|q| v_n.angle_between(q * DVec3::X) <= STRAIGHT_RAD);
         !self.avoiding && along
     }
 }
@@ -517,7 +516,7 @@ impl Observer for Watch {
             return Ok(());
         }
         if let Some((avoiding, d)) = guided(v) {
-            (self.avoiding, self.desired_x_n) = (avoiding, Some(d));
+            (self.avoiding, self.desired_q_nd) = (avoiding, Some(d));
         }
         let p = v.state.p_n;
         if let Some(q) = self.last_p {
