@@ -11,6 +11,8 @@ down). Column names carry their units, as in the CSV files of
   (numpy columns) and ``.guidance`` (the decisions).
 - :func:`avoid` is the avoidance geometry alone: numpy arrays in, the
   avoidance velocity and the decision out.
+- :func:`mvp` is the Modified Voltage Potential resolution, the field's
+  reference baseline (BlueSky's), with the same arrays.
 - :mod:`quatvo.campaign` flies encounter campaigns and their shards;
   :mod:`quatvo.dask` maps the shards onto a Dask cluster; :mod:`quatvo.rerun`
   writes a run as a ``.rrd`` recording for the rerun viewer (those two need
@@ -20,17 +22,20 @@ down). Column names carry their units, as in the CSV files of
 from ._core import MAX_INTRUDERS, CampaignError, ScenarioError, SimulationError
 from ._run import Result, run
 from ._avoid import Avoidance, avoid
+from ._mvp import Resolution, mvp
 from . import campaign
 
 __all__ = [
     "MAX_INTRUDERS",
     "Avoidance",
     "CampaignError",
+    "Resolution",
     "Result",
     "ScenarioError",
     "SimulationError",
     "avoid",
     "campaign",
+    "mvp",
     "run",
 ]
 __version__ = "0.1.0"

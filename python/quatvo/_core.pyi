@@ -44,6 +44,18 @@ def avoid(
 ) -> dict[str, Any]:
     """One avoidance decision: m, m/s, NED; planes and α_max in degrees."""
 
+def mvp(
+    p_own_n: npt.NDArray[np.float64],
+    v_own_n: npt.NDArray[np.float64],
+    p_intruders_n: npt.NDArray[np.float64],
+    v_intruders_n: npt.NDArray[np.float64],
+    radius_m: npt.NDArray[np.float64],
+    half_height_m: npt.NDArray[np.float64],
+    look_ahead_s: float,
+    margin: float,
+) -> dict[str, Any]:
+    """One MVP resolution: m, m/s, NED; the zones as cylinders."""
+
 def run_shard(
     path: str, k: int, n: int, encounters: Optional[int], threads: Optional[int]
 ) -> tuple[str, bytes, str]:

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quatvo_geometry::{AvoidConfig, AvoidOutcome, Intruder, MAX_INTRUDERS, Ownship};
 
-fn vec3(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<DVec3> {
+pub(crate) fn vec3(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<DVec3> {
     let v = a.as_array();
     if v.len() != 3 {
         return Err(PyValueError::new_err(format!(
@@ -17,6 +17,21 @@ fn vec3(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<DVec3> {
         )));
     }
     Ok(DVec3::new(v[0], v[1], v[2]))
+}
+
+/// The rows of an (N, 3) array as vectors.
+pub(crate) fn rows3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<DVec3>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(PyValueError::new_err(format!(
+            "`{name}` must have shape (N, 3), got (N, {})",
+            a.ncols()
+        )));
+    }
+    Ok(a.rows()
+        .into_iter()
+        .map(|r| DVec3::new(r[0], r[1], r[2]))
+        .collect())
 }
 
 fn intruders(

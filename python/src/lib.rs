@@ -3,8 +3,8 @@
 //! **Owns:** the conversion between Python and quatvo's crates: a scenario
 //! given as a path, TOML text or JSON text (from a dict) into a
 //! `SimConfig`; a run's summary, columns and decisions into Python objects;
-//! numpy arrays into the geometry's `avoid`; campaign shards into bytes
-//! that travel between processes.
+//! numpy arrays into the geometry's `avoid` and the guidance's MVP;
+//! campaign shards into bytes that travel between processes.
 //!
 //! **Knows nothing about:** the physics, the guidance or the statistics
 //! (each is its crate's), nor Dask or rerun (the package's Python modules).
@@ -12,8 +12,8 @@
 //! **Invariants:**
 //! - Every error of the user's input is a Python exception naming the key
 //!   or argument: `ScenarioError` for scenarios, `CampaignError` for
-//!   campaign files, shards and merges, `ValueError` for `avoid`'s
-//!   arguments. No panic reaches the interpreter with user data.
+//!   campaign files, shards and merges, `ValueError` for the arguments of
+//!   `avoid` and `mvp`. No panic reaches the interpreter with user data.
 //! - The GIL is released while quatvo flies, so threads and Dask workers
 //!   run in parallel.
 //! - Columns reach numpy as the `Vec<f64>` they were collected in (no copy
@@ -29,6 +29,7 @@ use pyo3::prelude::*;
 mod avoid;
 mod campaign;
 mod columns;
+mod mvp;
 mod run;
 
 pyo3::create_exception!(
@@ -54,6 +55,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_native, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;
+    m.add_function(wrap_pyfunction!(mvp::mvp, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_shard, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::write_shard, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::merge_shards, m)?)?;

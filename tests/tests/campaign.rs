@@ -5,7 +5,7 @@
 
 use crate::common::scenario_path;
 use quatvo_campaign::encounter::{Base, fly, place};
-use quatvo_campaign::{Arm, Campaign, draw, fly_range};
+use quatvo_campaign::{Arm, Campaign, fly_range};
 
 fn example() -> Campaign {
     Campaign::from_path(&scenario_path("campaigns/example.toml")).unwrap()
@@ -33,7 +33,7 @@ fn the_unequipped_arm_meets_the_drawn_miss_distances_within_1_m() {
     let windy = Base::from_path(&windy).unwrap();
     for (air, base) in [("still", &still), ("crosswind", &windy)] {
         for i in 0..20 {
-            let d = draw(&c.file.geometry, c.file.seed, i);
+            let d = c.draw(i).unwrap();
             let intruder = place(base, &d).unwrap();
             let o = fly(base, Arm::None, &d, &intruder, false).unwrap();
             let at = format!(
@@ -79,7 +79,7 @@ fn the_early_end_leaves_the_minimum_separation_unchanged() {
     let base = Base::from_path(&c.base_path).unwrap();
     let mut shortened = 0;
     for i in 0..8 {
-        let d = draw(&c.file.geometry, c.file.seed, i);
+        let d = c.draw(i).unwrap();
         let intruder = place(&base, &d).unwrap();
         for arm in [Arm::None, Arm::Quatvo, Arm::Fixed(45f64.to_radians())] {
             let early = fly(&base, arm, &d, &intruder, true).unwrap();
@@ -123,17 +123,17 @@ fn bad_campaign_files_name_the_key() {
     let cases = [
         ("encounters = 200", "encounters = 0", "`encounters`"),
         (
-            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\"]",
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\", \"mvp\"]",
             "arms = [\"quatvo\"]",
             "`arms`",
         ),
         (
-            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\"]",
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\", \"mvp\"]",
             "arms = [\"none\", \"fixed:x\"]",
             "`arms[1]`",
         ),
         (
-            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\"]",
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\", \"mvp\"]",
             "arms = [\"none\", \"none\"]",
             "`arms[1]`",
         ),
@@ -173,7 +173,7 @@ fn the_campaign_bases_plant_step_keeps_the_separations() {
     let mut fine = coarse.clone();
     fine.raw.time.plant_step_s = 0.001;
     for i in 0..6 {
-        let d = draw(&c.file.geometry, c.file.seed, i);
+        let d = c.draw(i).unwrap();
         let intruder = place(&fine, &d).unwrap();
         for arm in [Arm::None, Arm::Quatvo] {
             let a = fly(&coarse, arm, &d, &intruder, true).unwrap();
@@ -193,7 +193,7 @@ fn regress_placing_and_flying_none_at_once_is_the_same_as_apart() {
     let c = example();
     let base = Base::from_path(&c.base_path).unwrap();
     for i in 0..20 {
-        let d = draw(&c.file.geometry, c.file.seed, i);
+        let d = c.draw(i).unwrap();
         let intruder = place(&base, &d).unwrap();
         let apart = fly(&base, Arm::None, &d, &intruder, true).unwrap();
         let at_once = quatvo_campaign::encounter::place_and_fly_none(&base, &d).unwrap();
@@ -235,7 +235,7 @@ fn encounters_that_start_within_the_alerting_range_are_drawn_again() {
         "{redrawn:?}: the rule is exercised"
     );
     for r in &rows {
-        let first = draw(&c.file.geometry, c.file.seed, r.draw.index);
+        let first = c.draw(r.draw.index).unwrap();
         let intruder = place(&base, &r.draw).unwrap();
         let p0 = glam::DVec3::from_array(intruder.position_n_m.unwrap());
         let own = glam::DVec3::from_array(base.raw.aircraft.position_n_m);
@@ -339,14 +339,14 @@ fn the_early_end_keeps_every_figure_of_the_full_flight_on_slow_overtaking_encoun
     let dir = scenario_path("campaigns");
     let c = Campaign::from_toml_str(&text, "slow.toml", Some(&dir)).unwrap();
     assert_eq!(
-        c.file.geometry.intruder_speed_m_s,
+        c.file.geometry.as_ref().unwrap().intruder_speed_m_s,
         quatvo_campaign::Span::Uniform([15.0, 30.0])
     );
     let base = Base::from_path(&c.base_path).unwrap();
     let mut shortened = 0;
     let n = 60;
     for i in 0..n {
-        let d = draw(&c.file.geometry, c.file.seed, i);
+        let d = c.draw(i).unwrap();
         let intruder = place(&base, &d).unwrap();
         for arm in [Arm::None, Arm::Quatvo, Arm::Fixed(45f64.to_radians())] {
             let early = fly(&base, arm, &d, &intruder, true).unwrap();
@@ -377,7 +377,7 @@ fn the_early_end_keeps_every_figure_of_the_full_flight_on_slow_overtaking_encoun
 fn the_paper_arm_takes_the_papers_own_choices() {
     let c = example();
     let base = Base::from_path(&c.base_path).unwrap();
-    let d = draw(&c.file.geometry, c.file.seed, 0);
+    let d = c.draw(0).unwrap();
     let arm = base.scenario(Arm::parse("paper").unwrap(), &d, None);
     let paper = crate::common::load_raw("paper/sim1.toml");
     let (a, p) = (&arm.avoidance, &paper.avoidance);
@@ -392,4 +392,32 @@ fn the_paper_arm_takes_the_papers_own_choices() {
         paper.guidance.destination_frame
     );
     assert!(a.enabled);
+}
+
+/// The `mvp` arm flies BlueSky's resolution (its law is held to BlueSky
+/// itself by python/tests/test_mvp_bluesky.py): on the example's first 40
+/// encounters it loses separation less often than the unequipped ownship,
+/// and wherever it keeps the sphere the unequipped one did not, it is by
+/// turning away (a larger horizontal miss).
+#[test]
+fn the_mvp_arm_resolves_what_the_unequipped_ownship_loses() {
+    let c = example();
+    let base = Base::from_path(&c.base_path).unwrap();
+    let mvp = Arm::parse("mvp").unwrap();
+    let (mut lost_none, mut lost_mvp) = (0, 0);
+    for i in 0..40 {
+        let d = c.draw(i).unwrap();
+        let intruder = place(&base, &d).unwrap();
+        let none = fly(&base, Arm::None, &d, &intruder, true).unwrap();
+        let with = fly(&base, mvp, &d, &intruder, true).unwrap();
+        lost_none += usize::from(none.los);
+        lost_mvp += usize::from(with.los);
+        if none.los && !with.los {
+            assert!(
+                with.min_horizontal_m > none.min_horizontal_m,
+                "encounter {i}"
+            );
+        }
+    }
+    assert!(lost_mvp < lost_none, "mvp {lost_mvp}, none {lost_none}");
 }

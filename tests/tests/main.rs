@@ -18,6 +18,7 @@ mod renamed_keys;
 mod scenario_files;
 mod sensing;
 mod several_uavs;
+mod table;
 mod terrain;
 mod third_subtask;
 mod tidy;

@@ -2,7 +2,7 @@
 //! (rayon), the results in encounter order whatever the thread count; and
 //! the per-arm summary.
 
-use crate::draw::{Draw, redraw};
+use crate::draw::Draw;
 use crate::encounter::{Base, Outcome, fly, place_and_fly_none};
 use crate::file::{Arm, Campaign, CampaignError};
 use crate::provenance::Provenance;
@@ -69,24 +69,40 @@ fn placed(
     base: &Base,
     i: u64,
 ) -> Result<(Draw, ObstacleSection, Outcome), CampaignError> {
-    for attempt in 0..=MAX_REDRAWS {
-        let d = redraw(&c.file.geometry, c.file.seed, i, attempt);
+    let mut attempt = 0;
+    while let Some(d) = c.encounter(i, attempt).filter(|_| attempt <= MAX_REDRAWS) {
         // The placement flight is the `none` arm's (it does not see the
         // intruder): one simulation for both.
         if let Some((intruder, none)) = place_and_fly_none(base, &d).map_err(|e| sim_err(c, e))? {
             return Ok((d, intruder, none));
         }
+        attempt += 1;
     }
-    Err(CampaignError::Invalid {
-        file: c.origin.clone(),
-        key: "geometry".into(),
-        problem: format!(
-            "encounter {i}: {} draws in a row start within d_safe ({} m) of the ownship; \
-             draw longer times to the CPA or faster closing",
-            MAX_REDRAWS + 1,
-            base.raw.avoidance.safe_distance_m
-        ),
-    })
+    let d_safe = base.raw.avoidance.safe_distance_m;
+    Err(
+        match c.table.as_ref().and_then(|t| t.rows.get(i as usize)) {
+            // A table's row is flown as given: it cannot be drawn again.
+            Some(row) => CampaignError::Invalid {
+                file: c.origin.clone(),
+                key: "encounters".into(),
+                problem: format!(
+                    "the table's row {} (id {}) starts within d_safe ({d_safe} m) of the ownship; \
+                 encounters start outside the alerting range: give it a longer time to the CPA",
+                    i + 1,
+                    row.id
+                ),
+            },
+            None => CampaignError::Invalid {
+                file: c.origin.clone(),
+                key: "geometry".into(),
+                problem: format!(
+                    "encounter {i}: {} draws in a row start within d_safe ({d_safe} m) of the ownship; \
+                 draw longer times to the CPA or faster closing",
+                    MAX_REDRAWS + 1
+                ),
+            },
+        },
+    )
 }
 
 fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, CampaignError> {
@@ -117,6 +133,48 @@ fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, Campaig
             extra_path_m: reach(o) - reach(&reference),
         })
         .collect())
+}
+
+/// A campaign's encounters, drawn or from its table.
+impl Campaign {
+    /// Draw number `attempt` of encounter `i` (a table's row has one draw
+    /// only: `None` for a later attempt, or past the table's end).
+    #[must_use]
+    pub fn encounter(&self, i: u64, attempt: u32) -> Option<crate::draw::Draw> {
+        match (&self.table, &self.file.geometry) {
+            (Some(t), _) => (attempt == 0)
+                .then(|| table_draw(t, self.file.seed, i))
+                .flatten(),
+            (None, Some(g)) => Some(crate::draw::redraw(g, self.file.seed, i, attempt)),
+            (None, None) => None,
+        }
+    }
+
+    /// Encounter `i`'s first draw ([`Self::encounter`] with attempt 0).
+    #[must_use]
+    pub fn draw(&self, i: u64) -> Option<crate::draw::Draw> {
+        self.encounter(i, 0)
+    }
+}
+
+/// Row `index` of `table` as a draw of a campaign with `seed`, seeded as a
+/// drawn encounter's first draw.
+fn table_draw(table: &crate::table::EncounterTable, seed: u64, index: u64) -> Option<Draw> {
+    let r = table.rows.get(usize::try_from(index).ok()?)?;
+    let g = r.geometry;
+    Some(Draw {
+        index,
+        time_to_cpa_s: g[0],
+        horizontal_miss_m: g[1],
+        side: r.side,
+        vertical_miss_m: g[2],
+        approach_angle_rad: g[3].to_radians(),
+        intruder_speed_m_s: g[4],
+        intruder_climb_m_s: g[5],
+        noise_seed: crate::draw::noise_seed(seed, index),
+        redraws: 0,
+        table_id: Some(r.id),
+    })
 }
 
 /// One arm's line of summary.json.

@@ -33,6 +33,9 @@ pub struct Draw {
     /// How many draws of this encounter were refused before this one
     /// ([`redraw`]: they started within the alerting range).
     pub redraws: u32,
+    /// The table row's own id, for an encounter from a table
+    /// ([`crate::table`]); `None` for a drawn one.
+    pub table_id: Option<u64>,
 }
 
 /// Encounter `index` of a campaign with `seed`: seven uniforms, one per
@@ -76,7 +79,20 @@ fn one(g: &GeometrySection, index: u64, rng: &mut ChaCha8Rng) -> Draw {
         intruder_climb_m_s: g.intruder_climb_m_s.at(u[6]),
         noise_seed: rng.next_u64(),
         redraws: 0,
+        table_id: None,
     }
+}
+
+/// The noise seed of encounter `index` of a campaign with `seed`: that of
+/// its first draw (a table's rows are seeded as drawn encounters are).
+#[must_use]
+pub fn noise_seed(seed: u64, index: u64) -> u64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    for _ in 0..7 {
+        let _ = rng.random::<f64>();
+    }
+    rng.next_u64()
 }
 
 #[cfg(test)]
@@ -112,6 +128,16 @@ mod tests {
             assert!((0.0..200.0).contains(&d.horizontal_miss_m));
             assert_eq!(d.vertical_miss_m, -30.0);
             assert!(d.side == 1.0 || d.side == -1.0);
+        }
+    }
+
+    /// A table's row is seeded as a first draw: [`noise_seed`] is the
+    /// noise seed [`draw`] gives, for every index and seed tried.
+    #[test]
+    fn the_noise_seed_of_an_index_is_its_first_draws() {
+        let g = geometry();
+        for (seed, i) in [(1, 0), (1, 7), (42, 12_345), (u64::MAX, 3)] {
+            assert_eq!(noise_seed(seed, i), draw(&g, seed, i).noise_seed);
         }
     }
 

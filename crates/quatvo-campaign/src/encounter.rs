@@ -73,7 +73,7 @@ impl Base {
             Arm::None => raw.avoidance.enabled = false,
             Arm::Quatvo => {}
             // The baselines take every intruder in range at once.
-            Arm::Orca | Arm::OrcaPlain | Arm::TcasLike => {
+            Arm::Orca | Arm::OrcaPlain | Arm::TcasLike | Arm::Mvp => {
                 raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats;
             }
             Arm::Fixed(delta) => {
@@ -397,6 +397,9 @@ pub fn fly(
         Arm::Orca => Some(Box::new(crate::orca::Orca::fair(g, horizon_s))),
         Arm::OrcaPlain => Some(Box::new(crate::orca::Orca::plain(horizon_s, g.period_s))),
         Arm::TcasLike => Some(Box::new(crate::vertical::VerticalRule::default())),
+        Arm::Mvp => Some(Box::new(quatvo_guidance::Mvp {
+            settings: quatvo_guidance::MvpSettings::with_look_ahead(horizon_s),
+        })),
         _ => None,
     };
     if let Some(source) = source {

@@ -7,68 +7,7 @@ use std::path::{Path, PathBuf};
 /// The most encounters one campaign may fly.
 pub const MAX_ENCOUNTERS: u64 = 100_000_000;
 
-/// What is wrong with a campaign file, a shard or a merge; the errors of
-/// the layers below are its sources.
-#[derive(Debug, thiserror::Error)]
-pub enum CampaignError {
-    /// A file could not be read.
-    #[error(transparent)]
-    Input(#[from] quatvo_io::input::InputError),
-    /// A folder is not a campaign or shard folder.
-    #[error("{dir}: not a campaign folder (no readable shard.json): {source}")]
-    NotAFolder {
-        /// The folder.
-        dir: String,
-        /// Why shard.json could not be read.
-        #[source]
-        source: quatvo_io::input::InputError,
-    },
-    /// A campaign folder could not be written.
-    #[error("{path}: {source}")]
-    Write {
-        /// The folder.
-        path: String,
-        /// The writer's error.
-        #[source]
-        source: Box<quatvo_sim::SimError>,
-    },
-    /// runs.parquet could not be read back.
-    #[error("{path}: {problem}")]
-    Rows {
-        /// The file.
-        path: String,
-        /// The reader's message.
-        problem: String,
-    },
-    /// Not valid TOML for the schema (the parser's message names the key).
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// A value is out of range.
-    #[error("{file}: `{key}` {problem}")]
-    Invalid {
-        /// The file.
-        file: String,
-        /// The key, as written.
-        key: String,
-        /// What is wrong.
-        problem: String,
-    },
-    /// The base scenario does not load, or an encounter of it cannot be
-    /// flown.
-    #[error("{file}: `base`: {source}")]
-    Base {
-        /// The campaign file.
-        file: String,
-        /// The scenario loader's or the simulator's error.
-        #[source]
-        source: Box<quatvo_sim::SimError>,
-    },
-}
+pub use crate::error::CampaignError;
 
 /// A drawn quantity: one number, or a uniform `[min, max]` range.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
@@ -128,15 +67,28 @@ pub struct CampaignFile {
     /// avoidance, control, wind and sensing; its obstacles and further UAVs
     /// are ignored.
     pub base: String,
-    /// How many encounters.
-    pub encounters: u64,
+    /// How many encounters to draw, or a table of them (a `.csv` or
+    /// `.parquet` path relative to this file: [`crate::table`]).
+    pub encounters: Encounters,
     /// The campaign's seed.
     pub seed: u64,
     /// The arms, `"none"` among them: `"none"`, `"quatvo"`, `"orca"`,
     /// `"fixed:<deg>"`.
     pub arms: Vec<String>,
-    /// The encounter geometry.
-    pub geometry: GeometrySection,
+    /// The encounter geometry drawn (required with a count; none with a
+    /// table).
+    #[serde(default)]
+    pub geometry: Option<GeometrySection>,
+}
+
+/// `encounters`: a count of drawn encounters, or a table's path.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum Encounters {
+    /// Draw this many from `[geometry]`.
+    Count(u64),
+    /// Fly the rows of this table.
+    Table(String),
 }
 
 /// One arm: how the ownship avoids.
@@ -160,11 +112,14 @@ pub enum Arm {
     Paper,
     /// A vertical rule in the style of TCAS ([`crate::vertical`]).
     TcasLike,
+    /// The Modified Voltage Potential, BlueSky's reference resolution
+    /// ([`quatvo_guidance::mvp`]), heading-only.
+    Mvp,
 }
 
 impl Arm {
     /// Parses an arm's name (`none`, `quatvo`, `paper`, `fixed:<deg>`,
-    /// `orca`, `orca-plain`, `tcas-like`).
+    /// `orca`, `orca-plain`, `tcas-like`, `mvp`).
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "none" => Ok(Arm::None),
@@ -173,6 +128,7 @@ impl Arm {
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
             "tcas-like" => Ok(Arm::TcasLike),
+            "mvp" => Ok(Arm::Mvp),
             _ => {
                 let deg = s
                     .strip_prefix("fixed:")
@@ -180,7 +136,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, paper, orca, orca-plain, tcas-like, \
+                            "`{s}` is not an arm: none, quatvo, paper, orca, orca-plain, tcas-like, mvp, \
                              or fixed:<deg> with |deg| ≤ 360"
                         )
                     })?;
@@ -201,6 +157,11 @@ pub struct Campaign {
     pub base_path: PathBuf,
     /// The arms, in file order (their names are `file.arms`).
     pub arms: Vec<Arm>,
+    /// How many encounters are flown: the file's count, a table's rows, or
+    /// the command line's `--encounters` ([`crate::shard::load`]).
+    pub count: u64,
+    /// The table of encounters, when `encounters` names one.
+    pub table: Option<std::sync::Arc<crate::table::EncounterTable>>,
     /// The old key names the base file used, once it was read
     /// ([`crate::shard::load`]): warnings for the user.
     pub base_renamed: Vec<quatvo_io::scenario::RenamedKey>,
@@ -232,15 +193,6 @@ impl Campaign {
             key: key.to_owned(),
             problem,
         };
-        if !(1..=MAX_ENCOUNTERS).contains(&file.encounters) {
-            return Err(bad(
-                "encounters",
-                format!(
-                    "must be from 1 to {MAX_ENCOUNTERS}, got {}",
-                    file.encounters
-                ),
-            ));
-        }
         let mut arms = Vec::with_capacity(file.arms.len());
         for (i, a) in file.arms.iter().enumerate() {
             if file.arms[..i].contains(a) {
@@ -254,7 +206,7 @@ impl Campaign {
                 "must include \"none\", the reference every ratio is taken against".into(),
             ));
         }
-        check_geometry(&file.geometry).map_err(|(k, p)| bad(&format!("geometry.{k}"), p))?;
+        let (count, table) = encounters(&file, origin, dir)?;
         // The base must lie in the campaign file's folder.
         let base_path = quatvo_io::input::resolve(&file.base, dir, dir.is_some())
             .map_err(|e| bad("base", e.to_string()))?;
@@ -263,23 +215,78 @@ impl Campaign {
             origin: origin.to_owned(),
             base_path,
             arms,
+            count,
+            table,
             base_renamed: Vec::new(),
             provenance: None,
         })
     }
 }
 
+/// The encounter count and the table, from `encounters` and `[geometry]`.
+fn encounters(
+    file: &CampaignFile,
+    origin: &str,
+    dir: Option<&Path>,
+) -> Result<(u64, Option<std::sync::Arc<crate::table::EncounterTable>>), CampaignError> {
+    let bad = |key: &str, problem: String| CampaignError::Invalid {
+        file: origin.to_owned(),
+        key: key.to_owned(),
+        problem,
+    };
+    match (&file.encounters, &file.geometry) {
+        (Encounters::Count(n), Some(g)) => {
+            if !(1..=MAX_ENCOUNTERS).contains(n) {
+                return Err(bad(
+                    "encounters",
+                    format!("must be from 1 to {MAX_ENCOUNTERS}, got {n}"),
+                ));
+            }
+            check_geometry(g).map_err(|(k, p)| bad(&format!("geometry.{k}"), p))?;
+            Ok((*n, None))
+        }
+        (Encounters::Count(_), None) => Err(bad(
+            "geometry",
+            "is missing: a count of encounters draws them from [geometry] (or give \
+             `encounters` a table's path)"
+                .into(),
+        )),
+        (Encounters::Table(t), None) => {
+            // The table, as the base, must lie in the campaign file's folder.
+            let path = quatvo_io::input::resolve(t, dir, dir.is_some())
+                .map_err(|e| bad("encounters", e.to_string()))?;
+            let table = crate::table::load(&path, origin)?;
+            let n = table.rows.len() as u64;
+            if !(1..=MAX_ENCOUNTERS).contains(&n) {
+                return Err(bad(
+                    "encounters",
+                    format!(
+                        "the table `{t}` has {n} rows; it must have from 1 to {MAX_ENCOUNTERS}"
+                    ),
+                ));
+            }
+            Ok((n, Some(std::sync::Arc::new(table))))
+        }
+        (Encounters::Table(t), Some(_)) => Err(bad(
+            "geometry",
+            format!(
+                "the encounters come from the table `{t}`: a campaign with a table draws none, so give no [geometry]"
+            ),
+        )),
+    }
+}
+
 /// Each span: finite, min ≤ max, within its own range.
 fn check_geometry(g: &GeometrySection) -> Result<(), (&'static str, String)> {
-    let spans: [(&'static str, Span, f64, f64); 6] = [
-        ("time_to_cpa_s", g.time_to_cpa_s, 1e-3, 1e6),
-        ("horizontal_miss_m", g.horizontal_miss_m, 0.0, 1e6),
-        ("vertical_miss_m", g.vertical_miss_m, -1e6, 1e6),
-        ("approach_angle_deg", g.approach_angle_deg, -720.0, 720.0),
-        ("intruder_speed_m_s", g.intruder_speed_m_s, 0.0, 3000.0),
-        ("intruder_climb_m_s", g.intruder_climb_m_s, -1000.0, 1000.0),
+    let spans = [
+        g.time_to_cpa_s,
+        g.horizontal_miss_m,
+        g.vertical_miss_m,
+        g.approach_angle_deg,
+        g.intruder_speed_m_s,
+        g.intruder_climb_m_s,
     ];
-    for (key, span, lo, hi) in spans {
+    for ((key, lo, hi), span) in crate::table::GEOMETRY_BOUNDS.into_iter().zip(spans) {
         let (a, b) = span.bounds();
         if !(a.is_finite() && b.is_finite()) {
             return Err((key, "must be finite".into()));

@@ -30,6 +30,7 @@
 pub mod campaign;
 pub mod draw;
 pub mod encounter;
+pub mod error;
 pub mod file;
 pub mod orca;
 pub mod provenance;
@@ -40,6 +41,7 @@ pub mod rows;
 #[cfg(feature = "outputs")]
 pub mod shard;
 pub mod stats;
+pub mod table;
 pub mod vertical;
 
 pub use campaign::{ArmSummary, Row, Summary, fly_range, summarise};

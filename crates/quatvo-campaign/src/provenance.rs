@@ -2,8 +2,9 @@
 //! shapes them, so that a resume, a merge or a reader can tell whether two
 //! results are of one campaign, and name the file that changed.
 //!
-//! The inputs are the campaign file, its base scenario, and every file the
-//! base names (aircraft files, recorded tracks), each by its SHA-256, with
+//! The inputs are the campaign file, its base scenario, every file the
+//! base names (aircraft files, recorded tracks) and the table of
+//! encounters if it has one, each by its SHA-256, with
 //! the quatvo version and the encounter count. The digest leaves paths
 //! out, so the same files give the same digest in a clone at any path; the
 //! paths, as the naming file gives them, are kept beside it for messages.
@@ -16,7 +17,8 @@ pub const QUATVO_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// One input of a campaign.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct InputFile {
-    /// What it is: `campaign`, `base`, `aircraft` or `track`.
+    /// What it is: `campaign`, `base`, `aircraft`, `track` or `encounters`
+    /// (a table of encounters).
     pub role: String,
     /// Its path as the file that names it gives it (the campaign file: its
     /// file name).
@@ -98,10 +100,16 @@ impl Provenance {
             }
         }
         if self.inputs.len() != now.inputs.len() {
+            let named = |p: &Self| {
+                p.inputs
+                    .iter()
+                    .filter(|f| f.role == "aircraft" || f.role == "track")
+                    .count()
+            };
             return Some(format!(
                 "the base names {} files in the one and {} in the other",
-                self.inputs.len().saturating_sub(2),
-                now.inputs.len().saturating_sub(2)
+                named(self),
+                named(now)
             ));
         }
         Some("the encounter counts differ".into())

@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 33] = [
+pub const COLUMNS: [(&str, DataType); 34] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -46,13 +46,15 @@ pub const COLUMNS: [(&str, DataType); 33] = [
     ("lowc", DataType::Boolean),
     ("lowc_time_s", DataType::Float64),
     ("first_alert_before_cpa_s", DataType::Float64),
+    ("table_id", DataType::UInt64),
 ];
 
 /// The columns that may be null (a value that does not apply).
-const NULLABLE: [&str; 3] = [
+const NULLABLE: [&str; 4] = [
     "avoidable",
     "avoidable_margin_m",
     "first_alert_before_cpa_s",
+    "table_id",
 ];
 
 fn schema() -> Arc<Schema> {
@@ -126,6 +128,9 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
             rows.iter()
                 .map(|r| r.outcome.first_alert_before_cpa_s)
                 .collect::<Vec<_>>(),
+        )),
+        Arc::new(UInt64Array::from(
+            rows.iter().map(|r| r.draw.table_id).collect::<Vec<_>>(),
         )),
     ];
     RecordBatch::try_new(schema(), cols).map_err(|e| e.to_string())
@@ -209,6 +214,7 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
     let (los, alert, arrived) = (bo("los")?, bo("alert")?, bo("arrived")?);
     let switches = column::<UInt32Array>(b, "mode_switches")?;
     let redraws = column::<UInt32Array>(b, "redraws")?;
+    let table_id = u("table_id")?;
     let avoidable = bo("avoidable")?;
     let margin = f("avoidable_margin_m")?;
     let (nmac, lowc) = (bo("nmac")?, bo("lowc")?);
@@ -227,6 +233,7 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                 intruder_climb_m_s: d[6].value(i),
                 noise_seed: noise.value(i),
                 redraws: redraws.value(i),
+                table_id: table_id.is_valid(i).then(|| table_id.value(i)),
             },
             arm: arm.value(i).to_owned(),
             outcome: Outcome {

@@ -98,9 +98,15 @@ pub fn load(
                 format!("must be from 1 to {MAX_ENCOUNTERS}, got {n}"),
             ));
         }
-        c.file.encounters = n;
+        if n > c.count && c.table.is_some() {
+            return Err(argument(
+                "encounters",
+                format!("{n}: the table of encounters has {} rows", c.count),
+            ));
+        }
+        c.count = n;
     }
-    c.provenance = Some(provenance_of(&c, &text, c.file.encounters)?);
+    c.provenance = Some(provenance_of(&c, &text, c.count)?);
     Ok((c, text, dir))
 }
 
@@ -149,6 +155,14 @@ pub fn provenance_of(
             sha256: crate::provenance::sha256_hex(&read(&resolved, &base_file, &key)?),
         });
     }
+    if let (Some(t), crate::file::Encounters::Table(path)) = (&c.table, &c.file.encounters) {
+        // Hashed when it was read: the rows flown are the bytes digested.
+        inputs.push(crate::provenance::InputFile {
+            role: "encounters".into(),
+            path: path.clone(),
+            sha256: t.sha256.clone(),
+        });
+    }
     Ok(Provenance::from_inputs(inputs, encounters))
 }
 
@@ -173,10 +187,10 @@ impl Shard {
         (k, n): (u64, u64),
         rows: Vec<Row>,
     ) -> Result<Self, CampaignError> {
-        let range = shard_range(c.file.encounters, k, n)?;
+        let range = shard_range(c.count, k, n)?;
         let provenance = match &c.provenance {
             Some(p) => p.clone(),
-            None => provenance_of(c, text, c.file.encounters)?,
+            None => provenance_of(c, text, c.count)?,
         };
         let summary = summarise(c, &provenance, &rows);
         let file_dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_owned());
@@ -185,7 +199,7 @@ impl Shard {
                 file_text: text.to_owned(),
                 file_dir: file_dir.display().to_string(),
                 provenance,
-                encounters: c.file.encounters,
+                encounters: c.count,
                 range: [range.start, range.end],
                 shard: (n > 1).then_some([k, n]),
             },
@@ -203,7 +217,7 @@ impl Shard {
         n: u64,
     ) -> Result<Self, CampaignError> {
         let (c, text, dir) = load(path, encounters)?;
-        let range = shard_range(c.file.encounters, k, n)?;
+        let range = shard_range(c.count, k, n)?;
         let rows = fly_range(&c, range, &|| {})?;
         Self::new(&c, &text, &dir, (k, n), rows)
     }

@@ -48,8 +48,8 @@ pub struct RunArgs {
 pub fn run(a: &RunArgs) -> ExitCode {
     let (c, text, dir) = match shard::load(&a.file, a.encounters) {
         Ok(x) => x,
-        Err(quatvo_campaign::CampaignError::Invalid { key, problem, .. })
-            if key == "encounters" && a.encounters.is_some() =>
+        Err(quatvo_campaign::CampaignError::Invalid { file, key, problem })
+            if file == "(arguments)" && key == "encounters" =>
         {
             return fail(format!("--encounters {problem}"), 64);
         }
@@ -62,7 +62,7 @@ pub fn run(a: &RunArgs) -> ExitCode {
         Ok(s) => s.unwrap_or((1, 1)),
         Err(e) => return fail(e, 64),
     };
-    let range = match shard::shard_range(c.file.encounters, k, n) {
+    let range = match shard::shard_range(c.count, k, n) {
         Ok(r) => r,
         Err(quatvo_campaign::CampaignError::Invalid { problem, .. }) => {
             return fail(format!("--shard {problem}"), 64);
@@ -87,7 +87,7 @@ pub fn run(a: &RunArgs) -> ExitCode {
     };
     let key = CheckpointKey {
         provenance,
-        encounters: c.file.encounters,
+        encounters: c.count,
         range: [range.start, range.end],
     };
     let wall = std::time::Instant::now();

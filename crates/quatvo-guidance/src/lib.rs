@@ -4,7 +4,9 @@
 //! the paper's two behaviours (destination tracking, eqs. 26–33; obstacle
 //! avoidance, eqs. 25 and 34–38), their composition (eq. 39), the avoidance
 //! mode of eq. 15 with the λ angle ([`mode`]), the plane policy, and the
-//! guidance step of Algorithm 1, lines 4–21 ([`Guidance::step`]).
+//! guidance step of Algorithm 1, lines 4–21 ([`Guidance::step`]), and the
+//! baselines' hook ([`VelocitySource`]) with the field's reference
+//! resolution, MVP ([`mvp`]).
 //!
 //! **Knows nothing about:** control laws (it never depends on
 //! `quatvo-control`), the aircraft plant (it sees a [`KinematicState`], never
@@ -28,6 +30,7 @@ mod error;
 mod guidance;
 pub mod mode;
 mod most_urgent;
+pub mod mvp;
 mod policy;
 mod shared;
 mod state;
@@ -43,6 +46,7 @@ pub use config::{
 pub use error::GuidanceError;
 pub use guidance::Guidance;
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
+pub use mvp::{Mvp, MvpSettings};
 pub use shared::{RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD};
 pub use state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
 pub use task::{

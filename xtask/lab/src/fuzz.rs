@@ -257,9 +257,10 @@ fn campaign_case(rng: &mut StdRng, texts: &[String]) -> (bool, bool) {
     let (out, _) = mutate_toml(rng, text);
     match quatvo_campaign::Campaign::from_toml_str(&out, "<fuzz>", None) {
         Ok(c) => {
-            let nf = (0..20).any(|i| {
-                let d = quatvo_campaign::draw::draw(&c.file.geometry, c.file.seed, i);
-                format!("{d:?}").contains("NaN") || format!("{d:?}").contains("inf")
+            let nf = (0..20.min(c.count)).any(|i| {
+                c.draw(i).is_none_or(|d| {
+                    format!("{d:?}").contains("NaN") || format!("{d:?}").contains("inf")
+                })
             });
             (nf, false)
         }
