@@ -19,6 +19,14 @@ from typing import Any, Optional
 from .campaign import PathLike, Shard, merge, run_shard
 
 
+def _fly_to(
+    path: str, k: int, n: int, encounters: Optional[int], threads: Optional[int], folder: str
+) -> str:
+    """Shard k of n, written to ``folder`` on the worker; its path back."""
+    run_shard(path, k, n, encounters=encounters, threads=threads).write(folder)
+    return folder
+
+
 def run_campaign(
     client: Any,
     file: PathLike,
@@ -27,6 +35,7 @@ def run_campaign(
     out: Optional[PathLike] = None,
     encounters: Optional[int] = None,
     threads_per_shard: Optional[int] = 1,
+    shard_dir: Optional[PathLike] = None,
 ) -> Shard:
     """Flies the campaign ``file`` as ``shards`` shards on ``client`` (a
     ``dask.distributed.Client``) and returns the merged whole, written to
@@ -34,11 +43,32 @@ def run_campaign(
 
     ``threads_per_shard``: the threads each shard flies on (1 by default:
     Dask runs one task per worker thread; None: one per core of the
-    worker). ``encounters`` replaces the file's count.
+    worker). ``encounters`` replaces the file's count. ``shard_dir``: a
+    folder on a file system the workers share with the client; each worker
+    writes its shard there (``shard_dir/<k>``, as ``quatvo campaign
+    --shard k/n --out`` would) and sends back only the path, so the shards'
+    rows do not pass through the scheduler (for 10⁶ encounters, about
+    1 GB). The merge reads them from there.
     """
     if not isinstance(shards, int) or shards < 1:
         raise ValueError(f"`shards` must be a whole number ≥ 1, got {shards!r}")
     path = os.path.abspath(os.fspath(file))
+    if shard_dir is not None:
+        base = os.path.abspath(os.fspath(shard_dir))
+        futures = [
+            client.submit(
+                _fly_to,
+                path,
+                k,
+                shards,
+                encounters,
+                threads_per_shard,
+                os.path.join(base, str(k)),
+                pure=False,
+            )
+            for k in range(1, shards + 1)
+        ]
+        return merge(client.gather(futures), out)
     futures = [
         client.submit(
             run_shard,

@@ -30,3 +30,24 @@ def test_dask_local_cluster_gives_the_command_lines_bytes(quatvo_bin, tmp_path):
     for name in ("summary.json", "runs.parquet"):
         assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert whole.summary["encounters"] == N
+
+
+def test_dask_shards_written_by_the_workers_give_the_command_lines_bytes(quatvo_bin, tmp_path):
+    """``shard_dir``: each worker writes its shard folder and returns only
+    the path; the merge of those folders is the command line's bytes, and
+    each folder is a shard as ``quatvo campaign --shard k/n`` writes it."""
+    run_cli(quatvo_bin, "campaign", str(CAMPAIGN), "--out", str(tmp_path / "cli"), "--encounters", str(N))
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        quatvo.dask.run_campaign(
+            client, CAMPAIGN, 3, out=tmp_path / "dask", encounters=N, shard_dir=tmp_path / "shards"
+        )
+    for name in ("summary.json", "runs.parquet"):
+        assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    run_cli(
+        quatvo_bin, "campaign", str(CAMPAIGN), "--out", str(tmp_path / "cli-2"), "--encounters", str(N),
+        "--shard", "2/3",
+    )
+    for name in ("summary.json", "runs.parquet"):
+        assert (tmp_path / "shards" / "2" / name).read_bytes() == (tmp_path / "cli-2" / name).read_bytes()

@@ -316,11 +316,15 @@ fn the_digest_covers_every_input_and_no_path() {
 /// goal and turning back, when the range opens. Before: an encounter of
 /// this kind ended at 79.3 s with the ownship turning back, and flown to
 /// the end it alerted again (4 mode switches, not 2; 161.5 m, not
-/// 182.7 m). Every figure the early end keeps must be the full flight's.
+/// 182.7 m). And, until the end waited to be clear of well clear for good,
+/// it cut the time in loss of well clear short (encounter 0 of this set:
+/// 69.6 s of LoWC, not 74.9). These pairs stay within DTHR, so the end
+/// rarely comes early on them; the example's own set, where it does, is
+/// flown too. Every figure the early end keeps must be the full flight's.
 #[test]
 fn the_early_end_keeps_every_figure_of_the_full_flight_on_slow_overtaking_encounters() {
     let text = std::fs::read_to_string(scenario_path("campaigns/example.toml")).unwrap();
-    let text = text
+    let slow = text
         .replacen(
             "time_to_cpa_s = [20.0, 40.0]",
             "time_to_cpa_s = [25.0, 60.0]",
@@ -337,35 +341,38 @@ fn the_early_end_keeps_every_figure_of_the_full_flight_on_slow_overtaking_encoun
             1,
         );
     let dir = scenario_path("campaigns");
-    let c = Campaign::from_toml_str(&text, "slow.toml", Some(&dir)).unwrap();
+    let slow = Campaign::from_toml_str(&slow, "slow.toml", Some(&dir)).unwrap();
     assert_eq!(
-        c.file.geometry.as_ref().unwrap().intruder_speed_m_s,
+        slow.file.geometry.as_ref().unwrap().intruder_speed_m_s,
         quatvo_campaign::Span::Uniform([15.0, 30.0])
     );
-    let base = Base::from_path(&c.base_path).unwrap();
-    let mut shortened = 0;
-    let n = 60;
-    for i in 0..n {
-        let d = c.draw(i).unwrap();
-        let intruder = place(&base, &d).unwrap();
-        for arm in [Arm::None, Arm::Quatvo, Arm::Fixed(45f64.to_radians())] {
-            let early = fly(&base, arm, &d, &intruder, true).unwrap();
-            let full = fly(&base, arm, &d, &intruder, false).unwrap();
-            let at = format!(
-                "encounter {i} {arm:?}: ended {:.1} of {:.1} s",
-                early.end_time_s, full.end_time_s
-            );
-            assert_eq!(early.min_separation_m, full.min_separation_m, "{at}");
-            assert_eq!(early.los, full.los, "{at}");
-            assert_eq!(early.alert, full.alert, "{at}");
-            assert_eq!(early.mode_switches, full.mode_switches, "{at}");
-            assert_eq!(early.min_horizontal_m, full.min_horizontal_m, "{at}");
-            if early.end_time_s < full.end_time_s {
-                shortened += 1;
+    let base = Base::from_path(&slow.base_path).unwrap();
+    let (mut shortened, mut flown) = (0, 0);
+    for (c, n) in [(&slow, 60), (&example(), 20)] {
+        for i in 0..n {
+            let d = c.draw(i).unwrap();
+            let intruder = place(&base, &d).unwrap();
+            for arm in [Arm::None, Arm::Quatvo, Arm::Fixed(45f64.to_radians())] {
+                let early = fly(&base, arm, &d, &intruder, true).unwrap();
+                let full = fly(&base, arm, &d, &intruder, false).unwrap();
+                let at = format!(
+                    "{} encounter {i} {arm:?}: ended {:.1} of {:.1} s",
+                    c.file.name, early.end_time_s, full.end_time_s
+                );
+                assert_eq!(early.min_separation_m, full.min_separation_m, "{at}");
+                assert_eq!(early.los, full.los, "{at}");
+                assert_eq!(early.alert, full.alert, "{at}");
+                assert_eq!(early.mode_switches, full.mode_switches, "{at}");
+                assert_eq!(early.min_horizontal_m, full.min_horizontal_m, "{at}");
+                assert_eq!(early.nmac, full.nmac, "{at}");
+                assert_eq!(early.lowc, full.lowc, "{at}");
+                assert_eq!(early.lowc_time_s, full.lowc_time_s, "{at}");
+                shortened += usize::from(early.end_time_s < full.end_time_s);
+                flown += 1;
             }
         }
     }
-    assert!(shortened >= n / 2, "{shortened} of {} ended early", 3 * n);
+    assert!(shortened >= 30, "{shortened} of {flown} ended early");
 }
 
 /// The `paper` arm flies the paper's method as its own files state it:

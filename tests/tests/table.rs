@@ -5,7 +5,7 @@
 //! refused with the table, the column and the row named.
 
 use crate::common::scenario_path;
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, UInt64Array};
+use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, UInt64Array};
 use quatvo_campaign::{Campaign, fly_range};
 use std::path::Path;
 use std::sync::Arc;
@@ -243,18 +243,57 @@ fn bad_tables_name_the_column_and_the_row() {
     );
 }
 
-/// A row that starts within d_safe cannot be drawn again: the campaign
-/// stops with the row and its id named (the drawn campaigns redraw it).
+/// A row that starts within d_safe cannot be drawn again: it becomes a
+/// failed encounter, one row per arm naming the table row and its id, and
+/// the shard goes on. No statistic counts it, summary.json counts it as
+/// failed, and runs.parquet keeps its error with null outcome columns (the
+/// draw stays), read back as written.
 #[test]
-fn a_table_row_that_starts_inside_the_alerting_range_is_refused_by_row() {
+fn a_table_row_that_starts_inside_the_alerting_range_is_a_failed_encounter() {
     let dir = tempfile::tempdir().unwrap();
     let text = "id,time_to_cpa_s,horizontal_miss_m,vertical_miss_m,approach_angle_deg,\
-                intruder_speed_m_s,intruder_climb_m_s\n7,30,50,0,180,40,0\n8,2,50,0,180,40,0\n";
+                intruder_speed_m_s,intruder_climb_m_s\n7,30,50,0,180,40,0\n8,2,50,0,180,40,0\n\
+                9,30,0,0,180,40,0\n";
     std::fs::write(dir.path().join("t.csv"), text).unwrap();
     let c = Campaign::from_path(&table_campaign(dir.path(), "t.csv")).unwrap();
-    assert!(fly_range(&c, 0..1, &|| {}).is_ok());
-    let e = fly_range(&c, 0..2, &|| {}).unwrap_err().to_string();
-    assert!(e.contains("row 2 (id 8) starts within d_safe"), "{e}");
+    let rows = fly_range(&c, 0..3, &|| {}).unwrap();
+    assert_eq!(rows.len(), 3 * c.arms.len());
+    let failed: Vec<_> = rows.iter().filter(|r| r.error.is_some()).collect();
+    assert_eq!(failed.len(), c.arms.len(), "one row per arm of encounter 1");
+    for r in &failed {
+        assert_eq!((r.draw.index, r.draw.table_id), (1, Some(8)));
+        let e = r.error.as_deref().unwrap();
+        assert!(e.contains("row 2 (id 8) starts within d_safe"), "{e}");
+    }
+    // The summary counts the two flown encounters, and the failed one.
+    let p = quatvo_campaign::Provenance::from_inputs(Vec::new(), 3);
+    let s = quatvo_campaign::summarise(&c, &p, &rows);
+    assert_eq!((s.encounters, s.failed), (2, 1));
+    let flown: Vec<_> = rows.iter().filter(|r| r.error.is_none()).cloned().collect();
+    assert_eq!(s.arms, quatvo_campaign::summarise(&c, &p, &flown).arms);
+    // runs.parquet: the error and null outcomes, and back.
+    let bytes = quatvo_campaign::rows::to_parquet(&rows, c.file.seed, &p.digest).unwrap();
+    assert_eq!(
+        quatvo_campaign::rows::from_parquet_bytes(bytes.clone()).unwrap(),
+        rows
+    );
+    let batch = quatvo_campaign::rows::batch(&rows, c.file.seed).unwrap();
+    let k = rows.iter().position(|r| r.error.is_some()).unwrap();
+    for (name, _) in quatvo_campaign::rows::COLUMNS {
+        let col = batch.column_by_name(name).unwrap();
+        let drawn = name.starts_with("drawn_")
+            || [
+                "id",
+                "seed",
+                "arm",
+                "noise_seed",
+                "redraws",
+                "table_id",
+                "error",
+            ]
+            .contains(&name);
+        assert_eq!(col.is_null(k), !drawn, "`{name}` of the failed row");
+    }
 }
 
 /// The table is one of the campaign's inputs: editing it changes the

@@ -25,6 +25,11 @@ pub struct Row {
     pub extra_time_s: f64,
     /// Extra path length against `none`, m: flown plus remaining.
     pub extra_path_m: f64,
+    /// Why the encounter could not be flown (`None`: it was). A failed
+    /// encounter's rows carry no outcome (its columns are null in
+    /// runs.parquet) and are left out of every statistic; summary.json
+    /// counts them (`failed`).
+    pub error: Option<String>,
 }
 
 fn sim_err(c: &Campaign, e: quatvo_sim::SimError) -> CampaignError {
@@ -43,7 +48,7 @@ pub fn fly_range(
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Row>, CampaignError> {
     let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
-    let per: Vec<Result<Vec<Row>, CampaignError>> = range
+    let per: Vec<Vec<Row>> = range
         .into_par_iter()
         .map(|i| {
             let r = encounter_rows(c, &base, i);
@@ -51,11 +56,7 @@ pub fn fly_range(
             r
         })
         .collect();
-    let mut rows = Vec::new();
-    for r in per {
-        rows.extend(r?);
-    }
-    Ok(rows)
+    Ok(per.into_iter().flatten().collect())
 }
 
 /// The most draws of one encounter refused for starting within the
@@ -105,8 +106,58 @@ fn placed(
     )
 }
 
-fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, CampaignError> {
+/// Encounter `i`'s rows, one per arm; an encounter that cannot be placed
+/// or flown gives rows with its error instead (the shard goes on).
+fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Vec<Row> {
+    let mut last = None;
+    match flown_rows(c, base, i, &mut last) {
+        Ok(rows) => rows,
+        Err(e) => {
+            let draw = last.or_else(|| c.draw(i)).unwrap_or_else(|| unplaced(i));
+            failed_rows(c, draw, &e.to_string())
+        }
+    }
+}
+
+/// A draw for an encounter that has none (past a table's end): its index.
+fn unplaced(index: u64) -> Draw {
+    Draw {
+        index,
+        time_to_cpa_s: 0.0,
+        horizontal_miss_m: 0.0,
+        side: 1.0,
+        vertical_miss_m: 0.0,
+        approach_angle_rad: 0.0,
+        intruder_speed_m_s: 0.0,
+        intruder_climb_m_s: 0.0,
+        noise_seed: 0,
+        redraws: 0,
+        table_id: None,
+    }
+}
+
+/// One row per arm of a failed encounter, each with `error`.
+fn failed_rows(c: &Campaign, draw: Draw, error: &str) -> Vec<Row> {
+    (c.file.arms.iter())
+        .map(|name| Row {
+            draw,
+            arm: name.clone(),
+            outcome: Outcome::NOT_FLOWN,
+            extra_time_s: 0.0,
+            extra_path_m: 0.0,
+            error: Some(error.to_owned()),
+        })
+        .collect()
+}
+
+fn flown_rows(
+    c: &Campaign,
+    base: &Base,
+    i: u64,
+    last: &mut Option<Draw>,
+) -> Result<Vec<Row>, CampaignError> {
     let (d, intruder, none_outcome) = placed(c, base, i)?;
+    *last = Some(d);
     let outcomes: Vec<Outcome> = c
         .arms
         .iter()
@@ -131,6 +182,7 @@ fn encounter_rows(c: &Campaign, base: &Base, i: u64) -> Result<Vec<Row>, Campaig
             outcome: *o,
             extra_time_s: eta(o) - eta(&reference),
             extra_path_m: reach(o) - reach(&reference),
+            error: None,
         })
         .collect())
 }
@@ -246,8 +298,11 @@ pub struct ArmSummary {
 pub struct Summary {
     /// The campaign's name.
     pub name: String,
-    /// Encounters flown.
+    /// Encounters flown and counted (the failed ones are not).
     pub encounters: u64,
+    /// Encounters that could not be placed or flown: their rows carry the
+    /// error, and no statistic counts them.
+    pub failed: u64,
     /// The campaign's seed.
     pub seed: u64,
     /// What the results are of: the SHA-256 of every input (`digest`),
@@ -264,7 +319,11 @@ pub struct Summary {
 /// The summary of `rows` (any order: they are sorted by encounter first).
 #[must_use]
 pub fn summarise(c: &Campaign, provenance: &Provenance, rows: &[Row]) -> Summary {
-    let mut rows: Vec<&Row> = rows.iter().collect();
+    let failed = rows
+        .iter()
+        .filter(|r| r.arm == "none" && r.error.is_some())
+        .count() as u64;
+    let mut rows: Vec<&Row> = rows.iter().filter(|r| r.error.is_none()).collect();
     rows.sort_by_key(|r| r.draw.index);
     let reference: BTreeMap<u64, Outcome> = rows
         .iter()
@@ -284,6 +343,7 @@ pub fn summarise(c: &Campaign, provenance: &Provenance, rows: &[Row]) -> Summary
     Summary {
         name: c.file.name.clone(),
         encounters: n,
+        failed,
         seed: c.file.seed,
         provenance: provenance.clone(),
         redrawn: rows

@@ -12,8 +12,10 @@
 //! horizontal CPA, as in the MIT Lincoln Laboratory encounter models.
 //!
 //! The early end: once every intruder's range is opening and beyond the
-//! guidance's own threat gate ([`quatvo_guidance::threat_range_m`]), and
-//! the ownship flies straight where its guidance points it (not avoiding,
+//! guidance's own threat gate ([`quatvo_guidance::threat_range_m`]), it is
+//! clear of the field's volumes for good (horizontally diverging beyond
+//! DTHR: [`quatvo_sim::FieldVolumes::clear_for_good`], so the time in loss
+//! of well clear is whole), and the ownship flies straight where its guidance points it (not avoiding,
 //! its velocity within [`STRAIGHT_RAD`] of the desired direction: not
 //! turning back to a goal it overshot), nothing the guidance does can bring
 //! an intruder back within r_ps at constant velocity; the encounter ends
@@ -202,7 +204,7 @@ pub fn place_and_fly_none(
     let cfg = base.config(&base.scenario(Arm::None, draw, Some(intruder.clone())))?;
     let g = cfg.ownship().guidance();
     let mut metrics = Metrics::new(&cfg);
-    let mut watch = Watch::new(g);
+    let mut watch = Watch::new(g, *cfg.volumes());
     let obstacles = cfg.obstacles();
     let mut states = Vec::with_capacity(obstacles.len());
     let mut k = 0;
@@ -380,6 +382,32 @@ pub struct Outcome {
     pub first_alert_before_cpa_s: Option<f64>,
 }
 
+impl Outcome {
+    /// The outcome of an encounter that was not flown (a failed
+    /// encounter's rows: written as nulls, counted nowhere).
+    pub const NOT_FLOWN: Self = Self {
+        min_separation_m: 0.0,
+        cpa_time_s: 0.0,
+        min_horizontal_m: 0.0,
+        min_vertical_m: 0.0,
+        vertical_at_horizontal_cpa_m: 0.0,
+        los: false,
+        alert: false,
+        mode_switches: 0,
+        saturation_share: 0.0,
+        arrived: false,
+        end_time_s: 0.0,
+        path_length_m: 0.0,
+        remaining_m: 0.0,
+        avoidable: None,
+        avoidable_margin_m: None,
+        nmac: false,
+        lowc: false,
+        lowc_time_s: 0.0,
+        first_alert_before_cpa_s: None,
+    };
+}
+
 /// Flies one arm of one encounter to its early end (or to arrival, or the
 /// base scenario's duration), with `early_end` off to the end.
 pub fn fly(
@@ -406,7 +434,7 @@ pub fn fly(
         sim = sim.with_velocity_source(0, source);
     }
     let mut metrics = Metrics::new(&cfg);
-    let mut watch = Watch::new(g);
+    let mut watch = Watch::new(g, *cfg.volumes());
     loop {
         let done = sim.step(&mut [&mut metrics, &mut watch])?;
         if done || (early_end && watch.all_clear) {
@@ -472,6 +500,8 @@ struct Watch {
     safe_distance_m: f64,
     protected_radius_m: f64,
     lookahead_s: f64,
+    /// The field's volumes, which the end waits to be clear of for good.
+    volumes: quatvo_sim::FieldVolumes,
     prev: Vec<f64>,
     last_p: Option<DVec3>,
     path_m: f64,
@@ -484,11 +514,12 @@ struct Watch {
 impl Watch {
     /// The watch of the ownship flying with `g`: its threat gate is the
     /// guidance's own ([`quatvo_guidance::threat_range_m`]).
-    fn new(g: &quatvo_guidance::GuidanceConfig) -> Self {
+    fn new(g: &quatvo_guidance::GuidanceConfig, volumes: quatvo_sim::FieldVolumes) -> Self {
         Self {
             safe_distance_m: g.safe_distance_m,
             protected_radius_m: g.protected_radius_m,
             lookahead_s: g.lookahead_time_s,
+            volumes,
             avoiding: false,
             desired_q_nd: None,
             prev: Vec::new(),
@@ -545,7 +576,8 @@ impl Observer for Watch {
                 self.lookahead_s,
                 (v.state.v_n() - s.v_n).length(),
             );
-            clear &= d > self.prev[i] && d > gate;
+            let w = s.v_n - v.state.v_n();
+            clear &= d > self.prev[i] && d > gate && self.volumes.clear_for_good(r, w);
             self.prev[i] = d;
         }
         self.all_clear = clear && self.straight(v.state.v_n());
@@ -577,7 +609,7 @@ mod tests {
             (500.0, 100.0, 25.0)
         );
         let mut sim = Simulation::new(&cfg).unwrap();
-        let mut watch = Watch::new(g);
+        let mut watch = Watch::new(g, *cfg.volumes());
         for _ in 0..2 {
             sim.step(&mut [&mut watch]).unwrap();
         }

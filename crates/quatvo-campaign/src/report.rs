@@ -30,6 +30,9 @@ pub fn write_dir(dir: &Path, summary: &Summary, rows: &[Row], r_ps: f64) -> Resu
     let json = serde_json::to_string_pretty(summary).map_err(|e| io(dir, e))?;
     write_atomic(&p.join("summary.json"), json.as_bytes())?;
     let equipped: Vec<&String> = summary.arms.keys().filter(|a| *a != "none").collect();
+    // The plots show the flown encounters (a failed one has no outcome).
+    let flown: Vec<Row> = rows.iter().filter(|r| r.error.is_none()).cloned().collect();
+    let rows = &flown[..];
     svg(&p.join("min-separation-cdf.svg"), (900, 560), |a| {
         cdf(a, summary, rows, r_ps)
     })?;
@@ -73,6 +76,14 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
         "{} encounters, seed {}, inputs SHA-256 `{}` (quatvo {}). Every arm flies the same encounters.\n",
         s.encounters, s.seed, s.provenance.digest, s.provenance.quatvo_version
     );
+    if s.failed > 0 {
+        let _ = writeln!(
+            m,
+            "**{} encounters could not be flown** and are left out of every figure below; \
+             their rows in runs.parquet say why (`error`).\n",
+            s.failed
+        );
+    }
     let _ = writeln!(
         m,
         "| arm | LoS | LoS rate (Wilson 95 %) | risk ratio (95 %) | induced | unresolved | NMAC, risk ratio (95 %) | LoWC, risk ratio (95 %) | alert rate | mean / p95 extra time (s) |"

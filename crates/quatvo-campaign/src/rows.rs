@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 34] = [
+pub const COLUMNS: [(&str, DataType); 35] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -47,26 +47,38 @@ pub const COLUMNS: [(&str, DataType); 34] = [
     ("lowc_time_s", DataType::Float64),
     ("first_alert_before_cpa_s", DataType::Float64),
     ("table_id", DataType::UInt64),
+    ("error", DataType::Utf8),
 ];
 
-/// The columns that may be null (a value that does not apply).
-const NULLABLE: [&str; 4] = [
-    "avoidable",
-    "avoidable_margin_m",
-    "first_alert_before_cpa_s",
-    "table_id",
+/// The columns that are never null: the encounter's identity and draw.
+/// Every other column may be (a value that does not apply, or a failed
+/// encounter's outcome).
+const NEVER_NULL: [&str; 12] = [
+    "id",
+    "seed",
+    "arm",
+    "drawn_time_to_cpa_s",
+    "drawn_horizontal_miss_m",
+    "drawn_side",
+    "drawn_vertical_miss_m",
+    "drawn_approach_angle_rad",
+    "drawn_intruder_speed_m_s",
+    "drawn_intruder_climb_m_s",
+    "noise_seed",
+    "redraws",
 ];
 
 fn schema() -> Arc<Schema> {
     Arc::new(Schema::new(
         COLUMNS
             .iter()
-            .map(|(n, t)| Field::new(*n, t.clone(), NULLABLE.contains(n)))
+            .map(|(n, t)| Field::new(*n, t.clone(), !NEVER_NULL.contains(n)))
             .collect::<Vec<_>>(),
     ))
 }
 
-/// The rows as one record batch.
+/// The rows as one record batch. A failed encounter's outcome columns are
+/// null, and its `error` says why.
 pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
     let f = |g: &dyn Fn(&Row) -> f64| -> ArrayRef {
         Arc::new(Float64Array::from(rows.iter().map(g).collect::<Vec<_>>()))
@@ -74,9 +86,19 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
     let u = |g: &dyn Fn(&Row) -> u64| -> ArrayRef {
         Arc::new(UInt64Array::from(rows.iter().map(g).collect::<Vec<_>>()))
     };
-    let b = |g: &dyn Fn(&Row) -> bool| -> ArrayRef {
-        Arc::new(BooleanArray::from(rows.iter().map(g).collect::<Vec<_>>()))
+    // Outcome columns: null for a failed encounter, and where `g` has none.
+    let flown = |r: &Row| r.error.is_none();
+    let fo = |g: &dyn Fn(&Row) -> Option<f64>| -> ArrayRef {
+        let v: Vec<Option<f64>> = rows.iter().map(|r| g(r).filter(|_| flown(r))).collect();
+        Arc::new(Float64Array::from(v))
     };
+    let f1 = |g: &dyn Fn(&Row) -> f64| fo(&|r| Some(g(r)));
+    let bo = |g: &dyn Fn(&Row) -> Option<bool>| -> ArrayRef {
+        let v: Vec<Option<bool>> = rows.iter().map(|r| g(r).filter(|_| flown(r))).collect();
+        Arc::new(BooleanArray::from(v))
+    };
+    let b1 = |g: &dyn Fn(&Row) -> bool| bo(&|r| Some(g(r)));
+    let o = |r: &Row| r.outcome;
     let cols: Vec<ArrayRef> = vec![
         u(&|r| r.draw.index),
         u(&|_| campaign_seed),
@@ -91,46 +113,39 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
         f(&|r| r.draw.intruder_speed_m_s),
         f(&|r| r.draw.intruder_climb_m_s),
         u(&|r| r.draw.noise_seed),
-        f(&|r| r.outcome.min_separation_m),
-        f(&|r| r.outcome.cpa_time_s),
-        f(&|r| r.outcome.min_horizontal_m),
-        f(&|r| r.outcome.min_vertical_m),
-        f(&|r| r.outcome.vertical_at_horizontal_cpa_m),
-        b(&|r| r.outcome.los),
-        b(&|r| r.outcome.alert),
+        f1(&|r| o(r).min_separation_m),
+        f1(&|r| o(r).cpa_time_s),
+        f1(&|r| o(r).min_horizontal_m),
+        f1(&|r| o(r).min_vertical_m),
+        f1(&|r| o(r).vertical_at_horizontal_cpa_m),
+        b1(&|r| o(r).los),
+        b1(&|r| o(r).alert),
         Arc::new(UInt32Array::from(
             rows.iter()
-                .map(|r| r.outcome.mode_switches)
+                .map(|r| flown(r).then_some(r.outcome.mode_switches))
                 .collect::<Vec<_>>(),
         )),
-        f(&|r| r.outcome.saturation_share),
-        b(&|r| r.outcome.arrived),
-        f(&|r| r.outcome.end_time_s),
-        f(&|r| r.outcome.path_length_m),
-        f(&|r| r.outcome.remaining_m),
-        f(&|r| r.extra_time_s),
-        f(&|r| r.extra_path_m),
+        f1(&|r| o(r).saturation_share),
+        b1(&|r| o(r).arrived),
+        f1(&|r| o(r).end_time_s),
+        f1(&|r| o(r).path_length_m),
+        f1(&|r| o(r).remaining_m),
+        f1(&|r| r.extra_time_s),
+        f1(&|r| r.extra_path_m),
         Arc::new(UInt32Array::from(
             rows.iter().map(|r| r.draw.redraws).collect::<Vec<_>>(),
         )),
-        Arc::new(BooleanArray::from(
-            rows.iter().map(|r| r.outcome.avoidable).collect::<Vec<_>>(),
-        )),
-        Arc::new(Float64Array::from(
-            rows.iter()
-                .map(|r| r.outcome.avoidable_margin_m)
-                .collect::<Vec<_>>(),
-        )),
-        b(&|r| r.outcome.nmac),
-        b(&|r| r.outcome.lowc),
-        f(&|r| r.outcome.lowc_time_s),
-        Arc::new(Float64Array::from(
-            rows.iter()
-                .map(|r| r.outcome.first_alert_before_cpa_s)
-                .collect::<Vec<_>>(),
-        )),
+        bo(&|r| o(r).avoidable),
+        fo(&|r| o(r).avoidable_margin_m),
+        b1(&|r| o(r).nmac),
+        b1(&|r| o(r).lowc),
+        f1(&|r| o(r).lowc_time_s),
+        fo(&|r| o(r).first_alert_before_cpa_s),
         Arc::new(UInt64Array::from(
             rows.iter().map(|r| r.draw.table_id).collect::<Vec<_>>(),
+        )),
+        Arc::new(StringArray::from(
+            rows.iter().map(|r| r.error.as_deref()).collect::<Vec<_>>(),
         )),
     ];
     RecordBatch::try_new(schema(), cols).map_err(|e| e.to_string())
@@ -215,6 +230,7 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
     let switches = column::<UInt32Array>(b, "mode_switches")?;
     let redraws = column::<UInt32Array>(b, "redraws")?;
     let table_id = u("table_id")?;
+    let error = column::<StringArray>(b, "error")?;
     let avoidable = bo("avoidable")?;
     let margin = f("avoidable_margin_m")?;
     let (nmac, lowc) = (bo("nmac")?, bo("lowc")?);
@@ -259,6 +275,13 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
             },
             extra_time_s: o[9].value(i),
             extra_path_m: o[10].value(i),
+            error: error.is_valid(i).then(|| error.value(i).to_owned()),
+        })
+        .map(|mut r| {
+            if r.error.is_some() {
+                (r.outcome, r.extra_time_s, r.extra_path_m) = (Outcome::NOT_FLOWN, 0.0, 0.0);
+            }
+            r
         })
         .collect())
 }

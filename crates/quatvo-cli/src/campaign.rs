@@ -131,6 +131,15 @@ pub fn run(a: &RunArgs) -> ExitCode {
             }
         );
     }
+    if s.summary.failed > 0 {
+        eprintln!(
+            "warning: {} encounters could not be flown; no statistic counts them, and their \
+             rows in runs.parquet say why (`error`)",
+            s.summary.failed
+        );
+        // The set is whole, but not every encounter was flown: exit 2.
+        return ExitCode::from(2);
+    }
     ExitCode::SUCCESS
 }
 

@@ -12,8 +12,10 @@
 //!   DIR... --out DIR` merges its shards; `quatvo campaign status DIR...`
 //!   says which are done, interrupted or missing (exit 3 until complete).
 //!
-//! Exit codes: 0 success, 1 bad input, 2 simulation failure, 3 a campaign
-//! not yet complete (`status`), 64 usage error.
+//! Exit codes: 0 success, 1 bad input, 2 simulation failure (for a
+//! campaign: some encounters could not be flown, and the set, written
+//! whole, says which), 3 a campaign not yet complete (`status`), 64 usage
+//! error.
 
 mod campaign;
 mod progress;
@@ -43,7 +45,9 @@ and every obstacle) at each recorded sample, in DAIDALUS's Euclidean form
 Exit codes:
   0   success
   1   bad input (the message names the file, the key and the problem)
-  2   the simulation failed (the message names the time and the variable)
+  2   the simulation failed (the message names the time and the variable);
+      for a campaign, some encounters could not be flown (the output set is
+      whole, and their rows in runs.parquet carry `error`)
   64  usage error";
 
 /// `--allow-outside`: read the files a scenario names outside its folder.

@@ -1236,3 +1236,59 @@ fn campaign_status_lists_the_missing_shards_and_progress_goes_to_logs() {
     assert_eq!(s.status.code(), Some(0), "{text}");
     assert!(text.contains("complete: 6 encounters"), "{text}");
 }
+
+/// A failed encounter does not end the shard: a table whose second row
+/// starts within d_safe flies the other two, writes the whole set (its
+/// rows carry the error, summary.json counts it as failed) and exits 2
+/// with a warning.
+#[test]
+fn a_failed_encounter_is_a_row_and_the_campaign_exits_2() {
+    let dir = temp_dir("failed-row");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/campaigns");
+    std::fs::copy(
+        root.join("base-head-on.toml"),
+        dir.join("base-head-on.toml"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("t.csv"),
+        "time_to_cpa_s,horizontal_miss_m,vertical_miss_m,approach_angle_deg,\
+         intruder_speed_m_s,intruder_climb_m_s\n30,50,0,180,40,0\n2,50,0,180,40,0\n30,0,0,180,40,0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("c.toml"),
+        "name = \"t\"\nbase = \"base-head-on.toml\"\nencounters = \"t.csv\"\nseed = 1\n\
+         arms = [\"none\", \"quatvo\"]\n",
+    )
+    .unwrap();
+    let out = dir.join("res");
+    let o = quatvo(&[
+        "campaign",
+        dir.join("c.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", err_of(&o));
+    assert!(
+        err_of(&o).contains("1 encounters could not be flown"),
+        "{}",
+        err_of(&o)
+    );
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        (s["encounters"].as_u64(), s["failed"].as_u64()),
+        (Some(2), Some(1))
+    );
+    for f in [
+        "runs.parquet",
+        "summary.md",
+        "shard.json",
+        "min-separation-cdf.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("1 encounters could not be flown"), "{md}");
+}

@@ -111,6 +111,19 @@ impl FieldVolumes {
         self.vertical(s_n.z, v_n.z) && self.horizontal(s_n.truncate(), v_n.truncate())
     }
 
+    /// Whether, at constant velocities, relative position `s_n` and velocity
+    /// `v_n` can be neither an NMAC nor a loss of well clear, now or later:
+    /// horizontally diverging (s·v ≥ 0, so the horizontal range never
+    /// shrinks and τ_mod's closing test never holds) and beyond both DTHR
+    /// and the NMAC radius. A campaign's early end waits for it, so the
+    /// time in loss of well clear is not cut short.
+    #[must_use]
+    pub fn clear_for_good(&self, s_n: DVec3, v_n: DVec3) -> bool {
+        let (s, v) = (s_n.truncate(), v_n.truncate());
+        let r = self.dthr_m.max(self.nmac_horizontal_m);
+        s.dot(v) >= 0.0 && s.length_squared() > r * r
+    }
+
     /// The horizontal test, without square roots: every comparison of a
     /// distance with DTHR is made on squares (the same verdicts).
     fn horizontal(&self, s: DVec2, v: DVec2) -> bool {
