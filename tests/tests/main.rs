@@ -14,6 +14,7 @@ mod layering;
 mod math_properties;
 mod observers;
 mod physical_limit;
+mod protected_volume;
 mod renamed_keys;
 mod scenario_files;
 mod sensing;

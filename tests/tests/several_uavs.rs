@@ -17,14 +17,17 @@ fn build(raw: &ScenarioFile) -> Result<SimConfig, SimError> {
 }
 
 /// Every UAV arrives and no pair comes within r_ps (the definition of
-/// success); the avoidance mode switches on and off once per UAV
-/// (regression: measured 2 for every UAV of every example).
+/// success), and none has an NMAC; the avoidance mode switches on and off
+/// once per UAV, except in the eight-UAV swap (regression: measured
+/// 2026-12-19 with the NMAC cylinder protected, the default: 2 for every UAV
+/// of every example but the eight, whose UAVs switch 3 to 6 times; with the
+/// sphere alone they switched twice).
 #[test]
-fn regress_several_uav_examples_arrive_without_conflict_and_switch_twice() {
+fn regress_several_uav_examples_arrive_without_conflict_or_nmac() {
     for (name, max_switches) in [
         ("examples/two-uavs-head-on.toml", 2),
         ("examples/four-uavs-crossing.toml", 2),
-        ("examples/eight-uavs-antipodal.toml", 2),
+        ("examples/eight-uavs-antipodal.toml", 6),
         ("examples/overtaking.toml", 2),
         ("examples/obstacle-field.toml", 2),
     ] {
@@ -32,6 +35,7 @@ fn regress_several_uav_examples_arrive_without_conflict_and_switch_twice() {
         let s = run(&config).unwrap().summary;
         assert!(s.all_arrived, "{name}: {:?}", s.uavs);
         assert!(!s.conflict, "{name}: {:?}", s.min_separation_m);
+        assert!(!s.nmac, "{name}");
         let r_ps = s.protected_radius_m;
         assert!(s.min_separation_m.unwrap() >= r_ps, "{name}");
         assert_eq!(s.uavs.len(), config.uavs().len());

@@ -108,6 +108,7 @@ fn as_printed(raw: &mut ScenarioFile) {
     a.decision = quatvo_io::scenario::DecisionKey::MostUrgent;
     a.plane_mode = PlaneMode::Updated;
     a.planes_deg = vec![0.0, 45.0, -45.0, 90.0];
+    a.protect = quatvo_io::scenario::ProtectKey::Sphere;
     raw.guidance.bank_to_turn = false;
     raw.guidance.destination_frame = quatvo_io::scenario::FrameKey::ShortestArc;
 }
@@ -500,6 +501,8 @@ struct Watch {
     safe_distance_m: f64,
     protected_radius_m: f64,
     lookahead_s: f64,
+    /// The cylinder the guidance also protects (its gate's radius).
+    protect: Option<quatvo_guidance::ProtectedCylinder>,
     /// The field's volumes, which the end waits to be clear of for good.
     volumes: quatvo_sim::FieldVolumes,
     prev: Vec<f64>,
@@ -519,6 +522,7 @@ impl Watch {
             safe_distance_m: g.safe_distance_m,
             protected_radius_m: g.protected_radius_m,
             lookahead_s: g.lookahead_time_s,
+            protect: g.protect,
             volumes,
             avoiding: false,
             desired_q_nd: None,
@@ -570,9 +574,11 @@ impl Observer for Watch {
             }
             let d = r.length();
             // Beyond the guidance's threat gate, and opening.
+            let sphere = s.protected_radius_m.unwrap_or(self.protected_radius_m);
+            let radius = quatvo_guidance::protected_radius_m(sphere, self.protect);
             let gate = quatvo_guidance::threat_range_m(
                 self.safe_distance_m,
-                s.protected_radius_m.unwrap_or(self.protected_radius_m),
+                radius,
                 self.lookahead_s,
                 (v.state.v_n() - s.v_n).length(),
             );
@@ -618,10 +624,14 @@ mod tests {
 
     #[test]
     fn the_early_end_waits_for_the_guidances_own_gate() {
-        // By hand: the guidance's gate is max(500, 100 + 25·60) = 1,600 m.
-        // The watch's old copy, max(500, 100, 25·60) = 1,500 m, called an
-        // intruder at 1,550 m clear while the guidance still counted it.
+        // By hand: the guidance protects the NMAC cylinder's bounding
+        // sphere (the default `protect`), √(152.4² + 30.48²) = 155.42 m, so
+        // its gate is max(500, 155.42 + 25·60) = 1,655.42 m. The watch's
+        // old copy, max(500, 100, 25·60) = 1,500 m, called an intruder at
+        // 1,550 m clear while the guidance still counted it; with the
+        // sphere's radius alone it would have called 1,650 m clear.
         assert!(!clear_after_two_steps(1550.0));
-        assert!(clear_after_two_steps(1650.0));
+        assert!(!clear_after_two_steps(1650.0));
+        assert!(clear_after_two_steps(1660.0));
     }
 }

@@ -141,9 +141,50 @@ pub struct GuidanceConfig {
     /// Bank-to-turn on top of every other task (`None`: the composed
     /// frame's own roll, as in the paper).
     pub bank_to_turn: Option<BankToTurn>,
+    /// A cylinder the avoidance keeps every intruder out of as well as the
+    /// protected sphere (`None`: the sphere alone, as in the paper).
+    pub protect: Option<ProtectedCylinder>,
+}
+
+/// A vertical cylinder about the UAV (NED z its axis) that the avoidance
+/// keeps every intruder out of, such as the NMAC volume: a horizontal
+/// separation below `radius_m` with a vertical one below `half_height_m`.
+///
+/// The VO of a cylinder is not a circular cone. The guidance takes the
+/// cone of the smallest sphere about the cylinder, of radius
+/// `√(radius² + half_height²)` ([`Self::bounding_radius_m`]): every
+/// relative velocity whose straight line meets the cylinder meets that
+/// sphere, so the cone holds the cylinder's VO (conservative). It is too
+/// large by at most √(radius² + half_height²) − radius across the axis
+/// and √(radius² + half_height²) − half_height along it: for the NMAC
+/// cylinder (152.4 m, 30.48 m), 3.0 m horizontally and 124.9 m
+/// vertically. `tests/tests/protected_volume.rs` holds it to parry3d's
+/// cylinder casts. docs/deviations.md D45.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProtectedCylinder {
+    /// The horizontal radius, m.
+    pub radius_m: f64,
+    /// The half-height, m.
+    pub half_height_m: f64,
+}
+
+impl ProtectedCylinder {
+    /// The radius of the smallest sphere about the cylinder, m.
+    #[must_use]
+    pub fn bounding_radius_m(&self) -> f64 {
+        self.radius_m.hypot(self.half_height_m)
+    }
 }
 
 impl GuidanceConfig {
+    /// The radius the VO protects against an intruder whose own protected
+    /// radius is `sphere_m` (r_ps): the larger of the sphere and the
+    /// bounding sphere of [`Self::protect`]'s cylinder.
+    #[must_use]
+    pub fn protected_radius_for_m(&self, sphere_m: f64) -> f64 {
+        protected_radius_m(sphere_m, self.protect)
+    }
+
     /// Checks every field: each against its own range, then d_safe > r_ps.
     pub fn validate(&self) -> Result<(), GuidanceError> {
         use quatvo_math::require::{bounded, in_open_range, in_range, non_negative, positive};
@@ -209,14 +250,38 @@ impl GuidanceConfig {
                 positive(b.gravity_m_s2).and_then(|_| bounded(&[b.gravity_m_s2], 1e3)),
             )?;
         }
+        if let Some(c) = &self.protect {
+            param(
+                "protect.radius_m",
+                positive(c.radius_m).and_then(|_| bounded(&[c.radius_m], 1e5)),
+            )?;
+            param(
+                "protect.half_height_m",
+                positive(c.half_height_m).and_then(|_| bounded(&[c.half_height_m], 1e5)),
+            )?;
+        }
         if self.safe_distance_m <= self.protected_radius_m {
             return Err(GuidanceError::Inconsistent {
                 name: "safe_distance_m",
                 problem: "must be larger than the protected radius r_ps",
             });
         }
+        if self.safe_distance_m <= self.protected_radius_for_m(self.protected_radius_m) {
+            return Err(GuidanceError::Inconsistent {
+                name: "safe_distance_m",
+                problem: "must be larger than the protected cylinder's bounding sphere",
+            });
+        }
         Ok(())
     }
+}
+
+/// The radius the VO protects: the sphere `sphere_m` (r_ps), or the bounding
+/// sphere of `protect`'s cylinder if that is larger. The guidance and the
+/// campaign's early end both use this one function.
+#[must_use]
+pub fn protected_radius_m(sphere_m: f64, protect: Option<ProtectedCylinder>) -> f64 {
+    protect.map_or(sphere_m, |c| sphere_m.max(c.bounding_radius_m()))
 }
 
 /// The threat gate, m: the range within which an obstacle is a threat.

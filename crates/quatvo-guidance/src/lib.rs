@@ -41,7 +41,8 @@ pub use behaviours::{
 };
 pub use by_source::VelocitySource;
 pub use config::{
-    Decision, GuidanceConfig, MAX_POSITION_M, PlanePolicy, Response, Responsibility, threat_range_m,
+    Decision, GuidanceConfig, MAX_POSITION_M, PlanePolicy, ProtectedCylinder, Response,
+    Responsibility, protected_radius_m, threat_range_m,
 };
 pub use error::GuidanceError;
 pub use guidance::Guidance;

@@ -143,8 +143,10 @@ impl Core {
 
     /// `o`'s protected radius, m: its own, else r_ps.
     pub(crate) fn radius_m(&self, o: &ObstacleState) -> f64 {
-        o.protected_radius_m
-            .unwrap_or(self.config.protected_radius_m)
+        let sphere = o
+            .protected_radius_m
+            .unwrap_or(self.config.protected_radius_m);
+        self.config.protected_radius_for_m(sphere)
     }
 
     /// The positions the cone is built from: the UAV's and `o`'s after the

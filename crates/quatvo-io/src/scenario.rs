@@ -10,7 +10,7 @@ use glam::DVec3;
 use quatvo_dynamics::{AircraftParams, AircraftState};
 use quatvo_guidance::{
     AltitudeFloor, BankToTurn, Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy,
-    Response, Responsibility,
+    ProtectedCylinder, Response, Responsibility,
 };
 use quatvo_math::quat_from_scalar_first;
 use quatvo_sim::FieldVolumes;
@@ -126,6 +126,26 @@ pub struct AvoidanceSection {
     /// time comes from the aircraft model (C_L,max, n_max, roll rate).
     #[serde(default = "default_true")]
     pub kinodynamic: bool,
+    /// The volume the avoidance keeps intruders out of, beside the
+    /// protected sphere: `"nmac"` (the default: also `[separation]`'s NMAC
+    /// cylinder, through the cone of its bounding sphere) or `"sphere"`
+    /// (r_ps alone, as in the paper).
+    #[serde(default)]
+    pub protect: ProtectKey,
+}
+
+/// `avoidance.protect`.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum ProtectKey {
+    /// The protected sphere and `[separation]`'s NMAC cylinder (the
+    /// default: the volume the field scores).
+    #[default]
+    Nmac,
+    /// The protected sphere r_ps alone, as in the paper.
+    Sphere,
 }
 
 /// The look-ahead time when a file gives none, s: the warning alerting time
@@ -672,6 +692,7 @@ impl Default for AvoidanceSection {
             responsibility: ResponsibilityKey::default(),
             lookahead_time_s: DEFAULT_LOOKAHEAD_TIME_S,
             kinodynamic: true,
+            protect: ProtectKey::default(),
         }
     }
 }
@@ -1071,6 +1092,13 @@ impl ScenarioFile {
                 heading_time_s: g.heading_time_s,
                 gravity_m_s2: 9.80665,
             }),
+            protect: match av.protect {
+                ProtectKey::Sphere => None,
+                ProtectKey::Nmac => Some(ProtectedCylinder {
+                    radius_m: self.separation.nmac_horizontal_m,
+                    half_height_m: self.separation.nmac_vertical_m,
+                }),
+            },
         })
     }
 }

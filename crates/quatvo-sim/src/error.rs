@@ -131,6 +131,16 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
         Unit::RadInDeg,
     ),
     (
+        "guidance.protect.radius_m",
+        "separation.nmac_horizontal_m",
+        Unit::Same,
+    ),
+    (
+        "guidance.protect.half_height_m",
+        "separation.nmac_vertical_m",
+        Unit::Same,
+    ),
+    (
         "guidance.bank_to_turn.heading_time_s",
         "guidance.heading_time_s",
         Unit::Same,

@@ -59,6 +59,7 @@
 //!     period_s: 0.5,
 //!     altitude_floor: None,
 //!     bank_to_turn: None,
+//!     protect: None,
 //! };
 //! let uav = UavSpec {
 //!     name: "uav1".into(),

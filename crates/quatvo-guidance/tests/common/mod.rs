@@ -36,5 +36,6 @@ pub fn config(
         period_s: 0.5,
         altitude_floor: None,
         bank_to_turn: None,
+        protect: None,
     }
 }
