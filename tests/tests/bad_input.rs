@@ -111,6 +111,31 @@ fn a_sensing_latency_as_long_as_the_run_is_refused() {
     );
 }
 
+/// Each sensing value is named by its own key. Before, a name the table
+/// did not list fell through to `sensing.filter_accel_sigma_m_s2`: a
+/// 20-sigma buffer was reported as a bad filter acceleration.
+#[test]
+fn every_bad_sensing_value_names_its_own_key() {
+    let head_on = std::fs::read_to_string(examples().join("head-on.toml")).unwrap();
+    for (line, key) in [
+        ("buffer_sigmas = 20.0", "`sensing.buffer_sigmas`"),
+        ("position_sigma_m = -1.0", "`sensing.position_sigma_m`"),
+        ("velocity_sigma_m_s = 1e9", "`sensing.velocity_sigma_m_s`"),
+        ("range_m = 0.0", "`sensing.range_m`"),
+        ("period_s = -0.5", "`sensing.period_s`"),
+        (
+            "filter_accel_sigma_m_s2 = 0.0",
+            "`sensing.filter_accel_sigma_m_s2`",
+        ),
+    ] {
+        let text = format!("{head_on}\n[sensing]\n{line}\n");
+        let e = SimConfig::from_toml_str(&text, "bad.toml", Some(&examples()))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{line}: {e}");
+    }
+}
+
 #[test]
 fn validate_refuses_a_name_run_could_not_write() {
     // Before: a 300-character UAV name passed validation, and the run

@@ -104,3 +104,52 @@ fn an_intruder_inside_the_nmac_cylinder_but_outside_the_sphere_is_avoided_only_w
     assert!(!with.nmac, "nmac: {:?}", with.min_separation_m);
     assert!(with.min_separation_m.unwrap() > 155.4);
 }
+
+/// The example campaign's base with noisy sensing (10 m, 2 m/s, 0.5 s,
+/// 0.2 s late, Kalman) and the sphere alone, the buffer at `sigmas`, in
+/// `dir`; and the example's geometry with short warning (5–15 s to the
+/// CPA).
+fn noisy_short_warning(dir: &std::path::Path, sigmas: f64) -> quatvo_campaign::Campaign {
+    let src = crate::common::scenario_path("campaigns");
+    let base = std::fs::read_to_string(src.join("base-head-on.toml")).unwrap();
+    let base = base.replacen("[avoidance]\n", "[avoidance]\nprotect = \"sphere\"\n", 1)
+        + &format!(
+            "\n[sensing]\nposition_sigma_m = 10.0\nvelocity_sigma_m_s = 2.0\nrange_m = 3000.0\n\
+             period_s = 0.5\nlatency_s = 0.2\nseed = 3\nfilter = \"kalman\"\nbuffer_sigmas = {sigmas}\n"
+        );
+    std::fs::write(dir.join("base-head-on.toml"), base).unwrap();
+    let text = std::fs::read_to_string(src.join("example.toml"))
+        .unwrap()
+        .replacen(
+            "time_to_cpa_s = [20.0, 40.0]",
+            "time_to_cpa_s = [5.0, 15.0]",
+            1,
+        );
+    quatvo_campaign::Campaign::from_toml_str(&text, "noisy.toml", Some(dir)).unwrap()
+}
+
+/// Under sensing noise the unbuffered VO grazes; the buffer of 3σ of the
+/// track's position error keeps the sphere. Encounters 543 and 937 of the
+/// noisy short-warning set (found among 1,000: the unbuffered quatvo lost
+/// the 100 m sphere in 6, at 82.5–100.0 m; with the buffer in 1, encounter
+/// 287, at 80.4 m with 5.8 s of warning).
+#[test]
+fn the_track_buffer_keeps_the_sphere_where_the_unbuffered_vo_grazes() {
+    use quatvo_campaign::encounter::{Base, fly, place};
+    for i in [543, 937] {
+        let mut min = [0.0; 2];
+        for (k, sigmas) in [0.0, 3.0].into_iter().enumerate() {
+            let dir = tempfile::tempdir().unwrap();
+            let c = noisy_short_warning(dir.path(), sigmas);
+            let base = Base::from_path(&c.base_path).unwrap();
+            let rows = quatvo_campaign::fly_range(&c, i..i + 1, &|| {}).unwrap();
+            let d = rows[0].draw;
+            let intruder = place(&base, &d).unwrap();
+            min[k] = fly(&base, quatvo_campaign::Arm::Quatvo, &d, &intruder, true)
+                .unwrap()
+                .min_separation_m;
+        }
+        assert!(min[0] < 100.0, "encounter {i} unbuffered: {}", min[0]);
+        assert!(min[1] > 100.0, "encounter {i} buffered: {}", min[1]);
+    }
+}

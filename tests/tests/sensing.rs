@@ -25,6 +25,7 @@ fn noisy(seed: u64) -> SensingSection {
         seed,
         filter: FilterKey::Kalman,
         filter_accel_sigma_m_s2: 2.0,
+        buffer_sigmas: 3.0,
     }
 }
 
@@ -42,6 +43,7 @@ fn regress_exact_sensing_is_the_truth() {
         seed: 9,
         filter: FilterKey::Latest,
         filter_accel_sigma_m_s2: 2.0,
+        buffer_sigmas: 3.0,
     };
     let truth = run(&crossing(None)).unwrap();
     let sensed = run(&crossing(Some(exact))).unwrap();

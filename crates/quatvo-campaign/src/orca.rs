@@ -168,6 +168,7 @@ mod tests {
             v_n: DVec3::new(-40.0, 0.0, 0.0),
             cooperative: false,
             protected_radius_m: None,
+            uncertainty_m: 0.0,
         };
         let mut orca = Orca::plain(25.0, 0.5);
         let v = orca.velocity(&state, &[(o, 100.0)]).unwrap();
@@ -215,6 +216,7 @@ mod tests {
             v_n: DVec3::new(-40.0, 0.0, 0.0),
             cooperative: false,
             protected_radius_m: None,
+            uncertainty_m: 0.0,
         };
         let mut fair = Orca {
             goal_n: Some(DVec3::new(0.0, 5000.0, 0.0)),

@@ -80,6 +80,7 @@ mod tests {
             v_n: DVec3::new(-40.0, 0.0, 0.0),
             cooperative: false,
             protected_radius_m: None,
+            uncertainty_m: 0.0,
         }
     }
 

@@ -146,7 +146,7 @@ impl Core {
         let sphere = o
             .protected_radius_m
             .unwrap_or(self.config.protected_radius_m);
-        self.config.protected_radius_for_m(sphere)
+        self.config.protected_radius_for_m(sphere) + o.uncertainty_m
     }
 
     /// The positions the cone is built from: the UAV's and `o`'s after the

@@ -39,6 +39,10 @@ pub struct ObstacleState {
     pub cooperative: bool,
     /// Its own protected radius, m (`None`: the configuration's r_ps).
     pub protected_radius_m: Option<f64>,
+    /// How far its true position may be from `p_n`, m, at the sensor's
+    /// stated confidence (0 for an exact state): the protected volume
+    /// grows by this much against it (`[sensing] buffer_sigmas`).
+    pub uncertainty_m: f64,
 }
 
 /// The plane the avoidance velocity came from.

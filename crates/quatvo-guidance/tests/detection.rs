@@ -37,6 +37,7 @@ fn entry_range_m(lookahead_s: f64, closing: f64) -> f64 {
             v_n: v_o,
             cooperative: false,
             protected_radius_m: None,
+            uncertainty_m: 0.0,
         };
         let c = g.step(t, &own(v * t, v), &[o]);
         if c.reason == ModeReason::Entered {
@@ -81,6 +82,7 @@ fn cpa_the_kinodynamic_choice_clears_the_delay_then_switch_path() {
         v_n: v_o,
         cooperative: false,
         protected_radius_m: None,
+        uncertainty_m: 0.0,
     };
     let flown_miss = |resp: Response| {
         let mut g = Guidance::new(config(0.0, resp)).unwrap();

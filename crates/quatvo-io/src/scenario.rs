@@ -745,6 +745,16 @@ pub struct SensingSection {
     /// (default 2).
     #[serde(default = "default_accel_sigma")]
     pub filter_accel_sigma_m_s2: f64,
+    /// The protected volume grows, against each track, by this many
+    /// standard deviations of the track's position error (the filter's
+    /// covariance, its largest axis; default 3, so about 99.7 % per axis;
+    /// 0 for none, from 0 to 10). Exact sensing has no buffer.
+    #[serde(default = "default_buffer_sigmas")]
+    pub buffer_sigmas: f64,
+}
+
+fn default_buffer_sigmas() -> f64 {
+    3.0
 }
 
 fn default_accel_sigma() -> f64 {
@@ -779,6 +789,7 @@ impl SensingSection {
                 },
                 FilterKey::Latest => TrackFilter::Latest,
             },
+            buffer_sigmas: self.buffer_sigmas,
         }
     }
 }

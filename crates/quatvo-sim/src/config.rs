@@ -532,20 +532,10 @@ impl SimConfig {
 /// Validates the sensing; returns its period in plant steps (a whole
 /// number of them, at least one).
 fn check_sensing(s: &SensingSpec, time: &TimeConfig) -> Result<u64, ConfigError> {
-    s.validate().map_err(|(name, v)| {
-        let param = match name {
-            "position_sigma_m" => "sensing.position_sigma_m",
-            "velocity_sigma_m_s" => "sensing.velocity_sigma_m_s",
-            "range_m" => "sensing.range_m",
-            "period_s" => "sensing.period_s",
-            "latency_s" => "sensing.latency_s",
-            _ => "sensing.accel_sigma_m_s2",
-        };
-        ConfigError::Sim {
-            param,
-            index: None,
-            problem: v.to_string(),
-        }
+    s.validate().map_err(|(param, v)| ConfigError::Sim {
+        param,
+        index: None,
+        problem: v.to_string(),
     })?;
     let r = s.period_s / time.spec.plant_step_s;
     let n = r.round();

@@ -224,6 +224,11 @@ const FILE_KEYS: &[(&str, &str, Unit)] = &[
         Unit::Same,
     ),
     (
+        "sim.sensing.buffer_sigmas",
+        "sensing.buffer_sigmas",
+        Unit::Same,
+    ),
+    (
         "sim.obstacles.p0_n",
         "obstacles[{i}].position_n_m",
         Unit::Same,

@@ -191,6 +191,7 @@ impl ObstacleTrack {
             v_n,
             cooperative: false,
             protected_radius_m: self.protected_radius_m,
+            uncertainty_m: 0.0,
         }
     }
 }

@@ -11,7 +11,7 @@
 
 use glam::DVec3;
 use quatvo_guidance::ObstacleState;
-use quatvo_math::require::{Violation, bounded, non_negative, positive};
+use quatvo_math::require::{Violation, bounded, in_range, non_negative, positive};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -50,38 +50,53 @@ pub struct SensingSpec {
     /// The track filter.
     #[serde(flatten)]
     pub filter: TrackFilter,
+    /// The protected volume grows, against each track, by this many
+    /// standard deviations of the track's position error (its largest
+    /// axis, extrapolated to the guidance's time); 0: no buffer.
+    pub buffer_sigmas: f64,
 }
 
 /// The longest latency, s.
 pub const MAX_LATENCY_S: f64 = 60.0;
 
 impl SensingSpec {
-    /// Checks each value: `(parameter, violation)` for the first bad one.
+    /// Checks each value: `(parameter, violation)` for the first bad one,
+    /// the parameter named in full (`sensing.latency_s`).
     pub fn validate(&self) -> Result<(), (&'static str, Violation)> {
         let at = |name: &'static str, r: Result<f64, Violation>| r.map_err(|v| (name, v));
-        at("position_sigma_m", non_negative(self.position_sigma_m))?;
         at(
-            "position_sigma_m",
+            "sensing.position_sigma_m",
+            non_negative(self.position_sigma_m),
+        )?;
+        at(
+            "sensing.position_sigma_m",
             bounded(&[self.position_sigma_m], 1e5).map(|_| 0.0),
         )?;
-        at("velocity_sigma_m_s", non_negative(self.velocity_sigma_m_s))?;
         at(
-            "velocity_sigma_m_s",
+            "sensing.velocity_sigma_m_s",
+            non_negative(self.velocity_sigma_m_s),
+        )?;
+        at(
+            "sensing.velocity_sigma_m_s",
             bounded(&[self.velocity_sigma_m_s], 1e3).map(|_| 0.0),
         )?;
         if let Some(r) = self.range_m {
-            at("range_m", positive(r))?;
+            at("sensing.range_m", positive(r))?;
         }
-        at("period_s", positive(self.period_s))?;
-        at("latency_s", non_negative(self.latency_s))?;
+        at("sensing.period_s", positive(self.period_s))?;
+        at("sensing.latency_s", non_negative(self.latency_s))?;
         at(
-            "latency_s",
+            "sensing.latency_s",
             bounded(&[self.latency_s], MAX_LATENCY_S).map(|_| 0.0),
         )?;
+        at(
+            "sensing.buffer_sigmas",
+            in_range(self.buffer_sigmas, 0.0, 10.0),
+        )?;
         if let TrackFilter::Kalman { accel_sigma_m_s2 } = self.filter {
-            at("accel_sigma_m_s2", positive(accel_sigma_m_s2))?;
+            at("sensing.accel_sigma_m_s2", positive(accel_sigma_m_s2))?;
             at(
-                "accel_sigma_m_s2",
+                "sensing.accel_sigma_m_s2",
                 bounded(&[accel_sigma_m_s2], 1e3).map(|_| 0.0),
             )?;
         }
@@ -160,9 +175,11 @@ impl Sensor {
     }
 
     /// Intruder `i`'s track at `t_s` from the measurements delivered by
-    /// then, extrapolated at constant velocity; `None` if it has none, or
-    /// none for `COAST_PERIODS` periods.
-    pub fn track(&mut self, t_s: f64, i: usize) -> Option<(DVec3, DVec3)> {
+    /// then, extrapolated at constant velocity, with the buffer of its
+    /// position error ([`SensingSpec::buffer_sigmas`] × the 1σ of the
+    /// largest axis, m); `None` if it has none, or none for
+    /// `COAST_PERIODS` periods.
+    pub fn track(&mut self, t_s: f64, i: usize) -> Option<(DVec3, DVec3, f64)> {
         let spec = self.spec;
         let tr = &mut self.tracks[i];
         while let Some(m) = tr.pending.front().copied() {
@@ -182,7 +199,24 @@ impl Sensor {
         if age > spec.latency_s + COAST_PERIODS * spec.period_s + 1e-9 {
             return None;
         }
-        Some((e.p_n + e.v_n * age, e.v_n))
+        Some((e.p_n + e.v_n * age, e.v_n, self.buffer_m(&e, age)))
+    }
+
+    /// The buffer of estimate `e` extrapolated by `age`: `buffer_sigmas`
+    /// times the 1σ of the largest axis, P_pp + 2·age·P_pv + age²·P_vv
+    /// (no process noise over the extrapolation: the filter's own
+    /// covariance, not a bound on manoeuvres). Exact sensing has none.
+    fn buffer_m(&self, e: &Estimate, age: f64) -> f64 {
+        let s = &self.spec;
+        if s.buffer_sigmas == 0.0 || (s.position_sigma_m == 0.0 && s.velocity_sigma_m_s == 0.0) {
+            return 0.0;
+        }
+        let var = e
+            .cov
+            .iter()
+            .map(|[pp, pv, vv]| pp + 2.0 * age * pv + age * age * vv)
+            .fold(0.0, f64::max);
+        s.buffer_sigmas * var.max(0.0).sqrt()
     }
 }
 
@@ -260,6 +294,7 @@ mod tests {
             latency_s: 0.2,
             seed: 3,
             filter,
+            buffer_sigmas: 3.0,
         }
     }
 
@@ -269,6 +304,7 @@ mod tests {
             v_n: DVec3::new(-20.0, 0.0, 0.0),
             cooperative: false,
             protected_radius_m: None,
+            uncertainty_m: 0.0,
         }
     }
 
@@ -296,7 +332,7 @@ mod tests {
                 s.measure(t, DVec3::ZERO, 0, &truth(t));
                 if j >= 100 {
                     // Right after delivery: the error is the track's own.
-                    let (p, v) = s.track(t + 0.2, 0).unwrap();
+                    let (p, v, _) = s.track(t + 0.2, 0).unwrap();
                     let tr = truth(t + 0.2);
                     ep += (p - tr.p_n).length_squared();
                     ev += (v - tr.v_n).length_squared();
@@ -328,5 +364,50 @@ mod tests {
         assert!(s.track(0.1, 0).is_none(), "not yet delivered");
         assert!(s.track(0.2, 0).is_some(), "delivered after the latency");
         assert!(s.track(0.2 + 3.0 * 0.5 + 0.01, 0).is_none(), "stale");
+    }
+
+    /// The buffer holds the true position as often as the Gaussian law
+    /// says: with the Kalman filter tracking a constant-velocity target
+    /// (its model, so its covariance is the error's), a distance error of
+    /// at most 3σ of the largest axis has probability at least
+    /// P(χ₃ ≤ 3) = 0.971 (equal axes; more when they differ). Over 2,000
+    /// updates read half a period after delivery, the share is within
+    /// 1.5 points of that or above; with no noise there is no buffer.
+    #[test]
+    fn the_buffer_holds_the_true_position_at_the_chi_3_rate() {
+        let mut s = Sensor::new(
+            SensingSpec {
+                range_m: None,
+                ..spec(TrackFilter::Kalman {
+                    accel_sigma_m_s2: 0.5,
+                })
+            },
+            1,
+            1,
+        );
+        let (mut inside, mut n) = (0, 0);
+        for j in 0..2100 {
+            let t = j as f64 * 0.5;
+            s.measure(t, DVec3::ZERO, 0, &truth(t));
+            if j >= 100 {
+                let at = t + 0.45;
+                let (p, _, buffer) = s.track(at, 0).unwrap();
+                inside += usize::from((p - truth(at).p_n).length() <= buffer);
+                n += 1;
+            }
+        }
+        let share = inside as f64 / n as f64;
+        assert!(share >= 0.971 - 0.015, "{share}");
+        let mut exact = Sensor::new(
+            SensingSpec {
+                position_sigma_m: 0.0,
+                velocity_sigma_m_s: 0.0,
+                ..spec(TrackFilter::Latest)
+            },
+            0,
+            1,
+        );
+        exact.measure(0.0, DVec3::ZERO, 0, &truth(0.0));
+        assert_eq!(exact.track(0.3, 0).unwrap().2, 0.0);
     }
 }

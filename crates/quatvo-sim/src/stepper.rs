@@ -518,6 +518,7 @@ fn uav_as_intruder(k: &KinematicState) -> ObstacleState {
         v_n: k.v_n,
         cooperative: true,
         protected_radius_m: None,
+        uncertainty_m: 0.0,
     }
 }
 
@@ -526,10 +527,11 @@ fn uav_as_intruder(k: &KinematicState) -> ObstacleState {
 fn seen_only(sensor: &mut Sensor, t: f64, states: &mut Vec<ObstacleState>, index: &mut Vec<usize>) {
     let mut kept = 0;
     for k in 0..states.len() {
-        if let Some((p_n, v_n)) = sensor.track(t, index[k]) {
+        if let Some((p_n, v_n, uncertainty_m)) = sensor.track(t, index[k]) {
             states[kept] = ObstacleState {
                 p_n,
                 v_n,
+                uncertainty_m,
                 ..states[k]
             };
             index[kept] = index[k];
