@@ -184,28 +184,12 @@ impl Campaign {
         origin: &str,
         dir: Option<&Path>,
     ) -> Result<Self, CampaignError> {
-        let file: CampaignFile = toml::from_str(text).map_err(|e| CampaignError::Parse {
-            file: origin.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
+        let (file, arms) = parse(text, origin)?;
         let bad = |key: &str, problem: String| CampaignError::Invalid {
             file: origin.to_owned(),
             key: key.to_owned(),
             problem,
         };
-        let mut arms = Vec::with_capacity(file.arms.len());
-        for (i, a) in file.arms.iter().enumerate() {
-            if file.arms[..i].contains(a) {
-                return Err(bad(&format!("arms[{i}]"), format!("`{a}` is listed twice")));
-            }
-            arms.push(Arm::parse(a).map_err(|p| bad(&format!("arms[{i}]"), p))?);
-        }
-        if !arms.contains(&Arm::None) {
-            return Err(bad(
-                "arms",
-                "must include \"none\", the reference every ratio is taken against".into(),
-            ));
-        }
         let (count, table) = encounters(&file, origin, dir)?;
         // The base must lie in the campaign file's folder.
         let base_path = quatvo_io::input::resolve(&file.base, dir, dir.is_some())
@@ -221,6 +205,51 @@ impl Campaign {
             provenance: None,
         })
     }
+
+    /// Parses and validates campaign text, reading no file it names: no
+    /// base path, no table, no count (a shard's own text, for a merge or a
+    /// write, which need only its arms, name and seed).
+    pub fn parse_unresolved(text: &str, origin: &str) -> Result<Self, CampaignError> {
+        let (file, arms) = parse(text, origin)?;
+        Ok(Self {
+            file,
+            origin: origin.to_owned(),
+            base_path: std::path::PathBuf::new(),
+            arms,
+            count: 0,
+            table: None,
+            base_renamed: Vec::new(),
+            provenance: None,
+        })
+    }
+}
+
+/// The campaign file in `text` and its arms, every value checked but the
+/// files it names.
+fn parse(text: &str, origin: &str) -> Result<(CampaignFile, Vec<Arm>), CampaignError> {
+    let file: CampaignFile = toml::from_str(text).map_err(|e| CampaignError::Parse {
+        file: origin.to_owned(),
+        message: e.to_string().trim_end().to_owned(),
+    })?;
+    let bad = |key: &str, problem: String| CampaignError::Invalid {
+        file: origin.to_owned(),
+        key: key.to_owned(),
+        problem,
+    };
+    let mut arms = Vec::with_capacity(file.arms.len());
+    for (i, a) in file.arms.iter().enumerate() {
+        if file.arms[..i].contains(a) {
+            return Err(bad(&format!("arms[{i}]"), format!("`{a}` is listed twice")));
+        }
+        arms.push(Arm::parse(a).map_err(|p| bad(&format!("arms[{i}]"), p))?);
+    }
+    if !arms.contains(&Arm::None) {
+        return Err(bad(
+            "arms",
+            "must include \"none\", the reference every ratio is taken against".into(),
+        ));
+    }
+    Ok((file, arms))
 }
 
 /// The encounter count and the table, from `encounters` and `[geometry]`.

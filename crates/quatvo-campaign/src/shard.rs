@@ -23,8 +23,12 @@ use std::path::Path;
 pub struct ShardInfo {
     /// The campaign file's text (so that a merge needs no other file).
     pub file_text: String,
-    /// Where the file was (resolves its `base`).
-    pub file_dir: String,
+    /// The base's protected radius r_ps, m (the reference line of
+    /// summary.md's plot), so that writing a shard reads no other file.
+    /// shard.json holds no path: the same inputs give the same bytes in a
+    /// clone at any path.
+    #[serde(default)]
+    pub protected_radius_m: f64,
     /// What the rows are of: the SHA-256 of every input.
     #[serde(flatten)]
     pub provenance: Provenance,
@@ -178,12 +182,11 @@ fn read(path: &Path, file: &str, key: &str) -> Result<Vec<u8>, CampaignError> {
 }
 
 impl Shard {
-    /// Shard `k` of `n` of `c` (read from `text` in `dir` by [`load`],
-    /// which fills its provenance) over `range`, from its flown `rows`.
+    /// Shard `k` of `n` of `c` (read from `text` by [`load`], which fills
+    /// its provenance) over `range`, from its flown `rows`.
     pub fn new(
         c: &Campaign,
         text: &str,
-        dir: &Path,
         (k, n): (u64, u64),
         rows: Vec<Row>,
     ) -> Result<Self, CampaignError> {
@@ -193,11 +196,12 @@ impl Shard {
             None => provenance_of(c, text, c.count)?,
         };
         let summary = summarise(c, &provenance, &rows);
-        let file_dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_owned());
+        let r_ps =
+            Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius_m);
         Ok(Self {
             info: ShardInfo {
                 file_text: text.to_owned(),
-                file_dir: file_dir.display().to_string(),
+                protected_radius_m: r_ps,
                 provenance,
                 encounters: c.count,
                 range: [range.start, range.end],
@@ -216,19 +220,17 @@ impl Shard {
         k: u64,
         n: u64,
     ) -> Result<Self, CampaignError> {
-        let (c, text, dir) = load(path, encounters)?;
+        let (c, text, _) = load(path, encounters)?;
         let range = shard_range(c.count, k, n)?;
         let rows = fly_range(&c, range, &|| {})?;
-        Self::new(&c, &text, &dir, (k, n), rows)
+        Self::new(&c, &text, (k, n), rows)
     }
 
-    /// The campaign this shard is of, re-read from its own text.
+    /// The campaign this shard is of, re-read from its own text without
+    /// reading any file it names (its base and table may not be where
+    /// they were: a merge needs only the arms, the name and the seed).
     pub fn campaign(info: &ShardInfo) -> Result<Campaign, CampaignError> {
-        Campaign::from_toml_str(
-            &info.file_text,
-            "shard.json",
-            Some(Path::new(&info.file_dir)),
-        )
+        Campaign::parse_unresolved(&info.file_text, "shard.json")
     }
 
     /// Rebuilds a shard from its `shard.json` and its rows (the summary is
@@ -254,9 +256,7 @@ impl Shard {
             path: out.display().to_string(),
             source: Box::new(e),
         };
-        let c = Self::campaign(&self.info)?;
-        let r_ps =
-            Base::from_path(&c.base_path).map_or(0.0, |b| b.raw.avoidance.protected_radius_m);
+        let r_ps = self.info.protected_radius_m;
         crate::report::write_dir(out, &self.summary, &self.rows, r_ps).map_err(io)?;
         quatvo_io::output::write_atomic(&out.join("shard.json"), self.info_json().as_bytes())
             .map_err(io)

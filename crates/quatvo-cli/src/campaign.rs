@@ -46,7 +46,7 @@ pub struct RunArgs {
 
 /// `quatvo campaign FILE …`.
 pub fn run(a: &RunArgs) -> ExitCode {
-    let (c, text, dir) = match shard::load(&a.file, a.encounters) {
+    let (c, text, _) = match shard::load(&a.file, a.encounters) {
         Ok(x) => x,
         Err(quatvo_campaign::CampaignError::Invalid { file, key, problem })
             if file == "(arguments)" && key == "encounters" =>
@@ -102,7 +102,7 @@ pub fn run(a: &RunArgs) -> ExitCode {
             return fail(e, 1);
         }
     };
-    let s = match Shard::new(&c, &text, &dir, (k, n), rows) {
+    let s = match Shard::new(&c, &text, (k, n), rows) {
         Ok(s) => s,
         Err(e) => return fail(e, 1),
     };

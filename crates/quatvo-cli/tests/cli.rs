@@ -1292,3 +1292,55 @@ fn a_failed_encounter_is_a_row_and_the_campaign_exits_2() {
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("1 encounters could not be flown"), "{md}");
 }
+
+/// One campaign flown from copies at two different paths writes the same
+/// bytes in every file, shard.json included (it held the folder's absolute
+/// path before), and a merge reads no file of the campaign's: the copy it
+/// came from can be gone.
+#[test]
+fn a_campaign_from_two_paths_writes_the_same_bytes_and_merges_without_its_files() {
+    let (a_dir, a_file) = campaign_copy("two-paths-a");
+    let (b_dir, b_file) = campaign_copy("two-paths-b");
+    assert_ne!(a_dir, b_dir);
+    for (file, out) in [(&a_file, a_dir.join("out")), (&b_file, b_dir.join("out"))] {
+        let o = quatvo_owned(&campaign_args(file, &out, 6, 6));
+        assert!(o.status.success(), "{}", err_of(&o));
+    }
+    let mut names: Vec<_> = std::fs::read_dir(a_dir.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    assert!(names.iter().any(|n| n == "shard.json"));
+    for n in &names {
+        let read = |d: &Path| std::fs::read(d.join("out").join(n)).unwrap();
+        assert_eq!(read(&a_dir), read(&b_dir), "{n:?}");
+    }
+    // Shards of the first copy, merged after its campaign file and base
+    // are removed.
+    for k in 1..=2 {
+        let mut args = campaign_args(&a_file, &a_dir.join(format!("s{k}")), 6, 6);
+        args.extend(["--shard".into(), format!("{k}/2")]);
+        let o = quatvo_owned(&args);
+        assert!(o.status.success(), "{}", err_of(&o));
+    }
+    std::fs::remove_file(&a_file).unwrap();
+    std::fs::remove_file(a_dir.join("base-head-on.toml")).unwrap();
+    let merged = a_dir.join("merged");
+    let o = quatvo(&[
+        "campaign",
+        "merge",
+        a_dir.join("s1").to_str().unwrap(),
+        a_dir.join("s2").to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", err_of(&o));
+    for n in ["summary.json", "runs.parquet", "min-separation-cdf.svg"] {
+        assert_eq!(
+            std::fs::read(merged.join(n)).unwrap(),
+            std::fs::read(b_dir.join("out").join(n)).unwrap(),
+            "{n}"
+        );
+    }
+}
