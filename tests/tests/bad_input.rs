@@ -188,6 +188,7 @@ fn with_model_outside(model: &str) -> Result<SimConfig, quatvo_sim::SimError> {
     let at = quatvo_io::scenario::InputDir {
         dir: Some(&dir),
         allow_outside: true,
+        frozen: None,
     };
     SimConfig::from_file_in(&raw, "x.toml", at)
 }

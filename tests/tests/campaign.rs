@@ -428,3 +428,51 @@ fn the_mvp_arm_resolves_what_the_unequipped_ownship_loses() {
     }
     assert!(lost_mvp < lost_none, "mvp {lost_mvp}, none {lost_none}");
 }
+
+/// What a campaign flies is what its digest is of. Its base and the files
+/// the base names are read once, when it is loaded: an aircraft file
+/// edited afterwards (here made unreadable as TOML) changes no encounter
+/// flown from the loaded base, and flying a loaded campaign after its base
+/// or its aircraft file changed is refused, naming the file. Before, the
+/// base was read again for the digest and every encounter read the
+/// aircraft file again.
+#[test]
+fn a_campaign_flies_the_inputs_it_digested_or_refuses() {
+    let root = scenario_path("campaigns");
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("example.toml");
+    std::fs::copy(root.join("example.toml"), &file).unwrap();
+    let base_text = std::fs::read_to_string(root.join("base-head-on.toml"))
+        .unwrap()
+        .replacen("model = \"paper-uav\"", "model = \"plane.toml\"", 1);
+    let base_file = dir.path().join("base-head-on.toml");
+    std::fs::write(&base_file, &base_text).unwrap();
+    let plane = std::fs::read_to_string(scenario_path("aircraft/paper-uav.toml")).unwrap();
+    let plane_file = dir.path().join("plane.toml");
+    std::fs::write(&plane_file, &plane).unwrap();
+    let (mut c, _, _) = quatvo_campaign::shard::load(&file, Some(2)).unwrap();
+    c.arms = vec![Arm::None, Arm::Quatvo];
+    c.file.arms = vec!["none".into(), "quatvo".into()];
+    let whole = fly_range(&c, 0..2, &|| {}).unwrap();
+    // Frozen: the loaded base flies without reading the file again.
+    let base = Base::from_path(&base_file).unwrap();
+    std::fs::write(&plane_file, "not = [toml").unwrap();
+    let intruder = place(&base, &whole[0].draw).unwrap();
+    let again = fly(&base, Arm::Quatvo, &whole[1].draw, &intruder, true).unwrap();
+    assert_eq!(again, whole[1].outcome);
+    // A loaded campaign whose aircraft file changed is refused, broken or
+    // not…
+    let e = fly_range(&c, 0..2, &|| {}).unwrap_err().to_string();
+    assert!(e.contains("plane.toml"), "{e}");
+    std::fs::write(&plane_file, format!("{plane}\n# edited\n")).unwrap();
+    let e = fly_range(&c, 0..2, &|| {}).unwrap_err().to_string();
+    assert!(e.contains("aircraft file `plane.toml` changed"), "{e}");
+    // …and one whose base changed.
+    std::fs::write(&plane_file, &plane).unwrap();
+    assert_eq!(fly_range(&c, 0..2, &|| {}).unwrap(), whole, "restored");
+    let edited = base_text.replacen("protected_radius_m = 100.0", "protected_radius_m = 90.0", 1);
+    assert_ne!(edited, base_text);
+    std::fs::write(&base_file, edited).unwrap();
+    let e = fly_range(&c, 0..2, &|| {}).unwrap_err().to_string();
+    assert!(e.contains("base file `base-head-on.toml` changed"), "{e}");
+}

@@ -48,6 +48,9 @@ pub fn fly_range(
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Row>, CampaignError> {
     let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
+    if let Some(p) = &c.provenance {
+        unchanged(c, &base, p)?;
+    }
     let per: Vec<Vec<Row>> = range
         .into_par_iter()
         .map(|i| {
@@ -57,6 +60,31 @@ pub fn fly_range(
         })
         .collect();
     Ok(per.into_iter().flatten().collect())
+}
+
+/// Refuses to fly `base` if it is not what `p` digested: a base or a file
+/// it names edited since the campaign was loaded (the file named), so that
+/// no result is of inputs other than its digest's.
+fn unchanged(c: &Campaign, base: &Base, p: &Provenance) -> Result<(), CampaignError> {
+    let now = std::iter::once(("base", c.file.base.as_str(), base.sha256.as_str())).chain(
+        base.named
+            .iter()
+            .map(|(role, _, path, sha)| (*role, path.as_str(), sha.as_str())),
+    );
+    for (role, path, sha) in now {
+        let was = p.inputs.iter().find(|f| f.role == role && f.path == path);
+        if was.is_none_or(|f| f.sha256 != sha) {
+            return Err(CampaignError::Invalid {
+                file: c.origin.clone(),
+                key: "base".into(),
+                problem: format!(
+                    "the {role} file `{path}` changed after the campaign was loaded; \
+                     run it again to fly one set of inputs"
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The most draws of one encounter refused for starting within the

@@ -31,7 +31,10 @@ use quatvo_io::scenario::{ObstacleSection, PlaneMode};
 use quatvo_sim::{Metrics, Observer, SimConfig, SimError, Simulation, StepView};
 use std::path::Path;
 
-/// The base scenario of a campaign, parsed once.
+/// The base scenario of a campaign, read and parsed once, with every file
+/// it names read once too: each encounter's configuration takes them from
+/// memory, so what a campaign flies is what its digest is of, even if a
+/// file is edited while it flies.
 #[derive(Clone, Debug)]
 pub struct Base {
     /// The scenario as read (its obstacles and further UAVs are dropped).
@@ -40,23 +43,62 @@ pub struct Base {
     pub dir: std::path::PathBuf,
     /// The old key names the base file used (warnings).
     pub renamed: Vec<quatvo_io::scenario::RenamedKey>,
+    /// SHA-256 of the base file's bytes as read.
+    pub sha256: String,
+    /// The files the base names, as it names them: (role, key, path as
+    /// written, SHA-256 of the bytes read).
+    pub named: Vec<(&'static str, String, String, String)>,
+    /// Those files' bytes, by resolved path.
+    frozen: quatvo_io::scenario::FrozenFiles,
 }
 
 impl Base {
     /// The base scenario at `path`.
     pub fn from_path(path: &Path) -> Result<Self, SimError> {
-        let text = quatvo_io::input::read_text(path)?;
-        let parsed = ScenarioFile::parse(&text, &path.display().to_string())?;
+        let file = path.display().to_string();
+        let bytes = quatvo_io::input::read_bytes(path, quatvo_io::input::MAX_TEXT_BYTES)?;
+        let sha256 = crate::provenance::sha256_hex(&bytes);
+        let text = quatvo_io::input::text_of(path, bytes)?;
+        let parsed = ScenarioFile::parse(&text, &file)?;
+        let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
+        let at = quatvo_io::scenario::InputDir::confined(Some(&dir));
+        let (mut named, mut frozen) = (Vec::new(), quatvo_io::scenario::FrozenFiles::new());
+        for (role, key, p) in parsed.scenario.named_files() {
+            let bad = |problem: String| SimError::Invalid {
+                file: file.clone(),
+                key: key.clone(),
+                problem,
+            };
+            let resolved = at.resolve(p).map_err(|e| bad(e.to_string()))?;
+            let b = quatvo_io::input::read_bytes(&resolved, quatvo_io::input::MAX_TEXT_BYTES)
+                .map_err(|e| bad(e.to_string()))?;
+            named.push((
+                role,
+                key.clone(),
+                p.to_owned(),
+                crate::provenance::sha256_hex(&b),
+            ));
+            frozen.insert(resolved, b);
+        }
         let mut raw = parsed.scenario;
         raw.obstacles.clear();
         raw.uavs.clear();
-        // Validated once here, with no intruder.
-        SimConfig::from_file(&raw, &path.display().to_string(), path.parent())?;
-        Ok(Self {
+        let base = Self {
             raw,
-            dir: path.parent().unwrap_or(Path::new(".")).to_owned(),
+            dir,
             renamed: parsed.renamed,
-        })
+            sha256,
+            named,
+            frozen,
+        };
+        // Validated once here, with no intruder.
+        SimConfig::from_file_in(&base.raw, &file, base.input_dir())?;
+        Ok(base)
+    }
+
+    /// Where the base's files come from: its folder, read once.
+    fn input_dir(&self) -> quatvo_io::scenario::InputDir<'_> {
+        quatvo_io::scenario::InputDir::frozen(Some(&self.dir), &self.frozen)
     }
 
     /// The scenario of one arm of one encounter: its intruder, its arm's
@@ -94,7 +136,7 @@ impl Base {
     }
 
     fn config(&self, raw: &ScenarioFile) -> Result<SimConfig, SimError> {
-        SimConfig::from_file(raw, &raw.name, Some(&self.dir))
+        SimConfig::from_file_in(raw, &raw.name, self.input_dir())
     }
 }
 

@@ -94,7 +94,7 @@ pub fn load(
         file: path.display().to_string(),
         source: Box::new(e),
     })?;
-    c.base_renamed = base.renamed;
+    c.base_renamed = base.renamed.clone();
     if let Some(n) = encounters {
         if !(1..=MAX_ENCOUNTERS).contains(&n) {
             return Err(argument(
@@ -110,21 +110,22 @@ pub fn load(
         }
         c.count = n;
     }
-    c.provenance = Some(provenance_of(&c, &text, c.count)?);
+    c.provenance = Some(provenance_of(&c, &base, &text, c.count)?);
     Ok((c, text, dir))
 }
 
 /// The provenance of `c`, read from `text` (the campaign file's bytes),
-/// with its base and the files the base names read now.
+/// with its base and the files the base names as `base` read them (once:
+/// what the campaign flies is what is digested).
 pub fn provenance_of(
     c: &Campaign,
+    base: &Base,
     text: &str,
     encounters: u64,
 ) -> Result<Provenance, CampaignError> {
     let name = Path::new(&c.origin)
         .file_name()
         .map_or_else(|| c.origin.clone(), |n| n.to_string_lossy().into_owned());
-    let base_bytes = read(&c.base_path, &c.origin, "base")?;
     let mut inputs = vec![
         crate::provenance::InputFile {
             role: "campaign".into(),
@@ -134,29 +135,14 @@ pub fn provenance_of(
         crate::provenance::InputFile {
             role: "base".into(),
             path: c.file.base.clone(),
-            sha256: crate::provenance::sha256_hex(&base_bytes),
+            sha256: base.sha256.clone(),
         },
     ];
-    let base_text = String::from_utf8_lossy(&base_bytes);
-    let base_file = c.base_path.display().to_string();
-    let scenario = quatvo_io::ScenarioFile::parse(&base_text, &base_file)
-        .map_err(|e| CampaignError::Base {
-            file: c.origin.clone(),
-            source: Box::new(e),
-        })?
-        .scenario;
-    let dir = c.base_path.parent().unwrap_or(Path::new("."));
-    let at = quatvo_io::scenario::InputDir::confined(Some(dir));
-    for (role, key, path) in scenario.named_files() {
-        let resolved = at.resolve(path).map_err(|source| CampaignError::Invalid {
-            file: base_file.clone(),
-            key: key.clone(),
-            problem: source.to_string(),
-        })?;
+    for (role, _, path, sha256) in &base.named {
         inputs.push(crate::provenance::InputFile {
-            role: role.into(),
-            path: path.to_owned(),
-            sha256: crate::provenance::sha256_hex(&read(&resolved, &base_file, &key)?),
+            role: (*role).into(),
+            path: path.clone(),
+            sha256: sha256.clone(),
         });
     }
     if let (Some(t), crate::file::Encounters::Table(path)) = (&c.table, &c.file.encounters) {
@@ -168,17 +154,6 @@ pub fn provenance_of(
         });
     }
     Ok(Provenance::from_inputs(inputs, encounters))
-}
-
-/// The bytes of an input that `file` names under `key`.
-fn read(path: &Path, file: &str, key: &str) -> Result<Vec<u8>, CampaignError> {
-    quatvo_io::input::read_bytes(path, quatvo_io::input::MAX_TEXT_BYTES).map_err(|source| {
-        CampaignError::Invalid {
-            file: file.to_owned(),
-            key: key.to_owned(),
-            problem: source.to_string(),
-        }
-    })
 }
 
 impl Shard {
@@ -193,7 +168,13 @@ impl Shard {
         let range = shard_range(c.count, k, n)?;
         let provenance = match &c.provenance {
             Some(p) => p.clone(),
-            None => provenance_of(c, text, c.count)?,
+            None => {
+                let base = Base::from_path(&c.base_path).map_err(|e| CampaignError::Base {
+                    file: c.origin.clone(),
+                    source: Box::new(e),
+                })?;
+                provenance_of(c, &base, text, c.count)?
+            }
         };
         let summary = summarise(c, &provenance, &rows);
         let r_ps =

@@ -497,6 +497,7 @@ fn load(
     let at = quatvo_io::scenario::InputDir {
         dir: scenario.parent(),
         allow_outside,
+        frozen: None,
     };
     let config = SimConfig::from_file_in(&raw, &shown, at)?.with_renamed_keys(parsed.renamed);
     for r in config.renamed_keys() {

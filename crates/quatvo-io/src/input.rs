@@ -58,7 +58,12 @@ pub fn read_bytes(path: &Path, max: u64) -> Result<Vec<u8>, InputError> {
 /// Reads the UTF-8 text file `path` (at most [`MAX_TEXT_BYTES`]); a
 /// leading byte-order mark is dropped.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
-    let bytes = read_bytes(path, MAX_TEXT_BYTES)?;
+    text_of(path, read_bytes(path, MAX_TEXT_BYTES)?)
+}
+
+/// The UTF-8 text of `bytes` read from `path` (for messages); a leading
+/// byte-order mark is dropped.
+pub fn text_of(path: &Path, bytes: Vec<u8>) -> Result<String, InputError> {
     let mut text = String::from_utf8(bytes).map_err(|_| InputError::NotText {
         path: path.display().to_string(),
     })?;

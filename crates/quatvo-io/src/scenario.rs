@@ -438,7 +438,10 @@ impl ObstacleSection {
             (None, None, None, Some(t)) => {
                 let read = at.resolve(t).map_err(|e| e.to_string());
                 let (samples, note) = read
-                    .and_then(|p| read_track_noting(&p))
+                    .and_then(|p| {
+                        let text = at.read_text(&p).map_err(|e| e.to_string())?;
+                        parse_track(&text, &p.display().to_string())
+                    })
                     .map_err(|e| invalid("track", e))?;
                 notes.extend(note);
                 Motion::Recorded { samples }
@@ -487,8 +490,13 @@ pub fn read_track(path: &Path) -> Result<Vec<[f64; 4]>, String> {
 
 /// [`read_track`], with a note when the file has the old header.
 pub fn read_track_noting(path: &Path) -> Result<(Vec<[f64; 4]>, Option<RenamedKey>), String> {
-    let name = path.display();
     let text = input::read_text(path).map_err(|e| e.to_string())?;
+    parse_track(&text, &path.display().to_string())
+}
+
+/// A recorded track's samples from its text (`name` in messages), with a
+/// note when it has the old header.
+fn parse_track(text: &str, name: &str) -> Result<(Vec<[f64; 4]>, Option<RenamedKey>), String> {
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
@@ -552,7 +560,14 @@ pub struct InputDir<'a> {
     pub dir: Option<&'a Path>,
     /// Read files outside `dir` too (the command line's `--allow-outside`).
     pub allow_outside: bool,
+    /// Files already read, by resolved path: a file found here is taken
+    /// from here, not read again (a campaign reads its base's files once,
+    /// so that what it flies is what it digested).
+    pub frozen: Option<&'a FrozenFiles>,
 }
+
+/// The bytes of files read once, by resolved path ([`InputDir::frozen`]).
+pub type FrozenFiles = std::collections::BTreeMap<PathBuf, Vec<u8>>;
 
 impl<'a> InputDir<'a> {
     /// Paths relative to `dir`, confined to it.
@@ -561,12 +576,31 @@ impl<'a> InputDir<'a> {
         Self {
             dir,
             allow_outside: false,
+            frozen: None,
+        }
+    }
+
+    /// [`Self::confined`], with the files of `frozen` taken from it.
+    #[must_use]
+    pub fn frozen(dir: Option<&'a Path>, frozen: &'a FrozenFiles) -> Self {
+        Self {
+            frozen: Some(frozen),
+            ..Self::confined(dir)
         }
     }
 
     /// The file `p` names ([`input::resolve`]).
     pub fn resolve(&self, p: &str) -> Result<PathBuf, input::InputError> {
         input::resolve(p, self.dir, self.dir.is_some() && !self.allow_outside)
+    }
+
+    /// The text of the file at `path` (resolved): from [`Self::frozen`] if
+    /// it holds it, else read ([`input::read_text`]).
+    pub fn read_text(&self, path: &Path) -> Result<String, input::InputError> {
+        match self.frozen.and_then(|f| f.get(path)) {
+            Some(bytes) => input::text_of(path, bytes.clone()),
+            None => input::read_text(path),
+        }
     }
 }
 
@@ -1151,6 +1185,7 @@ impl LoadScenario for SimConfig {
         let at = InputDir {
             dir: path.parent(),
             allow_outside,
+            frozen: None,
         };
         Ok(Self::from_file_in(&parsed.scenario, &file, at)?.with_renamed_keys(parsed.renamed))
     }
@@ -1199,6 +1234,6 @@ fn resolve_aircraft(
         message: e.to_string(),
     };
     let path = at.resolve(model).map_err(io)?;
-    let text = input::read_text(&path).map_err(io)?;
+    let text = at.read_text(&path).map_err(io)?;
     AircraftParams::from_toml_str(&text, &path.display().to_string())
 }
