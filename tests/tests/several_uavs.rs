@@ -149,3 +149,29 @@ fn more_than_64_intruders_per_uav_is_rejected_at_load() {
     raw.obstacles.truncate(63);
     assert!(build(&raw).is_ok(), "63 obstacles and one other UAV fit");
 }
+
+/// `decision = "mvp"` flies the Modified Voltage Potential (its law held
+/// to BlueSky by python/tests/test_mvp_bluesky.py) through the whole stack
+/// for every UAV: on the several-UAV examples no pair comes within r_ps or
+/// has an NMAC, and every UAV arrives (regression, measured 2026-12-19:
+/// the eight-UAV swap at 56.6 s for all, where the VO's two go round and
+/// arrive at 155.5 s).
+#[test]
+fn regress_mvp_flies_the_several_uav_examples_without_conflict() {
+    for name in [
+        "examples/two-uavs-head-on.toml",
+        "examples/four-uavs-crossing.toml",
+        "examples/eight-uavs-antipodal.toml",
+        "examples/overtaking.toml",
+    ] {
+        let mut raw = crate::common::load_raw(name);
+        raw.avoidance.decision = quatvo_io::scenario::DecisionKey::Mvp;
+        let s = run(&build(&raw).unwrap()).unwrap().summary;
+        assert!(s.all_arrived, "{name}: {:?}", s.uavs);
+        assert!(!s.conflict && !s.nmac, "{name}: {:?}", s.min_separation_m);
+        assert!(
+            s.uavs.iter().all(|u| u.mode_switches >= 2),
+            "{name}: it avoided"
+        );
+    }
+}

@@ -37,6 +37,11 @@ pub enum Decision {
     /// The paper's: one obstacle at a time (the latched one, else the most
     /// urgent), with Algorithm 1's plane selection and eq. 19's test.
     MostUrgent,
+    /// The Modified Voltage Potential chooses the avoidance velocity
+    /// (BlueSky's resolution, heading-only: [`crate::mvp`]), with the mode
+    /// logic of `AllThreats`; its look-ahead is the guidance's (at least
+    /// 10 s). The field's reference baseline, flown by the whole stack.
+    Mvp,
 }
 
 /// Who takes the avoidance against a cooperative intruder (another UAV

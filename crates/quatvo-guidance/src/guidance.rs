@@ -9,6 +9,7 @@ use crate::by_source::{BySource, VelocitySource};
 use crate::config::{Decision, GuidanceConfig};
 use crate::error::GuidanceError;
 use crate::most_urgent::MostUrgent;
+use crate::mvp::{Mvp, MvpSettings};
 use crate::policy::DecisionPolicy;
 use crate::shared::Core;
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState};
@@ -41,6 +42,9 @@ impl Guidance {
         let policy: Box<dyn DecisionPolicy> = match config.decision {
             Decision::MostUrgent => Box::new(MostUrgent),
             Decision::AllThreats => Box::new(AllThreats),
+            Decision::Mvp => Box::new(BySource(Box::new(Mvp {
+                settings: MvpSettings::with_look_ahead(config.lookahead_time_s.max(10.0)),
+            }))),
         };
         Ok(Self {
             core: Core {
@@ -67,10 +71,14 @@ impl Guidance {
     }
 
     /// Replaces the VO decision by `source` while avoiding (a baseline),
-    /// with the mode logic of [`Decision::AllThreats`]; a guidance with
-    /// [`Decision::MostUrgent`] keeps its own decision.
+    /// with the mode logic of [`Decision::AllThreats`] (replacing MVP's
+    /// with [`Decision::Mvp`]); a guidance with [`Decision::MostUrgent`]
+    /// keeps its own decision.
     pub fn set_velocity_source(&mut self, source: Box<dyn VelocitySource>) {
-        if self.core.config.decision == Decision::AllThreats {
+        if matches!(
+            self.core.config.decision,
+            Decision::AllThreats | Decision::Mvp
+        ) {
             self.policy = Box::new(BySource(source));
         }
     }

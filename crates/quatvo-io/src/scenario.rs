@@ -108,7 +108,9 @@ pub struct AvoidanceSection {
     #[serde(default)]
     pub mode_logic: ModeLogicKey,
     /// `"all-threats"` (default: every obstacle within d_safe in one
-    /// decision) or `"most-urgent"` (the paper's: one obstacle at a time).
+    /// decision), `"most-urgent"` (the paper's: one obstacle at a time) or
+    /// `"mvp"` (the Modified Voltage Potential, BlueSky's resolution, in
+    /// place of the VO: the field's baseline).
     #[serde(default)]
     pub decision: DecisionKey,
     /// `"full"` (default: each UAV avoids the others as if they did not
@@ -283,6 +285,9 @@ pub enum DecisionKey {
     AllThreats,
     /// One obstacle at a time, as in the paper.
     MostUrgent,
+    /// The Modified Voltage Potential (BlueSky's resolution, heading-only),
+    /// behind the all-threats mode logic: the field's reference baseline.
+    Mvp,
 }
 
 /// `avoidance.plane_mode`.
@@ -1115,6 +1120,7 @@ impl ScenarioFile {
             decision: match av.decision {
                 DecisionKey::AllThreats => Decision::AllThreats,
                 DecisionKey::MostUrgent => Decision::MostUrgent,
+                DecisionKey::Mvp => Decision::Mvp,
             },
             lookahead_time_s: av.lookahead_time_s,
             response: Response::INSTANT,
