@@ -56,6 +56,9 @@ def mvp(
 ) -> dict[str, Any]:
     """One MVP resolution: m, m/s, NED; the zones as cylinders."""
 
+def draws(path: str, n: Optional[int]) -> dict[str, Any]:
+    """The first n encounters of a campaign file as numpy columns."""
+
 def run_shard(
     path: str, k: int, n: int, encounters: Optional[int], threads: Optional[int]
 ) -> tuple[str, bytes, str]:

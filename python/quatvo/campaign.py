@@ -93,6 +93,24 @@ def run_shard(
     return Shard(info, bytes(parquet), summary)
 
 
+def draws(file: PathLike, n: Optional[int] = None) -> dict[str, Any]:
+    """The first ``n`` encounters of the campaign file ``file`` (all: None),
+    drawn or from its table, without flying them: a dict of numpy columns
+    named as a table of encounters names them (``id``, ``time_to_cpa_s``,
+    ``horizontal_miss_m``, ``side``, ``vertical_miss_m``,
+    ``approach_angle_deg``, ``intruder_speed_m_s``, ``intruder_climb_m_s``)
+    and ``noise_seed``. ``pandas.DataFrame(draws(f, 100))`` is a
+    dataframe; written as CSV (without ``noise_seed``), it is a table a
+    campaign can fly (``encounters = "table.csv"``).
+
+    These are first draws: one whose intruder would start within d_safe is
+    drawn again when it is flown (runs.parquet's ``redraws``).
+
+    Raises :class:`quatvo.CampaignError` naming the key for a bad file or
+    ``n``."""
+    return _core.draws(os.fspath(file), None if n is None else _count("n", n))
+
+
 def read(folder: PathLike) -> Shard:
     """Reads a shard's or a campaign's folder (as ``quatvo campaign`` or
     :meth:`Shard.write` wrote it)."""
@@ -127,4 +145,4 @@ def run(
     return whole
 
 
-__all__ = ["Shard", "merge", "read", "run", "run_shard"]
+__all__ = ["Shard", "draws", "merge", "read", "run", "run_shard"]

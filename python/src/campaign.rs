@@ -104,3 +104,69 @@ pub fn merge_shards<'py>(py: Python<'py>, shards: Vec<(String, Vec<u8>)>) -> PyR
     let whole = py.detach(|| shard::merge(list)).map_err(err)?;
     parts(py, &whole)
 }
+
+/// The most encounters `draws` gives at once (10⁷ rows, about 720 MB).
+const MAX_DRAWS: u64 = 10_000_000;
+
+/// The first `n` encounters of the campaign file `path` (all of them:
+/// `None`), as drawn or as its table gives them, without flying them: one
+/// numpy column per quantity, named as a table of encounters names them
+/// (`id`, the six `[geometry]` keys with the angle in degrees, `side`),
+/// and `noise_seed`. A drawn encounter that would start within d_safe is
+/// drawn again when it is flown (runs.parquet's `redraws`); these are the
+/// first draws.
+#[pyfunction]
+#[pyo3(signature = (path, n))]
+pub fn draws<'py>(
+    py: Python<'py>,
+    path: &str,
+    n: Option<i64>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use numpy::PyArray1;
+    let c = quatvo_campaign::Campaign::from_path(Path::new(path)).map_err(err)?;
+    let n = match n {
+        None => c.count,
+        Some(v) => count("n", v)?,
+    };
+    if n > MAX_DRAWS || (c.table.is_some() && n > c.count) {
+        return Err(err(format!(
+            "`n` is {n}: at most {} here",
+            if c.table.is_some() {
+                c.count
+            } else {
+                MAX_DRAWS
+            }
+        )));
+    }
+    let d: Vec<quatvo_campaign::Draw> = (0..n).filter_map(|i| c.draw(i)).collect();
+    let out = pyo3::types::PyDict::new(py);
+    let f = |g: fn(&quatvo_campaign::Draw) -> f64| d.iter().map(g).collect::<Vec<f64>>();
+    let ids: Vec<u64> = d.iter().map(|x| x.table_id.unwrap_or(x.index)).collect();
+    out.set_item("id", PyArray1::from_vec(py, ids))?;
+    out.set_item(
+        "time_to_cpa_s",
+        PyArray1::from_vec(py, f(|x| x.time_to_cpa_s)),
+    )?;
+    out.set_item(
+        "horizontal_miss_m",
+        PyArray1::from_vec(py, f(|x| x.horizontal_miss_m)),
+    )?;
+    out.set_item("side", PyArray1::from_vec(py, f(|x| x.side)))?;
+    out.set_item(
+        "vertical_miss_m",
+        PyArray1::from_vec(py, f(|x| x.vertical_miss_m)),
+    )?;
+    let deg = f(|x| x.approach_angle_rad.to_degrees());
+    out.set_item("approach_angle_deg", PyArray1::from_vec(py, deg))?;
+    out.set_item(
+        "intruder_speed_m_s",
+        PyArray1::from_vec(py, f(|x| x.intruder_speed_m_s)),
+    )?;
+    out.set_item(
+        "intruder_climb_m_s",
+        PyArray1::from_vec(py, f(|x| x.intruder_climb_m_s)),
+    )?;
+    let seeds: Vec<u64> = d.iter().map(|x| x.noise_seed).collect();
+    out.set_item("noise_seed", PyArray1::from_vec(py, seeds))?;
+    Ok(out)
+}

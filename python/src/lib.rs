@@ -57,6 +57,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;
     m.add_function(wrap_pyfunction!(mvp::mvp, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::draws, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::write_shard, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::merge_shards, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::read_shard, m)?)?;

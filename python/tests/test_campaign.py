@@ -105,3 +105,35 @@ def test_a_count_beyond_64_bits_is_a_campaign_error_not_an_overflow():
         quatvo.campaign.run_shard(CAMPAIGN, encounters=10**20)
     with pytest.raises(quatvo.CampaignError, match="`n` is out of range"):
         quatvo.campaign.run_shard(CAMPAIGN, 1, -(10**30))
+
+
+def test_draws_are_the_encounters_the_command_line_flew(quatvo_bin, tmp_path):
+    """``quatvo.campaign.draws`` against the CLI's runs.parquet: for every
+    encounter the CLI did not draw again, the same quantities (the angle
+    through degrees within 1e-12 rad) and noise seed."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    n = 12
+    run_cli(quatvo_bin, "campaign", str(CAMPAIGN), "--out", str(tmp_path / "cli"), "--encounters", str(n))
+    rows = pq.read_table(tmp_path / "cli" / "runs.parquet").to_pydict()
+    d = quatvo.campaign.draws(CAMPAIGN, n)
+    assert list(d["id"]) == list(range(n))
+    none = [i for i, a in enumerate(rows["arm"]) if a == "none"]
+    kept = [i for i in none if rows["redraws"][i] == 0]
+    assert 0 < len(kept) < n, "some were drawn again, some not"
+    for i in kept:
+        k = rows["id"][i]
+        for col in ("time_to_cpa_s", "horizontal_miss_m", "side", "vertical_miss_m", "intruder_speed_m_s", "intruder_climb_m_s"):
+            assert d[col][k] == rows["drawn_" + col][i], (k, col)
+        assert abs(np.radians(d["approach_angle_deg"][k]) - rows["drawn_approach_angle_rad"][i]) < 1e-12
+        assert d["noise_seed"][k] == rows["noise_seed"][i]
+    with pytest.raises(quatvo.CampaignError, match="`n`"):
+        quatvo.campaign.draws(CAMPAIGN, -1)
+    with pytest.raises(quatvo.CampaignError, match="`n`"):
+        quatvo.campaign.draws(CAMPAIGN, 10**8)
+    table = SCENARIOS / "campaigns" / "from-table.toml"
+    t = quatvo.campaign.draws(table)
+    assert list(t["id"]) == list(range(1, 13)), "the table's own ids"
+    with pytest.raises(quatvo.CampaignError, match="at most 12"):
+        quatvo.campaign.draws(table, 13)
