@@ -38,6 +38,39 @@ class Result:
     obstacles: list[dict[str, Any]] = field(repr=False)
     protected_radius_m: float = 0.0
 
+    def to_arrow(self, what: str = "trajectory", uav: Union[str, None] = None) -> Any:
+        """One UAV's columns (``what``: ``"trajectory"`` or ``"guidance"``;
+        ``uav``: its name, the first by default) as a ``pyarrow.Table``,
+        with real nulls where a value does not apply (a masked value here,
+        an empty cell in the CSV files). A pyarrow table speaks the Arrow
+        PyCapsule interface (``__arrow_c_stream__``), so any Arrow-aware
+        library (polars, DuckDB, pandas ≥ 2.2) takes it without a copy.
+        Needs pyarrow (the ``plots`` or ``dataframes`` extra)."""
+        import numpy as np
+        import pyarrow as pa
+
+        tables = {"trajectory": self.trajectories, "guidance": self.guidance_by_uav}
+        if what not in tables:
+            raise ValueError(f"`what` must be \"trajectory\" or \"guidance\", got {what!r}")
+        name = self.uavs[0] if uav is None else uav
+        if name not in tables[what]:
+            raise ValueError(f"`uav` {name!r} is not one of {self.uavs}")
+        cols = {}
+        for key, col in tables[what][name].items():
+            if isinstance(col, np.ma.MaskedArray):
+                cols[key] = pa.array(np.ma.getdata(col), mask=np.ma.getmaskarray(col))
+            else:
+                cols[key] = pa.array(col)
+        return pa.table(cols)
+
+    def to_pandas(self, what: str = "trajectory", uav: Union[str, None] = None) -> Any:
+        """:meth:`to_arrow` as a pandas DataFrame whose columns keep the
+        nulls (pyarrow-backed dtypes: a value that does not apply is
+        ``<NA>``, never NaN). Needs the ``dataframes`` extra."""
+        import pandas as pd
+
+        return self.to_arrow(what, uav).to_pandas(types_mapper=pd.ArrowDtype)
+
     def __repr__(self) -> str:
         s = self.summary
         return (

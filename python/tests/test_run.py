@@ -227,3 +227,34 @@ def test_an_old_key_name_loads_with_a_deprecation_warning_naming_the_new_one():
     with pytest.raises(quatvo.ScenarioError) as e:
         quatvo.run(s)
     assert e.value.key == "goal.speed" and "keep one" in str(e.value)
+
+
+def test_to_arrow_has_real_nulls_where_guidance_csv_is_empty(sim1, sim1_cli):
+    """The guidance as an Arrow table against the CLI's guidance.csv: the
+    same columns; a null exactly where the CSV's cell is empty, and the
+    CSV's number elsewhere; and through pandas the nulls stay nulls (never
+    NaN)."""
+    pa = pytest.importorskip("pyarrow")
+    with open(sim1_cli / "guidance.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    t = sim1.to_arrow("guidance")
+    assert isinstance(t, pa.Table) and hasattr(t, "__arrow_c_stream__")
+    assert t.column_names == list(rows[0].keys())
+    empties = 0
+    for name in ("v_avo_x_m_s", "delta_deg", "lambda_deg"):
+        if name not in t.column_names:
+            continue
+        col = t.column(name).to_pylist()
+        for i, r in enumerate(rows):
+            if r[name] == "":
+                assert col[i] is None, (name, i)
+                empties += 1
+            else:
+                assert col[i] == float(r[name]), (name, i)
+    assert empties > 0, "some values do not apply"
+    df = sim1.to_pandas("guidance")
+    assert df["v_avo_x_m_s"].isna().sum() == sum(r["v_avo_x_m_s"] == "" for r in rows)
+    assert not np.isnan(df["v_avo_x_m_s"].dropna().to_numpy(dtype=float)).any()
+    assert sim1.to_arrow().num_rows == len(sim1.trajectory["t_s"])
+    with pytest.raises(ValueError, match="`what`"):
+        sim1.to_arrow("nothing")
