@@ -67,15 +67,52 @@ pub fn run_shard<'py>(
     // Read once up front for its warnings (the flight reads it again).
     let (c, _, _) = shard::load(Path::new(path), encounters).map_err(err)?;
     crate::run::warn_renamed(py, &c.base_renamed)?;
-    let shard = py.detach(|| {
+    let shard = fly_interruptible(py, path, encounters, (k, n), threads)?;
+    parts(py, &shard)
+}
+
+/// How often a flight from Python looks for Ctrl-C.
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Shard `k` of `n` flown on its own thread while this one, with the GIL
+/// released between looks, checks for signals every [`SIGNAL_POLL`]: on
+/// Ctrl-C no further encounter starts, the thread is joined, and the
+/// signal's exception (`KeyboardInterrupt`) is raised.
+fn fly_interruptible(
+    py: Python<'_>,
+    path: &str,
+    encounters: Option<u64>,
+    (k, n): (u64, u64),
+    threads: Option<usize>,
+) -> PyResult<Shard> {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let stop = Arc::new(AtomicBool::new(false));
+    let (flag, owned) = (Arc::clone(&stop), path.to_owned());
+    let flight = std::thread::spawn(move || {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| e.to_string())?;
-        pool.install(|| Shard::fly(Path::new(path), encounters, k, n))
-            .map_err(|e| e.to_string())
+        pool.install(|| {
+            Shard::fly_until(Path::new(&owned), encounters, k, n, &|| {
+                flag.load(Ordering::Relaxed)
+            })
+        })
+        .map_err(|e| e.to_string())
     });
-    parts(py, &shard.map_err(err)?)
+    while !flight.is_finished() {
+        py.detach(|| std::thread::sleep(SIGNAL_POLL));
+        if let Err(e) = py.check_signals() {
+            stop.store(true, Ordering::Relaxed);
+            let _ = py.detach(|| flight.join());
+            return Err(e);
+        }
+    }
+    let joined = flight
+        .join()
+        .map_err(|_| err("the campaign's flight panicked"))?;
+    joined.map_err(err)
 }
 
 /// Writes a shard's folder `out` as one set (runs.parquet, summary.json,

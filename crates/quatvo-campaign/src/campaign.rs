@@ -47,6 +47,18 @@ pub fn fly_range(
     range: std::ops::Range<u64>,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Row>, CampaignError> {
+    fly_range_until(c, range, done, &|| false)
+}
+
+/// [`fly_range`], stopped once `stop` says so: no encounter starts after
+/// it does (those in flight finish), and the result is
+/// [`CampaignError::Interrupted`]. For Ctrl-C from Python.
+pub fn fly_range_until(
+    c: &Campaign,
+    range: std::ops::Range<u64>,
+    done: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<Row>, CampaignError> {
     let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
     if let Some(p) = &c.provenance {
         unchanged(c, &base, p)?;
@@ -54,11 +66,17 @@ pub fn fly_range(
     let per: Vec<Vec<Row>> = range
         .into_par_iter()
         .map(|i| {
+            if stop() {
+                return Vec::new();
+            }
             let r = encounter_rows(c, &base, i);
             done();
             r
         })
         .collect();
+    if stop() {
+        return Err(CampaignError::Interrupted);
+    }
     Ok(per.into_iter().flatten().collect())
 }
 

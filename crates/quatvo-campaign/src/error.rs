@@ -5,6 +5,9 @@
 /// the layers below are its sources.
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignError {
+    /// The flight was stopped before it was done (Ctrl-C).
+    #[error("interrupted: no result was written")]
+    Interrupted,
     /// A file could not be read.
     #[error(transparent)]
     Input(#[from] quatvo_io::input::InputError),

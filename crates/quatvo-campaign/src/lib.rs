@@ -44,7 +44,7 @@ pub mod stats;
 pub mod table;
 pub mod vertical;
 
-pub use campaign::{ArmSummary, Row, Summary, fly_range, summarise};
+pub use campaign::{ArmSummary, Row, Summary, fly_range, fly_range_until, summarise};
 pub use draw::{Draw, draw};
 pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, Span};
 pub use provenance::{InputFile, Provenance};

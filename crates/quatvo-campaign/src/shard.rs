@@ -11,7 +11,7 @@
 //! Python package both go through this module, so their folders are the
 //! same bytes.
 
-use crate::campaign::{Row, Summary, fly_range, summarise};
+use crate::campaign::{Row, Summary, fly_range_until, summarise};
 use crate::encounter::Base;
 use crate::file::{Campaign, CampaignError, MAX_ENCOUNTERS};
 use crate::provenance::Provenance;
@@ -201,9 +201,21 @@ impl Shard {
         k: u64,
         n: u64,
     ) -> Result<Self, CampaignError> {
+        Self::fly_until(path, encounters, k, n, &|| false)
+    }
+
+    /// [`Self::fly`], stopped once `stop` says so
+    /// ([`crate::fly_range_until`]).
+    pub fn fly_until(
+        path: &Path,
+        encounters: Option<u64>,
+        k: u64,
+        n: u64,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Self, CampaignError> {
         let (c, text, _) = load(path, encounters)?;
         let range = shard_range(c.count, k, n)?;
-        let rows = fly_range(&c, range, &|| {})?;
+        let rows = fly_range_until(&c, range, &|| {}, stop)?;
         Self::new(&c, &text, (k, n), rows)
     }
 
