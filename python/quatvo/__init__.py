@@ -9,6 +9,7 @@ down). Column names carry their units, as in the CSV files of
 - :func:`run` flies a scenario (a path, TOML text or a dict) and returns a
   :class:`Result` with ``.summary`` (summary.json's keys), ``.trajectory``
   (numpy columns) and ``.guidance`` (the decisions).
+- :func:`validate` loads a scenario as :func:`run` does and flies nothing.
 - :func:`avoid` is the avoidance geometry alone: numpy arrays in, the
   avoidance velocity and the decision out.
 - :func:`mvp` is the Modified Voltage Potential resolution, the field's
@@ -20,7 +21,7 @@ down). Column names carry their units, as in the CSV files of
 """
 
 from ._core import MAX_INTRUDERS, CampaignError, ScenarioError, SimulationError
-from ._run import Result, run
+from ._run import Result, run, validate
 from ._avoid import Avoidance, avoid
 from ._mvp import Resolution, mvp
 from . import campaign
@@ -37,5 +38,6 @@ __all__ = [
     "campaign",
     "mvp",
     "run",
+    "validate",
 ]
 __version__ = "0.1.0"

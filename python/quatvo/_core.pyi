@@ -29,6 +29,9 @@ def run_scenario(kind: str, scenario: Any) -> dict[str, Any]:
     ``summary_json``, ``uavs``, ``trajectories``, ``guidance``,
     ``obstacles`` and ``protected_radius_m`` (m)."""
 
+def validate_scenario(kind: str, scenario: Any) -> dict[str, Any]:
+    """The same load as run_scenario, flying nothing."""
+
 def run_native(kind: str, scenario: Any) -> str:
     """The same load and flight, returning summary.json's text only."""
 

@@ -127,6 +127,20 @@ def run(scenario: Scenario) -> Result:
     )
 
 
+def validate(scenario: Scenario) -> dict[str, Any]:
+    """Load ``scenario`` as :func:`run` would (a path, TOML text or a
+    dict) and fly nothing, as ``quatvo validate`` does.
+
+    Returns ``name``, ``uavs`` (their names), ``obstacles`` (how many) and
+    ``renamed`` (a sentence for each old key name the scenario used, naming
+    the new one; :func:`run` warns of them). Raises
+    :class:`quatvo.ScenarioError` naming the file and the key for anything
+    :func:`run` could not fly.
+    """
+    kind, text = _source(scenario)
+    return dict(_core.validate_scenario(kind, text))
+
+
 def _native(scenario: Scenario) -> str:
     """The same load and flight kept in Rust (summary.json's text only): the
     baseline of the overhead measurement."""

@@ -53,6 +53,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CampaignError", py.get_type::<CampaignError>())?;
     m.add("SimulationError", py.get_type::<run::SimulationError>())?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(run::validate_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_native, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;
     m.add_function(wrap_pyfunction!(mvp::mvp, m)?)?;

@@ -306,3 +306,34 @@ pub fn run_native(py: Python<'_>, kind: &str, scenario: &Bound<'_, PyAny>) -> Py
         .map_err(|e| to_py(py, &e))?;
     summary_json(&flown.summary)
 }
+
+/// Loads a scenario as `run_scenario` does and flies nothing (`quatvo
+/// validate`): a dict of `name`, `uavs`, `obstacles` (how many) and
+/// `renamed` (the old key names it used, each a sentence naming the new
+/// key). A scenario that cannot be flown raises `ScenarioError` naming the
+/// key, as `run` would: validate accepts only what run can fly.
+#[pyfunction]
+pub fn validate_scenario<'py>(
+    py: Python<'py>,
+    kind: &str,
+    scenario: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let source = source(kind, scenario).map_err(|e| to_py(py, &e))?;
+    let config = py.detach(|| load(source)).map_err(|e| to_py(py, &e))?;
+    let out = PyDict::new(py);
+    out.set_item("name", config.name())?;
+    let names: Vec<&str> = config
+        .uavs()
+        .iter()
+        .map(|u| u.spec().name.as_str())
+        .collect();
+    out.set_item("uavs", names)?;
+    out.set_item("obstacles", config.obstacles().len())?;
+    let renamed: Vec<String> = config
+        .renamed_keys()
+        .iter()
+        .map(|r| r.to_string())
+        .collect();
+    out.set_item("renamed", renamed)?;
+    Ok(out)
+}

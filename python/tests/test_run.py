@@ -258,3 +258,24 @@ def test_to_arrow_has_real_nulls_where_guidance_csv_is_empty(sim1, sim1_cli):
     assert sim1.to_arrow().num_rows == len(sim1.trajectory["t_s"])
     with pytest.raises(ValueError, match="`what`"):
         sim1.to_arrow("nothing")
+
+
+def test_validate_accepts_what_the_command_line_accepts_and_names_the_key(quatvo_bin, tmp_path):
+    """``quatvo.validate`` against ``quatvo validate``: a good file passes
+    both (and nothing is flown or written), a bad one fails both with the
+    same key named, and an old key name is reported with its new one."""
+    import subprocess
+
+    ok = quatvo.validate(SIM1)
+    assert ok["name"] == "paper-sim1" and ok["obstacles"] >= 1 and ok["renamed"] == []
+    assert subprocess.run([quatvo_bin, "validate", str(SIM1)], capture_output=True).returncode == 0
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SIM1.read_text().replace("protected_radius_m = 100.0", "protected_radius_m = -1.0", 1))
+    cli = subprocess.run([quatvo_bin, "validate", str(bad)], capture_output=True, text=True)
+    assert cli.returncode == 1 and "`avoidance.protected_radius_m`" in cli.stderr
+    with pytest.raises(quatvo.ScenarioError, match="`avoidance.protected_radius_m`"):
+        quatvo.validate(bad)
+    old = tmp_path / "old.toml"
+    old.write_text(SIM1.read_text().replace("duration_s =", "duration =", 1))
+    assert any("`time.duration_s`" in r for r in quatvo.validate(old)["renamed"])
+    assert sorted(tmp_path.iterdir()) == sorted([bad, old]), "nothing written"
