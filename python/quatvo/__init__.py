@@ -9,7 +9,8 @@ down). Column names carry their units, as in the CSV files of
 - :func:`run` flies a scenario (a path, TOML text or a dict) and returns a
   :class:`Result` with ``.summary`` (summary.json's keys), ``.trajectory``
   (numpy columns) and ``.guidance`` (the decisions).
-- :func:`validate` loads a scenario as :func:`run` does and flies nothing.
+- :func:`validate` loads a scenario as :func:`run` does and flies nothing;
+  :func:`read_daa` reads a DAIDALUS ``.daa`` file into numpy columns (NED).
 - :func:`avoid` is the avoidance geometry alone: numpy arrays in, the
   avoidance velocity and the decision out.
 - :func:`mvp` is the Modified Voltage Potential resolution, the field's
@@ -22,6 +23,7 @@ down). Column names carry their units, as in the CSV files of
 
 from ._core import MAX_INTRUDERS, CampaignError, ScenarioError, SimulationError
 from ._run import Result, run, validate
+from ._core import read_daa
 from ._avoid import Avoidance, avoid
 from ._mvp import Resolution, mvp
 from . import campaign
@@ -37,6 +39,7 @@ __all__ = [
     "avoid",
     "campaign",
     "mvp",
+    "read_daa",
     "run",
     "validate",
 ]

@@ -32,6 +32,9 @@ def run_scenario(kind: str, scenario: Any) -> dict[str, Any]:
 def validate_scenario(kind: str, scenario: Any) -> dict[str, Any]:
     """The same load as run_scenario, flying nothing."""
 
+def read_daa(path: str) -> dict[str, Any]:
+    """A .daa file's states as numpy columns in the n-frame (NED, m, m/s)."""
+
 def run_native(kind: str, scenario: Any) -> str:
     """The same load and flight, returning summary.json's text only."""
 

@@ -29,6 +29,7 @@ use pyo3::prelude::*;
 mod avoid;
 mod campaign;
 mod columns;
+mod daa;
 mod mvp;
 mod run;
 
@@ -54,6 +55,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<run::SimulationError>())?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::validate_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(daa::read_daa, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_native, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;
     m.add_function(wrap_pyfunction!(mvp::mvp, m)?)?;
