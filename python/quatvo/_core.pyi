@@ -35,6 +35,9 @@ def validate_scenario(kind: str, scenario: Any) -> dict[str, Any]:
 def read_daa(path: str) -> dict[str, Any]:
     """A .daa file's states as numpy columns in the n-frame (NED, m, m/s)."""
 
+def write_run(kind: str, scenario: Any, dir: str, plots: bool) -> str:
+    """Fly a scenario into dir as `quatvo run --out dir` does."""
+
 def run_native(kind: str, scenario: Any) -> str:
     """The same load and flight, returning summary.json's text only."""
 

@@ -37,6 +37,24 @@ class Result:
     guidance_by_uav: dict[str, dict[str, Any]] = field(repr=False)
     obstacles: list[dict[str, Any]] = field(repr=False)
     protected_radius_m: float = 0.0
+    #: How the scenario was given, (kind, value), for :meth:`write`.
+    _source: Any = field(default=None, repr=False, compare=False)
+
+    def write(self, out: Union[str, "os.PathLike[str]"], *, plots: bool = True) -> None:
+        """Write the command line's output set for this run into the folder
+        ``out``, as ``quatvo run SCENARIO --out out`` does: the same files
+        (summary.json, the CSVs, the plots unless ``plots=False``), written
+        as one set, with the same refusals (a folder that is an input or
+        holds one). The scenario is flown again to write it; a run is a
+        function of its scenario, so it is this run.
+
+        Raises :class:`quatvo.ScenarioError` or
+        :class:`quatvo.SimulationError` as :func:`run` does, naming the
+        folder for a bad one."""
+        if self._source is None:
+            raise ValueError("this Result was not made by quatvo.run")
+        kind, text = self._source
+        _core.write_run(kind, text, os.fspath(out), bool(plots))
 
     def to_arrow(self, what: str = "trajectory", uav: Union[str, None] = None) -> Any:
         """One UAV's columns (``what``: ``"trajectory"`` or ``"guidance"``;
@@ -124,6 +142,7 @@ def run(scenario: Scenario) -> Result:
         guidance_by_uav=guidance,
         obstacles=list(out["obstacles"]),
         protected_radius_m=float(out["protected_radius_m"]),
+        _source=(kind, text),
     )
 
 

@@ -55,6 +55,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<run::SimulationError>())?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::validate_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(run::write_run, m)?)?;
     m.add_function(wrap_pyfunction!(daa::read_daa, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_native, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;

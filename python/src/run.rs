@@ -337,3 +337,53 @@ pub fn validate_scenario<'py>(
     out.set_item("renamed", renamed)?;
     Ok(out)
 }
+
+/// The files `source` reads (the scenario file and those it names), which
+/// an output folder must not be.
+fn inputs_of(source: &Source) -> Result<Vec<std::path::PathBuf>, SimError> {
+    let cwd = std::env::current_dir().ok();
+    Ok(match source {
+        Source::Path(p) => {
+            let path = Path::new(p);
+            let text = quatvo_io::input::read_text(path)?;
+            let raw = quatvo_io::ScenarioFile::parse(&text, p)?.scenario;
+            let mut v = raw.input_paths(path.parent());
+            v.push(path.to_owned());
+            v
+        }
+        Source::Toml(t) => quatvo_io::ScenarioFile::parse(t, "<string>")?
+            .scenario
+            .input_paths(cwd.as_deref()),
+        Source::Dict(d) => quatvo_io::ScenarioFile::parse_value(d.clone(), "<dict>")?
+            .scenario
+            .input_paths(cwd.as_deref()),
+    })
+}
+
+/// Flies a scenario (as `run_scenario` loads it) into the folder `dir`, as
+/// `quatvo run --out dir` does: the same files, written as one set, with
+/// the same refusals (a folder that is an input, or holds one, is
+/// refused). `plots`: the SVGs too. Returns summary.json's text.
+#[pyfunction]
+#[pyo3(signature = (kind, scenario, dir, plots))]
+pub fn write_run(
+    py: Python<'_>,
+    kind: &str,
+    scenario: &Bound<'_, PyAny>,
+    dir: &str,
+    plots: bool,
+) -> PyResult<String> {
+    let source = source(kind, scenario).map_err(|e| to_py(py, &e))?;
+    let summary = py
+        .detach(|| {
+            let inputs = inputs_of(&source)?;
+            let config = load(source)?;
+            let dir = Path::new(dir);
+            let refs: Vec<&Path> = inputs.iter().map(std::path::PathBuf::as_path).collect();
+            quatvo_io::output::check_target(dir)?;
+            quatvo_io::output::check_not_input(dir, &refs)?;
+            quatvo_io::output::fly_to_dir_with(&config, dir, plots, &mut [])
+        })
+        .map_err(|e: SimError| to_py(py, &e))?;
+    summary_json(&summary)
+}

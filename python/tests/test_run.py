@@ -279,3 +279,19 @@ def test_validate_accepts_what_the_command_line_accepts_and_names_the_key(quatvo
     old.write_text(SIM1.read_text().replace("duration_s =", "duration =", 1))
     assert any("`time.duration_s`" in r for r in quatvo.validate(old)["renamed"])
     assert sorted(tmp_path.iterdir()) == sorted([bad, old]), "nothing written"
+
+
+def test_write_is_the_command_lines_output_set_byte_for_byte(sim1, sim1_cli, tmp_path):
+    """``Result.write(dir)`` against ``quatvo run --out``: the same file
+    names and bytes (both without plots), and a folder that is an input is
+    refused, as the command line refuses it."""
+    out = tmp_path / "py"
+    sim1.write(out, plots=False)
+    names = sorted(p.name for p in sim1_cli.iterdir())
+    assert sorted(p.name for p in out.iterdir()) == names
+    for n in names:
+        assert (out / n).read_bytes() == (sim1_cli / n).read_bytes(), n
+    copy = tmp_path / "sim1.toml"
+    copy.write_text(SIM1.read_text())
+    with pytest.raises(Exception, match="input"):
+        quatvo.run(copy).write(tmp_path, plots=False)
