@@ -9,6 +9,8 @@ down). Column names carry their units, as in the CSV files of
 - :func:`run` flies a scenario (a path, TOML text or a dict) and returns a
   :class:`Result` with ``.summary`` (summary.json's keys), ``.trajectory``
   (numpy columns) and ``.guidance`` (the decisions).
+- :class:`Simulation` steps a run from Python (``.step(seconds)``,
+  ``.run_until(t)``, ``.state``, ``.summary()``), ending as :func:`run` does.
 - :func:`validate` loads a scenario as :func:`run` does and flies nothing;
   :func:`read_daa` reads a DAIDALUS ``.daa`` file into numpy columns (NED).
 - :func:`avoid` is the avoidance geometry alone: numpy arrays in, the
@@ -23,6 +25,7 @@ down). Column names carry their units, as in the CSV files of
 
 from ._core import MAX_INTRUDERS, CampaignError, ScenarioError, SimulationError
 from ._run import Result, run, validate
+from ._sim import Simulation
 from ._core import read_daa
 from ._avoid import Avoidance, avoid
 from ._mvp import Resolution, mvp
@@ -35,6 +38,7 @@ __all__ = [
     "Resolution",
     "Result",
     "ScenarioError",
+    "Simulation",
     "SimulationError",
     "avoid",
     "campaign",

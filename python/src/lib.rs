@@ -32,6 +32,7 @@ mod columns;
 mod daa;
 mod mvp;
 mod run;
+mod sim;
 
 pyo3::create_exception!(
     quatvo,
@@ -56,6 +57,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::validate_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::write_run, m)?)?;
+    m.add_class::<sim::PySimulation>()?;
     m.add_function(wrap_pyfunction!(daa::read_daa, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_native, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;

@@ -192,6 +192,11 @@ fn fly(config: &SimConfig) -> Result<Flown, SimError> {
     })
 }
 
+/// Loads a scenario as Python gave it (`kind`: "path", "toml" or "dict").
+pub(crate) fn load_source(kind: &str, scenario: &Bound<'_, PyAny>) -> Result<SimConfig, SimError> {
+    load(source(kind, scenario)?)
+}
+
 fn summary_json(s: &Summary) -> PyResult<String> {
     serde_json::to_string_pretty(s)
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))

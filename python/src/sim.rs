@@ -1,0 +1,116 @@
+//! `quatvo.Simulation`'s native half: a run stepped from Python, as
+//! BlueSky's users step theirs. The same stepper and metrics as
+//! `quatvo.run`, so a run stepped in any chunks ends with the same summary.
+
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use quatvo_sim::{Metrics, SimConfig, Simulation};
+
+/// A scenario's simulation, stepped on demand.
+#[pyclass(name = "Simulation", module = "quatvo._core", unsendable)]
+pub struct PySimulation {
+    config: SimConfig,
+    sim: Simulation,
+    metrics: Metrics,
+    finished: bool,
+}
+
+impl PySimulation {
+    /// Steps until the time reaches `t_s` or the run ends (nothing if it
+    /// already has); whether it has ended.
+    fn advance(&mut self, py: Python<'_>, t_s: f64) -> PyResult<bool> {
+        if self.finished || self.sim.time_s() >= t_s {
+            return Ok(self.finished);
+        }
+        let (sim, metrics) = (&mut self.sim, &mut self.metrics);
+        let stop = py
+            .detach(|| sim.run_until(t_s, &mut [metrics]))
+            .map_err(|e| crate::run::to_py(py, &e))?;
+        self.finished = !matches!(stop, quatvo_sim::Stop::Limit);
+        Ok(self.finished)
+    }
+}
+
+#[pymethods]
+impl PySimulation {
+    /// Loads `scenario` (`kind`: "path", "toml" or "dict") at t = 0.
+    #[new]
+    fn new(py: Python<'_>, kind: &str, scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let config =
+            crate::run::load_source(kind, scenario).map_err(|e| crate::run::to_py(py, &e))?;
+        let sim = Simulation::new(&config).map_err(|e| crate::run::to_py(py, &e))?;
+        let metrics = Metrics::new(&config);
+        Ok(Self {
+            config,
+            sim,
+            metrics,
+            finished: false,
+        })
+    }
+
+    /// Steps for `seconds` of simulated time (whole plant steps: until the
+    /// time is at least that much later), or to the run's end; whether the
+    /// run has ended.
+    fn step(&mut self, py: Python<'_>, seconds: f64) -> PyResult<bool> {
+        if !(seconds > 0.0 && seconds.is_finite() && seconds <= 1e7) {
+            return Err(PyValueError::new_err(format!(
+                "`seconds` must be positive, finite and at most 1e7, got {seconds}"
+            )));
+        }
+        let t = self.sim.time_s() + seconds;
+        self.advance(py, t)
+    }
+
+    /// Steps until the time is at least `t_s`, or to the run's end;
+    /// whether the run has ended.
+    fn run_until(&mut self, py: Python<'_>, t_s: f64) -> PyResult<bool> {
+        if !t_s.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "`t_s` must be finite, got {t_s}"
+            )));
+        }
+        self.advance(py, t_s)
+    }
+
+    /// The simulated time, s.
+    #[getter]
+    fn time_s(&self) -> f64 {
+        self.sim.time_s()
+    }
+
+    /// Whether the run has ended (every UAV arrived, or the duration ran
+    /// out).
+    #[getter]
+    fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Every UAV's true state now: by name, `p_n_m` and `v_n_m_s` (NED)
+    /// and `q_nb` (scalar first), as numpy arrays; a UAV that has arrived
+    /// and left is absent.
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        for (i, u) in self.config.uavs().iter().enumerate() {
+            let Some(s) = self.sim.state(i) else { continue };
+            let d = PyDict::new(py);
+            d.set_item("p_n_m", PyArray1::from_vec(py, s.p_n.to_array().to_vec()))?;
+            d.set_item(
+                "v_n_m_s",
+                PyArray1::from_vec(py, s.v_n().to_array().to_vec()),
+            )?;
+            let q = s.q_nb;
+            d.set_item("q_nb", PyArray1::from_vec(py, vec![q.w, q.x, q.y, q.z]))?;
+            out.set_item(u.spec().name.as_str(), d)?;
+        }
+        Ok(out)
+    }
+
+    /// summary.json's text for the run so far.
+    fn summary_json(&self) -> PyResult<String> {
+        serde_json::to_string_pretty(&self.metrics.summary())
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+    }
+}
