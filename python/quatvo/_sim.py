@@ -21,6 +21,9 @@ class Simulation:
     summary.json's keys for the run so far. Raises
     :class:`quatvo.ScenarioError` naming the key for a scenario that cannot
     be flown.
+
+    A Simulation belongs to the thread that made it (use one per thread;
+    another thread touching it gets an error, not a corrupted run).
     """
 
     def __init__(self, scenario: Scenario) -> None:
@@ -52,6 +55,20 @@ class Simulation:
         """Every flying UAV's true state, by name: ``p_n_m``, ``v_n_m_s``
         (NED) and ``q_nb`` (scalar first), numpy arrays."""
         return dict(self._sim.state)
+
+    def set_goal(self, uav: str, goal_n_m: Any) -> None:
+        """Send the UAV named ``uav`` to ``goal_n_m`` (NED, m, three
+        numbers) from the next guidance step; its arrival is judged against
+        the new goal. Raises ``ValueError`` naming the argument."""
+        g = [float(x) for x in goal_n_m]
+        if len(g) != 3:
+            raise ValueError(f"`goal_n_m` must have 3 elements (north, east, down), got {len(g)}")
+        self._sim.set_goal(str(uav), g)
+
+    def set_avoidance(self, uav: str, enabled: bool) -> None:
+        """Switch the UAV named ``uav``'s obstacle avoidance on or off from
+        the next guidance step (off ends an avoidance in progress)."""
+        self._sim.set_avoidance(str(uav), bool(enabled))
 
     def summary(self) -> dict[str, Any]:
         """summary.json's keys for the run so far."""

@@ -18,6 +18,20 @@ pub struct PySimulation {
 }
 
 impl PySimulation {
+    /// The index of the UAV named `uav`.
+    fn index(&self, uav: &str) -> PyResult<usize> {
+        let names: Vec<&str> = self
+            .config
+            .uavs()
+            .iter()
+            .map(|u| u.spec().name.as_str())
+            .collect();
+        names
+            .iter()
+            .position(|n| *n == uav)
+            .ok_or_else(|| PyValueError::new_err(format!("`uav` {uav:?} is not one of {names:?}")))
+    }
+
     /// Steps until the time reaches `t_s` or the run ends (nothing if it
     /// already has); whether it has ended.
     fn advance(&mut self, py: Python<'_>, t_s: f64) -> PyResult<bool> {
@@ -106,6 +120,26 @@ impl PySimulation {
             out.set_item(u.spec().name.as_str(), d)?;
         }
         Ok(out)
+    }
+
+    /// Sends the UAV named `uav` to `goal_n_m` (NED, m) from the next
+    /// guidance step.
+    fn set_goal(&mut self, py: Python<'_>, uav: &str, goal_n_m: [f64; 3]) -> PyResult<()> {
+        let i = self.index(uav)?;
+        self.sim
+            .set_goal(i, glam::DVec3::from_array(goal_n_m))
+            .map_err(|e| {
+                PyValueError::new_err(format!("`goal_n_m`: {}", crate::run::to_py(py, &e)))
+            })
+    }
+
+    /// Switches the UAV named `uav`'s avoidance on or off from the next
+    /// guidance step.
+    fn set_avoidance(&mut self, uav: &str, enabled: bool) -> PyResult<()> {
+        let i = self.index(uav)?;
+        self.sim
+            .set_avoidance(i, enabled)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// summary.json's text for the run so far.

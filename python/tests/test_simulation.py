@@ -52,3 +52,51 @@ def test_bad_steps_name_the_argument():
             s.step(bad)
     with pytest.raises(ValueError, match="`t_s`"):
         s.run_until(float("nan"))
+
+
+def test_avoidance_switched_off_at_the_start_is_the_files_avoidance_off():
+    """The oracle is the file's own switch: ``set_avoidance(off)`` before
+    the first step gives the same run as ``avoidance.enabled = false``
+    (the no-avoidance file of the paper), bit for bit; switched back on
+    half-way, it avoids again."""
+    import tomllib
+
+    raw = tomllib.loads(SIM1.read_text())
+    raw["avoidance"]["enabled"] = False
+    want = quatvo.run(raw).summary
+    s = quatvo.Simulation(SIM1)
+    (name,) = s.state
+    s.set_avoidance(name, False)
+    s.run_until(1e6)
+    assert s.summary() == want
+    on = quatvo.Simulation(SIM1)
+    on.set_avoidance(name, False)
+    on.run_until(5.0)
+    on.set_avoidance(name, True)
+    on.run_until(1e6)
+    assert on.summary()["uavs"][0]["mode_switches"] >= 2, "it avoided again"
+
+
+def test_a_new_goal_is_where_the_uav_arrives():
+    """Sent to a new goal at t = 5 s, the UAV arrives there (its last
+    position within the arrival radius of the new goal, not of the old)."""
+    import tomllib
+
+    raw = tomllib.loads(SIM1.read_text())
+    old = raw["goal"]["position_n_m"]
+    new = [old[0] - 500.0, old[1] + 800.0, old[2]]
+    s = quatvo.Simulation(SIM1)
+    (name,) = s.state
+    s.run_until(5.0)
+    s.set_goal(name, new)
+    last = None
+    while not s.step(0.5):
+        if name in s.state:
+            last = s.state[name]["p_n_m"]
+    assert s.summary()["all_arrived"]
+    r = raw["goal"].get("arrival_radius_m", 5.0)
+    assert np.linalg.norm(np.array(last) - new) < r + 40.0 * 0.5 + 1.0
+    with pytest.raises(ValueError, match="`uav`"):
+        s.set_goal("nobody", new)
+    with pytest.raises(ValueError, match="`goal_n_m`"):
+        s.set_goal(name, [float("nan"), 0.0, 0.0])

@@ -94,6 +94,28 @@ impl Guidance {
         &self.core.config
     }
 
+    /// Sends the UAV to a new destination from the next guidance step.
+    ///
+    /// # Errors
+    /// Names `goal_n` when a coordinate is not finite or beyond
+    /// [`crate::MAX_POSITION_M`].
+    pub fn set_goal(&mut self, goal_n: glam::DVec3) -> Result<(), GuidanceError> {
+        crate::error::param(
+            "goal_n",
+            quatvo_math::require::bounded(&goal_n.to_array(), crate::MAX_POSITION_M),
+        )?;
+        self.core.config.goal_n = goal_n;
+        self.core.destination.goal_n = goal_n;
+        Ok(())
+    }
+
+    /// Switches obstacle avoidance on or off from the next guidance step
+    /// (off ends an avoidance in progress there, as a file's
+    /// `avoidance.enabled = false` would from the start).
+    pub fn set_avoidance(&mut self, enabled: bool) {
+        self.core.config.avoidance_enabled = enabled;
+    }
+
     /// Whether avoidance mode is on.
     #[must_use]
     pub fn avoiding(&self) -> bool {

@@ -287,6 +287,34 @@ impl Simulation {
         self
     }
 
+    /// Sends UAV `uav` to `goal_n` (n-frame, m) from the next guidance
+    /// step; its arrival is judged against the new goal.
+    ///
+    /// # Errors
+    /// A UAV index out of range, or a goal the guidance refuses.
+    pub fn set_goal(&mut self, uav: usize, goal_n: DVec3) -> Result<(), SimError> {
+        let t = self.time_s();
+        let u = self.uav_mut(uav)?;
+        u.guidance.set_goal(goal_n).map_err(|e| fail(t, &e))
+    }
+
+    /// Switches UAV `uav`'s avoidance on or off from the next guidance
+    /// step.
+    ///
+    /// # Errors
+    /// A UAV index out of range.
+    pub fn set_avoidance(&mut self, uav: usize, enabled: bool) -> Result<(), SimError> {
+        self.uav_mut(uav)?.guidance.set_avoidance(enabled);
+        Ok(())
+    }
+
+    fn uav_mut(&mut self, uav: usize) -> Result<&mut UavLoop, SimError> {
+        let (t, n) = (self.time_s(), self.uavs.len());
+        self.uavs
+            .get_mut(uav)
+            .ok_or_else(|| fail(t, &format!("there is no UAV {uav} (the scenario has {n})")))
+    }
+
     /// The configuration.
     #[must_use]
     pub fn config(&self) -> &SimConfig {
