@@ -117,9 +117,11 @@ impl Base {
             Arm::None => raw.avoidance.enabled = false,
             Arm::Quatvo => {}
             // The baselines take every intruder in range at once.
-            Arm::Orca | Arm::OrcaPlain | Arm::TcasLike | Arm::Mvp => {
+            Arm::Orca | Arm::OrcaPlain | Arm::TcasLike => {
                 raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats;
             }
+            // The scenario's own MVP decision (`decision = "mvp"`).
+            Arm::Mvp => raw.avoidance.decision = quatvo_io::scenario::DecisionKey::Mvp,
             Arm::Fixed(delta) => {
                 raw.avoidance.plane_mode = PlaneMode::Fixed;
                 raw.avoidance.fixed_plane_deg = Some(delta.to_degrees());
@@ -468,9 +470,6 @@ pub fn fly(
         Arm::Orca => Some(Box::new(crate::orca::Orca::fair(g, horizon_s))),
         Arm::OrcaPlain => Some(Box::new(crate::orca::Orca::plain(horizon_s, g.period_s))),
         Arm::TcasLike => Some(Box::new(crate::vertical::VerticalRule::default())),
-        Arm::Mvp => Some(Box::new(quatvo_guidance::Mvp {
-            settings: quatvo_guidance::MvpSettings::with_look_ahead(horizon_s),
-        })),
         _ => None,
     };
     if let Some(source) = source {

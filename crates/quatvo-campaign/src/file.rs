@@ -113,7 +113,8 @@ pub enum Arm {
     /// A vertical rule in the style of TCAS ([`crate::vertical`]).
     TcasLike,
     /// The Modified Voltage Potential, BlueSky's reference resolution
-    /// ([`quatvo_guidance::mvp`]), heading-only.
+    /// ([`quatvo_guidance::mvp`]), heading-only: the base with
+    /// `decision = "mvp"`.
     Mvp,
 }
 
