@@ -16,6 +16,24 @@
 use crate::error::CampaignError;
 use std::path::Path;
 
+/// The most rows a table may have (10⁷, about 640 MB in memory): a larger
+/// one is refused while it is read, before it fills the memory. A bigger
+/// campaign is several tables, one per shard's campaign file.
+pub const MAX_TABLE_ROWS: usize = 10_000_000;
+
+/// Appends `r`, refusing the row past [`MAX_TABLE_ROWS`].
+fn push(rows: &mut Vec<TableRow>, file: &str, r: TableRow) -> Result<(), CampaignError> {
+    if rows.len() >= MAX_TABLE_ROWS {
+        return Err(CampaignError::Invalid {
+            file: file.to_owned(),
+            key: "encounters".into(),
+            problem: format!("the table has more than {MAX_TABLE_ROWS} rows"),
+        });
+    }
+    rows.push(r);
+    Ok(())
+}
+
 /// The required columns, as `[geometry]`'s keys.
 pub const GEOMETRY_COLUMNS: [&str; 6] = [
     "time_to_cpa_s",
@@ -205,7 +223,7 @@ fn csv_rows(file: &str, bytes: &[u8]) -> Result<Vec<TableRow>, CampaignError> {
                     .map_err(|_| format!("`{s}` is not a number")),
             )
         };
-        rows.push(row(&file, i, &cell)?);
+        push(&mut rows, &file, row(&file, i, &cell)?)?;
     }
     Ok(rows)
 }
@@ -251,7 +269,11 @@ fn parquet_rows(file: &str, _origin: &str, bytes: Vec<u8>) -> Result<Vec<TableRo
         };
         let first = rows.len();
         for i in 0..b.num_rows() {
-            rows.push(row(&file, first + i, &|name| value(name, i))?);
+            push(
+                &mut rows,
+                &file,
+                row(&file, first + i, &|name| value(name, i))?,
+            )?;
         }
     }
     Ok(rows)
