@@ -3,6 +3,7 @@
 //! crates are linked into one test executable instead of one per file (the
 //! cold build's link time: docs/performance.md).
 
+mod airspace;
 mod bad_input;
 mod campaign;
 mod closed_loop;

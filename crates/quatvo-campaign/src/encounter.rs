@@ -110,9 +110,22 @@ impl Base {
         draw: &Draw,
         intruder: Option<ObstacleSection>,
     ) -> ScenarioFile {
-        let mut raw = self.raw.clone();
+        let mut raw = self.arm_scenario(arm);
         raw.name = format!("encounter-{}", draw.index);
         raw.obstacles = intruder.into_iter().collect();
+        if let Some(w) = raw.wind.as_mut() {
+            w.seed = draw.noise_seed;
+        }
+        if let Some(s) = raw.sensing.as_mut() {
+            s.seed = draw.noise_seed ^ 0x5e15_0000;
+        }
+        raw
+    }
+
+    /// The base with `arm`'s avoidance (and nothing else changed).
+    #[must_use]
+    pub fn arm_scenario(&self, arm: Arm) -> ScenarioFile {
+        let mut raw = self.raw.clone();
         match arm {
             Arm::None => raw.avoidance.enabled = false,
             Arm::Quatvo => {}
@@ -128,16 +141,11 @@ impl Base {
             }
             Arm::Paper => as_printed(&mut raw),
         }
-        if let Some(w) = raw.wind.as_mut() {
-            w.seed = draw.noise_seed;
-        }
-        if let Some(s) = raw.sensing.as_mut() {
-            s.seed = draw.noise_seed ^ 0x5e15_0000;
-        }
         raw
     }
 
-    fn config(&self, raw: &ScenarioFile) -> Result<SimConfig, SimError> {
+    /// `raw` validated, its files read from the base's folder as frozen.
+    pub(crate) fn config(&self, raw: &ScenarioFile) -> Result<SimConfig, SimError> {
         SimConfig::from_file_in(raw, &raw.name, self.input_dir())
     }
 }

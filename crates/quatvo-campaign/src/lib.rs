@@ -27,6 +27,10 @@
 //! assert!(lo > 0.0 && hi < 0.01);
 //! ```
 
+pub mod airspace_file;
+#[cfg(feature = "outputs")]
+pub mod airspace_out;
+pub mod airspace_run;
 pub mod campaign;
 pub mod draw;
 pub mod encounter;
@@ -44,6 +48,8 @@ pub mod stats;
 pub mod table;
 pub mod vertical;
 
+pub use airspace_file::{AirspaceFile, AirspaceRun};
+pub use airspace_run::{AirspaceSummary, fly_arm};
 pub use campaign::{ArmSummary, Row, Summary, fly_range, fly_range_until, summarise};
 pub use draw::{Draw, draw};
 pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, Span};

@@ -76,6 +76,47 @@ fn beta_quantile(p: f64, a: f64, b: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// The regularised lower incomplete gamma function P(a, x) (a > 0,
+/// x ≥ 0): its series below x = a + 1, else 1 − its continued fraction
+/// (modified Lentz), each with the prefactor x^a e^(−x) / Γ(a) in logs.
+fn lower_gamma_p(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let ln_front = a * x.ln() - x - puruspe::ln_gamma(a);
+    if x < a + 1.0 {
+        let (mut term, mut sum, mut n) = (1.0 / a, 1.0 / a, a);
+        for _ in 0..10_000_000 {
+            n += 1.0;
+            term *= x / n;
+            sum += term;
+            if term < sum * 1e-16 {
+                break;
+            }
+        }
+        return (sum.ln() + ln_front).exp().min(1.0);
+    }
+    let tiny = 1e-300;
+    let mut b = x + 1.0 - a;
+    let (mut c, mut d) = (1.0 / tiny, 1.0 / b);
+    let mut h = d;
+    for i in 1..10_000_000u64 {
+        let an = -(i as f64) * (i as f64 - a);
+        b += 2.0;
+        d = an * d + b;
+        d = if d.abs() < tiny { tiny } else { d };
+        c = b + an / c;
+        c = if c.abs() < tiny { tiny } else { c };
+        d = 1.0 / d;
+        let step = d * c;
+        h *= step;
+        if (step - 1.0).abs() < 1e-16 {
+            break;
+        }
+    }
+    (1.0 - (h.ln() + ln_front).exp()).max(0.0)
+}
+
 /// The regularized incomplete beta function I_x(a, b) (a, b > 0, x in
 /// [0, 1]): the prefactor x^a (1 − x)^b / (a B(a, b)) from puruspe's
 /// `ln_gamma`, times the continued fraction of I_x evaluated by the
@@ -340,5 +381,81 @@ mod tests {
         let [lo, hi] = r.ci95.unwrap();
         assert!(lo == 0.0 && (hi - theta / (1.0 - theta)).abs() < 1e-12);
         assert_eq!(risk_ratio(&[(false, false); 5]).ratio, None);
+    }
+}
+
+/// The exact (Garwood) interval of a Poisson mean from `k` events at
+/// confidence 1 − `alpha`: the α/2 quantile of Gamma(k, 1) (0 for k = 0)
+/// and the 1 − α/2 quantile of Gamma(k + 1, 1). Divide by the exposure
+/// (flight hours) for a rate's interval.
+#[must_use]
+pub fn poisson_exact(k: u64, alpha: f64) -> [f64; 2] {
+    let kf = k as f64;
+    let lo = if k == 0 {
+        0.0
+    } else {
+        gamma_quantile(alpha / 2.0, kf)
+    };
+    [lo, gamma_quantile(1.0 - alpha / 2.0, kf + 1.0)]
+}
+
+/// The `p` quantile of Gamma(a, 1) (a ≥ 1, 0 < p < 1), by bisection on
+/// [`lower_gamma_p`] within a ± 12√a + 12, which holds every quantile
+/// from 10⁻¹⁰ to 1 − 10⁻¹⁰. (puruspe's `invgammp` stepped to a negative
+/// x and panicked at a = 17,000, and its `gammp` gave P(100, 21) ≈ 0.03.)
+fn gamma_quantile(p: f64, a: f64) -> f64 {
+    let spread = 12.0 * a.sqrt() + 12.0;
+    let (mut lo, mut hi) = ((a - spread).max(0.0), a + spread);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if lower_gamma_p(a, mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[cfg(test)]
+mod poisson_tests {
+    use super::poisson_exact;
+
+    /// Garwood's exact 95 % limits as tabulated (e.g. Ulm 1990, Am. J.
+    /// Epidemiol. 131:373): k = 0: [0, 3.689]; 1: [0.0253, 5.572];
+    /// 10: [4.795, 18.39]; 100: [81.36, 121.6].
+    #[test]
+    fn matches_garwoods_published_limits() {
+        for (k, lo, hi) in [
+            (0, 0.0, 3.689),
+            (1, 0.0253, 5.572),
+            (10, 4.795, 18.39),
+            (100, 81.36, 121.6),
+        ] {
+            let [l, h] = poisson_exact(k, 0.05);
+            assert!((l - lo).abs() <= 5e-4 * lo.max(1.0), "{k}: {l}");
+            assert!((h - hi).abs() <= 5e-4 * hi, "{k}: {h}");
+        }
+    }
+
+    /// At large counts the exact limits are Wilson and Hilferty's cube-root
+    /// approximation of the gamma quantiles (Wilson & Hilferty 1931):
+    /// k(1 − 1/9k − z/3√k)³ and (k+1)(1 − 1/9(k+1) + z/3√(k+1))³, to
+    /// 10⁻⁵ relative at k = 17,000 (where puruspe's inverse panicked); they
+    /// stay finite up to 10⁹ events.
+    #[test]
+    fn large_counts_match_wilson_hilferty() {
+        let z = 1.959_963_984_540_054;
+        let wh =
+            |a: f64, sign: f64| a * (1.0 - 1.0 / (9.0 * a) + sign * z / (3.0 * a.sqrt())).powi(3);
+        let k = 17_000u64;
+        let [l, h] = poisson_exact(k, 0.05);
+        assert!((l / wh(k as f64, -1.0) - 1.0).abs() < 1e-5, "{l}");
+        assert!((h / wh(k as f64 + 1.0, 1.0) - 1.0).abs() < 1e-5, "{h}");
+        let [l, h] = poisson_exact(1_000_000_000, 0.05);
+        assert!(l.is_finite() && h.is_finite() && l < 1e9 && h > 1e9);
     }
 }

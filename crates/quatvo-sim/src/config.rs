@@ -222,7 +222,7 @@ impl UavConfig {
         &self.spec.guidance
     }
 
-    fn new(mut spec: UavSpec) -> Result<Self, ConfigError> {
+    pub(crate) fn new(mut spec: UavSpec) -> Result<Self, ConfigError> {
         check_name(&spec.name).map_err(|_| ConfigError::relation("uav.name", NAME_RULE))?;
         let s = &mut spec.initial;
         ConfigError::sim("initial.p_n", bounded(&s.p_n.to_array(), MAX_POSITION_M))?;

@@ -107,10 +107,13 @@
 //! defaults) builds the same [`SimConfigBuilder`] from a file, a Python
 //! dict or `ScenarioFile::default()`.
 
+pub mod airspace;
 pub mod analysis;
 mod attitude_extremes;
+pub mod broad_phase;
 pub mod config;
 mod error;
+pub mod flight;
 mod input_error;
 pub mod limit;
 pub mod metrics;
@@ -125,14 +128,17 @@ mod separation;
 pub mod stepper;
 mod summary;
 mod threat_limit;
+pub mod traffic;
 pub mod volumes;
 pub mod wind;
 
+pub use airspace::{Airspace, AirspaceCounts, BroadPhase, MAX_ALOFT, SourceFactory};
 pub use config::{
     CommandHold, FIRST_UAV_NAME, Gains, MAX_PLANT_STEPS, SimConfig, SimConfigBuilder, TimeConfig,
     TimeSpec, UavConfig, UavSpec,
 };
 pub use error::{SimError, validated_file_keys};
+pub use flight::{AirspaceObserver, FlightEnd, FlightRow, LosRow};
 pub use input_error::InputError;
 pub use metrics::{Metrics, Outcome, RECONVERGED_RAD, Summary, UavMetrics, UavSummary};
 pub use observe::{RunResult, run, run_with};
@@ -140,5 +146,9 @@ pub use obstacle::{MAX_PATH_SAMPLES, MAX_SPEED_M_S, Motion, ObstacleTrack, Track
 pub use renamed_key::RenamedKey;
 pub use sensing::{SensingSpec, Sensor, TrackFilter};
 pub use stepper::{Observer, Simulation, StepView, Stop};
+pub use traffic::{
+    FlowSpec, Region, SectorSpec, SpawnClearance, SpawnRequest, SpawnSpec, TrafficError,
+    TrafficSpec,
+};
 pub use volumes::{FieldVolumes, VolumeLosses};
 pub use wind::{Dryden, DrydenParams, Turbulence, WindSpec};

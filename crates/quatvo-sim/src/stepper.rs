@@ -65,36 +65,53 @@ pub trait Observer {
     fn on_step(&mut self, view: &StepView<'_>) -> Result<(), SimError>;
 }
 
-struct UavLoop {
-    plant: Plant,
+pub(crate) struct UavLoop {
+    pub(crate) plant: Plant,
     speed: SpeedLaw,
     attitude: AttitudeLaw,
-    guidance: Guidance,
+    pub(crate) guidance: Guidance,
     command_hold: CommandHold,
     arrival_radius_m: f64,
-    command: Option<GuidanceCommand>,
+    pub(crate) command: Option<GuidanceCommand>,
     attitude_out: Option<AttitudeOutput>,
-    controls: Controls,
-    applied: Controls,
+    pub(crate) controls: Controls,
+    pub(crate) applied: Controls,
     arrived: bool,
     /// Arrived at an earlier step: no longer flown, seen or shown.
     gone: bool,
     /// Its gusts.
     dryden: Dryden,
     /// The wind at it over the current control period, n-frame, m/s.
-    wind_n: DVec3,
+    pub(crate) wind_n: DVec3,
     /// Its sensor (`None`: it sees the true states).
     sensor: Option<Sensor>,
 }
 
 impl UavLoop {
     fn new(c: &SimConfig, index: usize) -> Result<Self, SimError> {
-        let u = &c.uavs()[index];
-        let wind = c.wind();
         let n_traffic = c.obstacles().len() + c.uavs().len();
         let sensor = c
             .sensing()
             .map(|(s, _)| Sensor::new(*s, index as u64, n_traffic));
+        Self::with_sensor(&c.uavs()[index], c.wind(), index as u64, sensor)
+    }
+
+    /// One UAV of `u` in `wind`, its gusts on stream `stream`, seeing the
+    /// true traffic (an airspace's flight).
+    pub(crate) fn flight(
+        u: &crate::UavConfig,
+        wind: &crate::WindSpec,
+        stream: u64,
+    ) -> Result<Self, SimError> {
+        Self::with_sensor(u, wind, stream, None)
+    }
+
+    fn with_sensor(
+        u: &crate::UavConfig,
+        wind: &crate::WindSpec,
+        stream: u64,
+        sensor: Option<Sensor>,
+    ) -> Result<Self, SimError> {
         let spec = u.spec();
         let guidance = Guidance::new(u.guidance().clone()).map_err(|e| fail(0.0, &e))?;
         Ok(Self {
@@ -110,7 +127,7 @@ impl UavLoop {
             applied: Controls::default(),
             arrived: false,
             gone: false,
-            dryden: Dryden::new(wind.turbulence, wind.seed, index as u64),
+            dryden: Dryden::new(wind.turbulence, wind.seed, stream),
             wind_n: wind.steady_n,
             sensor,
         })
@@ -119,7 +136,7 @@ impl UavLoop {
     /// The wind over the next control period of `dt_s`: the steady wind
     /// plus the next gust, at the UAV's airspeed and height above the ground
     /// (`[terrain]`'s, else the NED origin's level).
-    fn update_wind(&mut self, steady_n: DVec3, dt_s: f64) {
+    pub(crate) fn update_wind(&mut self, steady_n: DVec3, dt_s: f64) {
         if !self.dryden.is_active() {
             self.wind_n = steady_n;
             return;
@@ -145,7 +162,7 @@ impl UavLoop {
         }
     }
 
-    fn kinematics(&self) -> KinematicState {
+    pub(crate) fn kinematics(&self) -> KinematicState {
         let s = &self.plant.state;
         KinematicState {
             p_n: s.p_n,
@@ -156,7 +173,7 @@ impl UavLoop {
 
     /// Both laws at `t_s`; the command goes to the plant unclipped, and the
     /// plant clips it.
-    fn control(&mut self, t_s: f64, dt_s: f64) -> Result<(), SimError> {
+    pub(crate) fn control(&mut self, t_s: f64, dt_s: f64) -> Result<(), SimError> {
         let state = self.air_state();
         let target = match (self.command_hold, &self.command) {
             (CommandHold::ZeroOrder, Some(g)) => g.desired,
@@ -191,7 +208,7 @@ impl UavLoop {
     }
 }
 
-fn fail(t_s: f64, e: &dyn std::fmt::Display) -> SimError {
+pub(crate) fn fail(t_s: f64, e: &dyn std::fmt::Display) -> SimError {
     SimError::Simulation {
         t_s,
         message: e.to_string(),
@@ -540,7 +557,7 @@ impl Simulation {
 }
 
 /// Another UAV as an intruder: its true state, marked cooperative.
-fn uav_as_intruder(k: &KinematicState) -> ObstacleState {
+pub(crate) fn uav_as_intruder(k: &KinematicState) -> ObstacleState {
     ObstacleState {
         p_n: k.p_n,
         v_n: k.v_n,

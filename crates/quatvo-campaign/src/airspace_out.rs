@@ -1,0 +1,369 @@
+//! An airspace run's output folder, written as one set: for each density
+//! and arm, `flights.parquet` and `los.parquet`, streamed in batches as the
+//! run goes (memory stays flat in the duration); then `summary.json` and
+//! `summary.md`. Without a sweep the arms' folders sit at the top
+//! (`<out>/<arm>/`), with one under `rate-<flights per hour>/`.
+
+use crate::CampaignError;
+use crate::airspace_file::AirspaceRun;
+use crate::airspace_run::{AirspaceSummary, fly_arm, summarise};
+use crate::rows::DIGEST_KEY;
+use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::ArrowWriter;
+use quatvo_io::output::{OutputSet, write_atomic};
+use quatvo_sim::{Airspace, AirspaceObserver, FlightRow, LosRow, SimError};
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Rows held before a batch is written.
+const BATCH_ROWS: usize = 4096;
+
+fn out_err(path: &Path, e: impl std::fmt::Display) -> SimError {
+    SimError::Output {
+        path: path.display().to_string(),
+        problem: e.to_string(),
+    }
+}
+
+/// One parquet file written batch by batch.
+struct Stream {
+    path: PathBuf,
+    writer: ArrowWriter<BufWriter<File>>,
+}
+
+impl Stream {
+    fn new(path: PathBuf, schema: Arc<Schema>, digest: &str) -> Result<Self, SimError> {
+        let file = File::create(&path).map_err(|e| out_err(&path, e))?;
+        let kv = parquet::file::metadata::KeyValue::new(DIGEST_KEY.to_owned(), digest.to_owned());
+        let props = parquet::file::properties::WriterProperties::builder()
+            .set_key_value_metadata(Some(vec![kv]))
+            .build();
+        let writer = ArrowWriter::try_new(BufWriter::new(file), schema, Some(props))
+            .map_err(|e| out_err(&path, e))?;
+        Ok(Self { path, writer })
+    }
+
+    fn write(&mut self, schema: &Arc<Schema>, cols: Vec<ArrayRef>) -> Result<(), SimError> {
+        let batch =
+            RecordBatch::try_new(schema.clone(), cols).map_err(|e| out_err(&self.path, e))?;
+        self.writer
+            .write(&batch)
+            .map_err(|e| out_err(&self.path, e))
+    }
+
+    fn close(self) -> Result<(), SimError> {
+        let path = self.path;
+        self.writer
+            .close()
+            .map(|_| ())
+            .map_err(|e| out_err(&path, e))
+    }
+}
+
+fn schema(cols: &[(&str, DataType, bool)]) -> Arc<Schema> {
+    Arc::new(Schema::new(
+        cols.iter()
+            .map(|(n, t, null)| Field::new(*n, t.clone(), *null))
+            .collect::<Vec<_>>(),
+    ))
+}
+
+fn flight_schema() -> Arc<Schema> {
+    use DataType::{Float64 as F, UInt32 as U32, UInt64 as U64, Utf8 as S};
+    schema(&[
+        ("flight_id", U64, false),
+        ("flow", S, false),
+        ("requested_s", F, false),
+        ("spawn_s", F, false),
+        ("end_s", F, false),
+        ("end", S, false),
+        ("flight_time_s", F, false),
+        ("speed_m_s", F, false),
+        ("origin_north_m", F, false),
+        ("origin_east_m", F, false),
+        ("altitude_m", F, false),
+        ("destination_north_m", F, false),
+        ("destination_east_m", F, false),
+        ("direct_m", F, false),
+        ("path_m", F, false),
+        ("extra_path_m", F, true),
+        ("extra_time_s", F, true),
+        ("min_separation_m", F, true),
+        ("remaining_m", F, false),
+        ("los_count", U32, false),
+        ("truncated_decisions", U32, false),
+    ])
+}
+
+fn los_schema() -> Arc<Schema> {
+    use DataType::{Float64 as F, UInt64 as U64};
+    schema(&[
+        ("flight_a", U64, false),
+        ("flight_b", U64, false),
+        ("start_s", F, false),
+        ("end_s", F, false),
+        ("duration_s", F, false),
+        ("min_separation_m", F, false),
+        ("min_horizontal_m", F, false),
+        ("intrusion_m", F, false),
+    ])
+}
+
+/// The observer that streams one arm's rows to its two files.
+struct ParquetRows {
+    flows: Vec<String>,
+    flights: Stream,
+    los: Stream,
+    flight_rows: Vec<FlightRow>,
+    los_rows: Vec<LosRow>,
+    schemas: (Arc<Schema>, Arc<Schema>),
+}
+
+fn floats<T>(rows: &[T], f: impl Fn(&T) -> f64) -> ArrayRef {
+    Arc::new(Float64Array::from(rows.iter().map(f).collect::<Vec<_>>()))
+}
+
+fn maybe<T>(rows: &[T], f: impl Fn(&T) -> Option<f64>) -> ArrayRef {
+    Arc::new(Float64Array::from(rows.iter().map(f).collect::<Vec<_>>()))
+}
+
+impl ParquetRows {
+    fn flush_flights(&mut self) -> Result<(), SimError> {
+        let r = std::mem::take(&mut self.flight_rows);
+        if r.is_empty() {
+            return Ok(());
+        }
+        let flows = &self.flows;
+        let cols: Vec<ArrayRef> = vec![
+            Arc::new(UInt64Array::from(
+                r.iter().map(|x| x.id).collect::<Vec<_>>(),
+            )),
+            Arc::new(StringArray::from(
+                r.iter()
+                    .map(|x| x.request.flow.map_or("listed", |f| flows[f].as_str()))
+                    .collect::<Vec<_>>(),
+            )),
+            floats(&r, |x| x.requested_s),
+            floats(&r, |x| x.spawn_s),
+            floats(&r, |x| x.end_s),
+            Arc::new(StringArray::from(
+                r.iter().map(|x| x.end.as_str()).collect::<Vec<_>>(),
+            )),
+            floats(&r, |x| x.end_s - x.spawn_s),
+            floats(&r, |x| x.request.speed_m_s),
+            floats(&r, |x| x.request.origin_n.x),
+            floats(&r, |x| x.request.origin_n.y),
+            floats(&r, |x| -x.request.origin_n.z),
+            floats(&r, |x| x.request.destination_n.x),
+            floats(&r, |x| x.request.destination_n.y),
+            floats(&r, |x| x.direct_m),
+            floats(&r, |x| x.path_m),
+            maybe(&r, |x| x.extra_path_m),
+            maybe(&r, |x| x.extra_time_s),
+            maybe(&r, |x| x.min_separation_m),
+            floats(&r, |x| x.remaining_m),
+            Arc::new(UInt32Array::from(
+                r.iter().map(|x| x.los_count).collect::<Vec<_>>(),
+            )),
+            Arc::new(UInt32Array::from(
+                r.iter().map(|x| x.truncated_decisions).collect::<Vec<_>>(),
+            )),
+        ];
+        self.flights.write(&self.schemas.0, cols)
+    }
+
+    fn flush_los(&mut self) -> Result<(), SimError> {
+        let r = std::mem::take(&mut self.los_rows);
+        if r.is_empty() {
+            return Ok(());
+        }
+        let cols: Vec<ArrayRef> = vec![
+            Arc::new(UInt64Array::from(
+                r.iter().map(|x| x.flight_a).collect::<Vec<_>>(),
+            )),
+            Arc::new(UInt64Array::from(
+                r.iter().map(|x| x.flight_b).collect::<Vec<_>>(),
+            )),
+            floats(&r, |x| x.start_s),
+            floats(&r, |x| x.end_s),
+            floats(&r, |x| x.end_s - x.start_s),
+            floats(&r, |x| x.min_separation_m),
+            floats(&r, |x| x.min_horizontal_m),
+            floats(&r, |x| x.intrusion_m),
+        ];
+        self.los.write(&self.schemas.1, cols)
+    }
+
+    fn close(mut self) -> Result<(), SimError> {
+        self.flush_flights()?;
+        self.flush_los()?;
+        self.flights.close()?;
+        self.los.close()
+    }
+}
+
+impl AirspaceObserver for ParquetRows {
+    fn on_flight(&mut self, row: &FlightRow) -> Result<(), SimError> {
+        self.flight_rows.push(*row);
+        if self.flight_rows.len() >= BATCH_ROWS {
+            self.flush_flights()?;
+        }
+        Ok(())
+    }
+    fn on_los(&mut self, row: &LosRow) -> Result<(), SimError> {
+        self.los_rows.push(*row);
+        if self.los_rows.len() >= BATCH_ROWS {
+            self.flush_los()?;
+        }
+        Ok(())
+    }
+}
+
+/// How far an airspace run got, for a progress display: each arm
+/// (labelled `<rate>/h <arm>`) starts, steps (every simulated minute) and
+/// ends.
+pub enum ArmProgress<'a> {
+    /// It starts.
+    Start,
+    /// Every simulated minute.
+    Step(&'a Airspace),
+    /// It is done.
+    Done,
+}
+
+/// Flies every density and arm of `run` into `dir`, as one output set;
+/// `progress(label, event)` is told how far it got, and stops the run
+/// (nothing written) by returning false.
+///
+/// # Errors
+/// As [`fly_arm`], and any write.
+pub fn fly_to_dir(
+    run: &AirspaceRun,
+    dir: &Path,
+    progress: &mut dyn FnMut(&str, ArmProgress<'_>) -> bool,
+) -> Result<AirspaceSummary, CampaignError> {
+    let write = |e: SimError| CampaignError::Write {
+        path: dir.display().to_string(),
+        source: Box::new(e),
+    };
+    let set = OutputSet::begin(dir).map_err(write)?;
+    let flows: Vec<String> = run
+        .file
+        .traffic
+        .flows
+        .iter()
+        .map(|f| f.name.clone())
+        .collect();
+    let mut results = Vec::with_capacity(run.densities.len());
+    for (d, traffic) in run.densities.iter().enumerate() {
+        let rate: f64 = traffic.flows.iter().map(|f| f.rate_per_hour).sum();
+        let mut counts = Vec::with_capacity(run.arms.len());
+        for (&arm, name) in run.arms.iter().zip(&run.file.arms) {
+            let sub = match run.file.sweep {
+                Some(_) => set
+                    .path()
+                    .join(format!("rate-{rate}"))
+                    .join(name.replace(':', "-")),
+                None => set.path().join(name.replace(':', "-")),
+            };
+            std::fs::create_dir_all(&sub).map_err(|e| write(out_err(&sub, e)))?;
+            let digest = &run.provenance.digest;
+            let mut rows = ParquetRows {
+                flows: flows.clone(),
+                flights: Stream::new(sub.join("flights.parquet"), flight_schema(), digest)
+                    .map_err(write)?,
+                los: Stream::new(sub.join("los.parquet"), los_schema(), digest).map_err(write)?,
+                flight_rows: Vec::new(),
+                los_rows: Vec::new(),
+                schemas: (flight_schema(), los_schema()),
+            };
+            let label = format!("{rate}/h {name}");
+            if !progress(&label, ArmProgress::Start) {
+                return Err(CampaignError::Interrupted);
+            }
+            let c = fly_arm(run, d, arm, &mut rows, &mut |a| {
+                progress(&label, ArmProgress::Step(a))
+            })?;
+            rows.close().map_err(write)?;
+            progress(&label, ArmProgress::Done);
+            counts.push(c);
+        }
+        results.push(counts);
+    }
+    let summary = summarise(run, &results);
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| write(out_err(dir, e)))?;
+    write_atomic(&set.path().join("summary.json"), json.as_bytes()).map_err(write)?;
+    write_atomic(
+        &set.path().join("summary.md"),
+        markdown(&summary).as_bytes(),
+    )
+    .map_err(write)?;
+    set.commit().map_err(write)?;
+    Ok(summary)
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".into(), |x| format!("{x:.digits$}"))
+}
+
+/// summary.md: one table per density.
+#[must_use]
+pub fn markdown(s: &AirspaceSummary) -> String {
+    let mut m = String::new();
+    let _ = writeln!(m, "# Airspace `{}`\n", s.name);
+    let _ = writeln!(
+        m,
+        "Seed {}, {} s per run; a loss of separation is a pair inside the {:.1} m × ±{:.2} m \
+         cylinder. Inputs SHA-256 `{}` (quatvo {}). Every arm of a density flies the same \
+         spawn schedule.\n",
+        s.seed,
+        s.duration_s,
+        s.separation_horizontal_m,
+        s.separation_vertical_m,
+        s.provenance.digest,
+        s.provenance.quatvo_version
+    );
+    for d in &s.densities {
+        let _ = writeln!(m, "## {} flights per hour\n", d.rate_per_hour);
+        let _ = writeln!(
+            m,
+            "| arm | flight h | peak aloft | conflicts / h | domino | LoS | LoS / h [95 %] | \
+             LoS time s | extra path m (mean, p95) | extra time s (mean, p95) | arrived | \
+             left at edge (median m short) | delayed spawns |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for (name, a) in &d.arms {
+            let ci = a
+                .los_per_flight_hour_ci95
+                .map_or("–".into(), |[lo, hi]| format!("[{lo:.3}, {hi:.3}]"));
+            let sp = |x: Option<crate::airspace_run::Spread>| {
+                x.map_or("–".into(), |x| format!("{:.1}, {:.1}", x.mean, x.p95))
+            };
+            let _ = writeln!(
+                m,
+                "| {name} | {:.1} | {} | {} | {} | {} | {} {ci} | {:.1} | {} | {} | {} | {} | {} |",
+                a.flight_hours,
+                a.peak_aloft,
+                opt(a.conflicts_per_flight_hour, 2),
+                opt(a.domino_effect, 3),
+                a.los,
+                opt(a.los_per_flight_hour, 3),
+                a.los_time_s,
+                sp(a.extra_path_m),
+                sp(a.extra_time_s),
+                a.arrived,
+                match a.edge_remaining_m {
+                    Some(e) => format!("{} ({:.0})", a.left_at_edge, e.median),
+                    None => a.left_at_edge.to_string(),
+                },
+                a.delayed_spawns,
+            );
+        }
+        m.push('\n');
+    }
+    m
+}

@@ -1,0 +1,224 @@
+//! Flying an airspace file: each density × arm as one
+//! [`quatvo_sim::Airspace`] ([`fly_arm`]), and its summary
+//! ([`AirspaceSummary`]): flight hours, conflicts, losses of separation
+//! per flight hour with an exact Poisson interval, time in loss, the domino
+//! effect against the `none` arm, and the cost in path and time.
+
+use crate::CampaignError;
+use crate::airspace_file::AirspaceRun;
+use crate::file::Arm;
+use crate::provenance::Provenance;
+use crate::stats::poisson_exact;
+use quatvo_sim::{Airspace, AirspaceCounts, AirspaceObserver};
+use std::collections::BTreeMap;
+
+/// Flies `arm` on density `density` of `run`, its rows to `observer`;
+/// `progress` is called every simulated minute and stops the run by
+/// returning false.
+///
+/// # Errors
+/// A flight that cannot be flown, an observer's error, or an interruption.
+pub fn fly_arm(
+    run: &AirspaceRun,
+    density: usize,
+    arm: Arm,
+    observer: &mut dyn AirspaceObserver,
+    progress: &mut dyn FnMut(&Airspace) -> bool,
+) -> Result<AirspaceCounts, CampaignError> {
+    let base = |e: quatvo_sim::SimError| CampaignError::Base {
+        file: run.origin.clone(),
+        source: Box::new(e),
+    };
+    let config = run.config(arm).map_err(base)?;
+    let mut a = Airspace::new(&config, &run.densities[density]).map_err(base)?;
+    if let Some(source) = AirspaceRun::source(arm) {
+        a = a.with_velocity_source(source);
+    }
+    let every = (60.0 / config.time().spec.plant_step_s).round() as u64;
+    let mut stopped = false;
+    let mut watch = |a: &Airspace| {
+        let go = progress(a);
+        stopped |= !go;
+        go
+    };
+    match a.run(observer, every, &mut watch) {
+        Ok(()) => Ok(a.counts().clone()),
+        Err(_) if stopped => Err(CampaignError::Interrupted),
+        Err(e) => Err(base(e)),
+    }
+}
+
+/// A mean, a median and a 95th percentile (nearest rank).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Spread {
+    /// The mean.
+    pub mean: f64,
+    /// The median (nearest rank).
+    pub median: f64,
+    /// The 95th percentile.
+    pub p95: f64,
+}
+
+fn spread(v: &[f64]) -> Option<Spread> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let rank = |q: f64| ((q * s.len() as f64).ceil() as usize).clamp(1, s.len()) - 1;
+    Some(Spread {
+        mean: s.iter().sum::<f64>() / s.len() as f64,
+        median: s[rank(0.5)],
+        p95: s[rank(0.95)],
+    })
+}
+
+/// One arm at one density.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ArmAirspace {
+    /// Flights asked for.
+    pub flights_requested: u64,
+    /// Flights that entered.
+    pub flights_spawned: u64,
+    /// Flights that arrived within Λ of their destination.
+    pub arrived: u64,
+    /// Flights that left the sector short of their destination.
+    pub left_at_edge: u64,
+    /// How far short, m.
+    pub edge_remaining_m: Option<Spread>,
+    /// Flights aloft at the end.
+    pub aloft_at_end: u64,
+    /// Flights that waited at least one guidance period to enter.
+    pub delayed_spawns: u64,
+    /// Their mean wait, s.
+    pub mean_spawn_delay_s: Option<f64>,
+    /// Flights still waiting at the end.
+    pub never_spawned: u64,
+    /// The most flights aloft at once.
+    pub peak_aloft: u64,
+    /// Flight hours flown.
+    pub flight_hours: f64,
+    /// Pairs that entered conflict (predicted loss within the look-ahead).
+    pub conflicts: u64,
+    /// Conflicts per flight hour.
+    pub conflicts_per_flight_hour: Option<f64>,
+    /// Losses of separation (events).
+    pub los: u64,
+    /// Losses per flight hour.
+    pub los_per_flight_hour: Option<f64>,
+    /// Its exact (Garwood) 95 % interval.
+    pub los_per_flight_hour_ci95: Option<[f64; 2]>,
+    /// Summed duration of the losses, s.
+    pub los_time_s: f64,
+    /// (conflicts − conflicts of `none`) / conflicts of `none` (`none`:
+    /// null; null too when `none` had none).
+    pub domino_effect: Option<f64>,
+    /// Extra path of the arrived flights, m.
+    pub extra_path_m: Option<Spread>,
+    /// Extra time of the arrived flights, s.
+    pub extra_time_s: Option<Spread>,
+    /// Guidance steps that kept only the nearest 64 threats.
+    pub truncated_decisions: u64,
+}
+
+/// One density: its rate and each arm.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DensitySummary {
+    /// Summed spawn rate, flights per hour.
+    pub rate_per_hour: f64,
+    /// Each arm, by name.
+    pub arms: BTreeMap<String, ArmAirspace>,
+}
+
+/// `summary.json` of an airspace run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AirspaceSummary {
+    /// The file's name.
+    pub name: String,
+    /// The traffic's seed.
+    pub seed: u64,
+    /// Simulated time of each run, s.
+    pub duration_s: f64,
+    /// The separation scored: horizontal radius, m (the NMAC cylinder).
+    pub separation_horizontal_m: f64,
+    /// And half-height, m.
+    pub separation_vertical_m: f64,
+    /// Each density in sweep order.
+    pub densities: Vec<DensitySummary>,
+    /// What it is of.
+    pub provenance: Provenance,
+}
+
+fn per_hour(k: f64, hours: f64) -> Option<f64> {
+    (hours > 0.0).then(|| k / hours)
+}
+
+fn arm_summary(c: &AirspaceCounts, none_conflicts: Option<u64>) -> ArmAirspace {
+    let hours = c.flight_time_s / 3600.0;
+    let ci = poisson_exact(c.los_events, 0.05);
+    ArmAirspace {
+        flights_requested: c.requested,
+        flights_spawned: c.spawned,
+        arrived: c.arrived,
+        left_at_edge: c.left_at_edge,
+        edge_remaining_m: spread(&c.edge_remaining_m),
+        aloft_at_end: c.aloft_at_end,
+        delayed_spawns: c.delayed,
+        mean_spawn_delay_s: (c.delayed > 0).then(|| c.delay_s / c.delayed as f64),
+        never_spawned: c.never_spawned,
+        peak_aloft: c.peak_aloft,
+        flight_hours: hours,
+        conflicts: c.conflicts,
+        conflicts_per_flight_hour: per_hour(c.conflicts as f64, hours),
+        los: c.los_events,
+        los_per_flight_hour: per_hour(c.los_events as f64, hours),
+        los_per_flight_hour_ci95: (hours > 0.0).then(|| ci.map(|x| x / hours)),
+        los_time_s: c.los_time_s,
+        domino_effect: none_conflicts
+            .filter(|&n| n > 0)
+            .map(|n| (c.conflicts as f64 - n as f64) / n as f64),
+        extra_path_m: spread(&c.extra_path_m),
+        extra_time_s: spread(&c.extra_time_s),
+        truncated_decisions: c.truncated_decisions,
+    }
+}
+
+/// The summary of `results[d][a]`: density d's counts of `run.arms[a]`.
+#[must_use]
+pub fn summarise(run: &AirspaceRun, results: &[Vec<AirspaceCounts>]) -> AirspaceSummary {
+    let volumes = run
+        .config(Arm::None)
+        .map(|c| *c.volumes())
+        .unwrap_or_default();
+    let densities = results
+        .iter()
+        .zip(&run.densities)
+        .map(|(counts, t)| {
+            let none = run.arms.iter().position(|a| *a == Arm::None);
+            let none_conflicts = none.map(|i| counts[i].conflicts);
+            let arms = run
+                .file
+                .arms
+                .iter()
+                .zip(counts)
+                .map(|(name, c)| {
+                    let reference = (name != "none").then_some(none_conflicts).flatten();
+                    (name.clone(), arm_summary(c, reference))
+                })
+                .collect();
+            DensitySummary {
+                rate_per_hour: t.flows.iter().map(|f| f.rate_per_hour).sum(),
+                arms,
+            }
+        })
+        .collect();
+    AirspaceSummary {
+        name: run.file.name.clone(),
+        seed: run.file.traffic.seed,
+        duration_s: run.file.traffic.duration_s,
+        separation_horizontal_m: volumes.nmac_horizontal_m,
+        separation_vertical_m: volumes.nmac_vertical_m,
+        densities,
+        provenance: run.provenance.clone(),
+    }
+}
