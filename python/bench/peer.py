@@ -28,6 +28,7 @@ import json
 import math
 import pathlib
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -106,6 +107,7 @@ def airspace_toml(n: int, duration_s: float, arms: list[str]) -> str:
         "[traffic]",
         f"duration_s = {duration_s}",
         "flows = []",
+        "spawn_clearance = \"separated\"",
         "",
         "[traffic.sector]",
         f"north_m = [{-half:.3f}, {half:.3f}]",
@@ -156,13 +158,23 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--arms", nargs="+", default=["none", "quatvo", "mvp"])
     args = ap.parse_args()
-    rows = []
-    for n in args.n:
+    if len(args.n) == 1:
+        n = args.n[0]
         with tempfile.TemporaryDirectory() as w:
             b = fly_bluesky(n, args.duration, w)
         q = fly_quatvo(n, args.duration, args.quatvo, args.threads, args.arms)
-        rows.append((n, b, q))
         print(json.dumps({"n": n, "bluesky": b, "quatvo": q}), flush=True)
+        return
+    # BlueSky initialises once per process: one process per size.
+    rows = []
+    for n in args.n:
+        done = subprocess.run(
+            [sys.executable, __file__, "--n", str(n), "--duration", str(args.duration),
+             "--quatvo", args.quatvo, "--threads", str(args.threads), "--arms", *args.arms],
+            check=True, capture_output=True, text=True)
+        r = json.loads(done.stdout.strip().splitlines()[-1])
+        rows.append((n, r["bluesky"], r["quatvo"]))
+        print(json.dumps(r), flush=True)
     print()
     print(f"| aircraft | simulator | arm | wall s | × real time | LoS | LoS / flight h |")
     print("|---|---|---|---|---|---|---|")

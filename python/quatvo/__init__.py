@@ -17,6 +17,8 @@ down). Column names carry their units, as in the CSV files of
   avoidance velocity and the decision out.
 - :func:`mvp` is the Modified Voltage Potential resolution, the field's
   reference baseline (BlueSky's), with the same arrays.
+- :mod:`quatvo.airspace` flies airspace files: traffic that comes and goes,
+  every arm, losses of separation per flight hour;
 - :mod:`quatvo.campaign` flies encounter campaigns and their shards;
   :mod:`quatvo.dask` maps the shards onto a Dask cluster; :mod:`quatvo.rerun`
   writes a run as a ``.rrd`` recording for the rerun viewer (those two need
@@ -29,7 +31,7 @@ from ._sim import Simulation
 from ._core import read_daa
 from ._avoid import Avoidance, avoid
 from ._mvp import Resolution, mvp
-from . import campaign
+from . import airspace, campaign
 
 __all__ = [
     "MAX_INTRUDERS",
@@ -39,6 +41,7 @@ __all__ = [
     "Result",
     "ScenarioError",
     "Simulation",
+    "airspace",
     "SimulationError",
     "avoid",
     "campaign",

@@ -97,3 +97,6 @@ def read_shard(dir: str) -> tuple[str, bytes, str]:
 
 def merge_shards(shards: list[tuple[str, bytes]]) -> tuple[str, bytes, str]:
     """Merges (shard.json text, runs.parquet bytes) pairs into the whole."""
+
+def run_airspace(path: str, out: str, threads: Optional[int]) -> str:
+    """Flies an airspace file into its folder; summary.json's text."""

@@ -65,6 +65,9 @@ pub struct AirspaceRun {
     pub arms: Vec<Arm>,
     /// The traffic of each density, in sweep order.
     pub densities: Vec<TrafficSpec>,
+    /// Each density's summed spawn rate, flights per hour: the sweep's
+    /// values as written (the flows' sum without a sweep).
+    pub rates_per_hour: Vec<f64>,
     /// The base.
     pub base: Base,
     /// SHA-256 of every input.
@@ -103,11 +106,16 @@ impl AirspaceRun {
             .file_name()
             .map_or(origin.clone(), |n| n.to_string_lossy().into());
         let provenance = provenance(&file, &base, &text, name);
+        let rates_per_hour = match &file.sweep {
+            Some(sw) => sw.rate_per_hour.clone(),
+            None => vec![file.traffic.flows.iter().map(|f| f.rate_per_hour).sum()],
+        };
         let run = Self {
             file,
             origin: origin.clone(),
             arms,
             densities,
+            rates_per_hour,
             base,
             provenance,
         };

@@ -1,7 +1,7 @@
 //! An airspace run's output folder, written as one set: for each density
 //! and arm, `flights.parquet` and `los.parquet`, streamed in batches as the
 //! run goes (memory stays flat in the duration); then `summary.json` and
-//! `summary.md`. Without a sweep the arms' folders sit at the top
+//! `summary.md` (with a sweep, `los-per-flight-hour.svg`). Without a sweep the arms' folders sit at the top
 //! (`<out>/<arm>/`), with one under `rate-<flights per hour>/`.
 
 use crate::CampaignError;
@@ -259,8 +259,7 @@ pub fn fly_to_dir(
         .map(|f| f.name.clone())
         .collect();
     let mut results = Vec::with_capacity(run.densities.len());
-    for (d, traffic) in run.densities.iter().enumerate() {
-        let rate: f64 = traffic.flows.iter().map(|f| f.rate_per_hour).sum();
+    for (d, &rate) in run.rates_per_hour.iter().enumerate() {
         let mut counts = Vec::with_capacity(run.arms.len());
         for (&arm, name) in run.arms.iter().zip(&run.file.arms) {
             let sub = match run.file.sweep {
@@ -295,15 +294,23 @@ pub fn fly_to_dir(
         results.push(counts);
     }
     let summary = summarise(run, &results);
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| write(out_err(dir, e)))?;
-    write_atomic(&set.path().join("summary.json"), json.as_bytes()).map_err(write)?;
-    write_atomic(
-        &set.path().join("summary.md"),
-        markdown(&summary).as_bytes(),
-    )
-    .map_err(write)?;
+    write_summary(set.path(), &summary).map_err(write)?;
     set.commit().map_err(write)?;
     Ok(summary)
+}
+
+/// summary.json, summary.md and, with a sweep, its plot, into `dir`.
+fn write_summary(dir: &Path, summary: &AirspaceSummary) -> Result<(), SimError> {
+    let json = serde_json::to_string_pretty(summary).map_err(|e| out_err(dir, e))?;
+    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+    write_atomic(&dir.join("summary.md"), markdown(summary).as_bytes())?;
+    if summary.densities.len() > 1 {
+        let path = dir.join("los-per-flight-hour.svg");
+        quatvo_io::plot::svg(&path, (900, 560), |a| {
+            crate::airspace_plot::sweep(a, summary)
+        })?;
+    }
+    Ok(())
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {

@@ -192,8 +192,8 @@ pub fn summarise(run: &AirspaceRun, results: &[Vec<AirspaceCounts>]) -> Airspace
         .unwrap_or_default();
     let densities = results
         .iter()
-        .zip(&run.densities)
-        .map(|(counts, t)| {
+        .zip(&run.rates_per_hour)
+        .map(|(counts, &rate_per_hour)| {
             let none = run.arms.iter().position(|a| *a == Arm::None);
             let none_conflicts = none.map(|i| counts[i].conflicts);
             let arms = run
@@ -207,7 +207,7 @@ pub fn summarise(run: &AirspaceRun, results: &[Vec<AirspaceCounts>]) -> Airspace
                 })
                 .collect();
             DensitySummary {
-                rate_per_hour: t.flows.iter().map(|f| f.rate_per_hour).sum(),
+                rate_per_hour,
                 arms,
             }
         })

@@ -30,6 +30,8 @@
 pub mod airspace_file;
 #[cfg(feature = "outputs")]
 pub mod airspace_out;
+#[cfg(feature = "outputs")]
+pub mod airspace_plot;
 pub mod airspace_run;
 pub mod campaign;
 pub mod draw;

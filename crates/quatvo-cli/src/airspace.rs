@@ -93,3 +93,32 @@ pub fn run(file: &Path, out: &Path, threads: Option<usize>) -> ExitCode {
     print!("{}", quatvo_campaign::airspace_out::markdown(&summary));
     ExitCode::SUCCESS
 }
+
+/// `quatvo validate` on an airspace file (one with a `[traffic]` table):
+/// reads and checks it as `quatvo airspace` does, flies nothing. `None`
+/// when `path` is not an airspace file.
+pub fn validate(path: &Path) -> Option<ExitCode> {
+    let text = quatvo_io::input::read_text(path).ok()?;
+    let table: toml::Table = toml::from_str(&text).ok()?;
+    if !table.contains_key("traffic") {
+        return None;
+    }
+    Some(match AirspaceRun::from_path(path) {
+        Ok(run) => {
+            let requested: usize = run
+                .densities
+                .iter()
+                .map(|t| t.schedule().map_or(0, |s| s.len()))
+                .sum();
+            println!(
+                "{}: ok (airspace {}, {} arm(s), {} density(ies), {requested} flights asked for)",
+                path.display(),
+                run.file.name,
+                run.arms.len(),
+                run.densities.len()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e, 1),
+    })
+}

@@ -162,7 +162,7 @@ fn cli() -> Command {
         )
         .subcommand(
             Command::new("validate")
-                .about("Check a scenario file and print what is wrong with it")
+                .about("Check a scenario (or airspace) file and print what is wrong with it")
                 .arg(scenario())
                 .arg(allow_outside()),
         )
@@ -607,6 +607,9 @@ fn main() -> ExitCode {
     match matches.subcommand() {
         Some(("validate", m)) => {
             let scenario = path(m);
+            if let Some(code) = airspace::validate(&scenario) {
+                return code;
+            }
             match load(&scenario, m.get_flag("allow-outside")) {
                 Ok((s, _)) => {
                     println!(

@@ -381,8 +381,13 @@ impl Airspace {
             self.next_request += 1;
         }
         let mut still = VecDeque::with_capacity(self.waiting.len());
+        let entering = self.waiting.iter().map(|r| r.speed_m_s).fold(0.0, f64::max);
+        let n_before = self.flights.len();
+        if !self.waiting.is_empty() {
+            self.build_spawn_grid(entering);
+        }
         while let Some(r) = self.waiting.pop_front() {
-            if !self.entry_clear(&r) {
+            if !self.entry_clear(&r, n_before) {
                 still.push_back(r);
                 continue;
             }
@@ -402,20 +407,43 @@ impl Airspace {
         Ok(())
     }
 
-    /// Whether `r` may enter now ([`crate::traffic::SpawnClearance`]).
-    fn entry_clear(&self, r: &SpawnRequest) -> bool {
+    /// The grid over the flights aloft for the entry checks: cells as wide
+    /// as the widest reach of a conflict within the look-ahead with a
+    /// flight entering at up to `entering_m_s`.
+    fn build_spawn_grid(&mut self, entering_m_s: f64) {
+        let fastest = self
+            .flights
+            .iter()
+            .map(|f| f.uav.plant.state.v_n().length());
+        let fastest = fastest.fold(0.0, f64::max);
+        let look_ahead_s = self.template.guidance.lookahead_time_s.max(10.0);
+        let reach = look_ahead_s * (fastest + entering_m_s + 1.0);
+        let radius = self.volumes.nmac_horizontal_m + reach;
+        let points = self.flights.iter().map(|f| Some(f.p_n()));
+        self.grid.build(points, radius);
+    }
+
+    /// Whether `r` may enter now ([`crate::traffic::SpawnClearance`]): the
+    /// first `n_grid` flights through the spawn grid, those launched since
+    /// one by one.
+    fn entry_clear(&self, r: &SpawnRequest, n_grid: usize) -> bool {
         let v = &self.volumes;
         let d = r.destination_n - r.origin_n;
         let v0 = DVec3::new(d.x, d.y, 0.0).normalize_or_zero() * r.speed_m_s;
         let look_ahead_s = self.template.guidance.lookahead_time_s.max(10.0);
         let conflict_free = self.traffic.spawn_clearance == SpawnClearance::ConflictFree;
-        self.flights.iter().all(|f| {
+        let blocks = |f: &Flight| {
             let s = f.p_n() - r.origin_n;
             let (h, z) = (v.nmac_horizontal_m, v.nmac_vertical_m);
             let w = f.uav.plant.state.v_n() - v0;
-            let in_conflict = || detect(s, w, h, z, look_ahead_s).is_some();
-            !(v.nmac(s) || conflict_free && in_conflict())
-        })
+            v.nmac(s) || conflict_free && detect(s, w, h, z, look_ahead_s).is_some()
+        };
+        let grid = (self.broad_phase == BroadPhase::Grid).then_some(&self.grid);
+        let mut clear = true;
+        pairs::candidates(grid, n_grid, r.origin_n, |j| {
+            clear &= !blocks(&self.flights[j])
+        });
+        clear && !self.flights[n_grid..].iter().any(blocks)
     }
 
     fn launch(&mut self, t: f64, r: SpawnRequest) -> Result<(), SimError> {

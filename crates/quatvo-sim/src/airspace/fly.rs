@@ -28,7 +28,8 @@ impl Airspace {
         let fastest = self.snap_v.iter().map(|v| v.length()).fold(0.0, f64::max);
         let g = &self.template.guidance;
         let look_ahead_s = g.lookahead_time_s.max(10.0);
-        let conflict_m = self.volumes.nmac_horizontal_m + look_ahead_s * 2.0 * fastest;
+        // MVP's detection floors the relative speed at 1 mm/s: +1 m/s holds it.
+        let conflict_m = self.volumes.nmac_horizontal_m + look_ahead_s * (2.0 * fastest + 1.0);
         let near_m = self.pairs.near_m + 2.0 * self.pairs.budget_m;
         let radius = widest_gate_m(g, fastest).max(conflict_m).max(near_m);
         self.grid

@@ -1,0 +1,51 @@
+"""quatvo.airspace: an airspace flown from Python writes the command
+line's folder, byte for byte (the command line is the reference); its
+tables load with real nulls; bad input raises CampaignError naming the
+key."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+import quatvo
+from conftest import SCENARIOS, run_cli
+
+TEXT = (SCENARIOS / "airspace" / "small-sweep.toml").read_text()
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """The small sweep cut to two densities and 5 minutes."""
+    d = tmp_path_factory.mktemp("airspace")
+    shutil.copy(SCENARIOS / "airspace" / "base.toml", d / "base.toml")
+    text = TEXT.replace("duration_s = 600.0", "duration_s = 300.0").replace(
+        "[100.0, 200.0, 400.0, 800.0]", "[200.0, 800.0]")
+    (d / "a.toml").write_text(text)
+    return d
+
+
+def test_python_writes_the_command_lines_folder(small, quatvo_bin):
+    run_cli(quatvo_bin, "airspace", str(small / "a.toml"), "--out", str(small / "cli"))
+    r = quatvo.airspace.run(small / "a.toml", small / "py", threads=1)
+    for rel in ["summary.json", "summary.md", "los-per-flight-hour.svg",
+                "rate-800/quatvo/flights.parquet", "rate-800/none/los.parquet"]:
+        assert (small / "py" / rel).read_bytes() == (small / "cli" / rel).read_bytes(), rel
+    flights = r.flights("none", 800).to_pandas()
+    arm = r.summary["densities"][1]["arms"]["none"]
+    assert len(flights) == arm["arrived"] + arm["left_at_edge"] + arm["aloft_at_end"]
+    # Real nulls: a flight still aloft at the end has no extra path.
+    aloft = flights[flights["end"] == "duration"]
+    assert len(aloft) > 0 and aloft["extra_path_m"].isna().all()
+    assert r.los("none", 800).num_rows == arm["los"]
+    with pytest.raises(ValueError):
+        r.flights("none")
+
+
+def test_bad_input_names_the_key(small):
+    (small / "bad.toml").write_text(TEXT.replace("rate_per_hour = 500.0", "rate_per_hour = -5.0"))
+    with pytest.raises(quatvo.CampaignError, match=r"traffic\.flows\[0\]\.rate_per_hour"):
+        quatvo.airspace.run(small / "bad.toml", small / "out")
+    with pytest.raises(ValueError, match="threads"):
+        quatvo.airspace.run(small / "a.toml", small / "out", threads=0)
