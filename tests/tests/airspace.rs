@@ -249,3 +249,28 @@ fn bad_airspace_values_name_their_key() {
     let e = load_edited(|t| t.replace("[traffic]", "bogus = 1\n[traffic]")).unwrap_err();
     assert!(e.contains("bogus"), "{e}");
 }
+
+/// Every shipped airspace file loads as `quatvo airspace` reads it, and
+/// every other file of `scenarios/airspace/` (the base, the swaps) as a
+/// scenario `quatvo run` can fly.
+#[test]
+fn every_shipped_airspace_file_loads() {
+    let mut airspaces = 0;
+    for dir in ["airspace", "airspace/swaps"] {
+        for e in std::fs::read_dir(scenario_path(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_none_or(|x| x != "toml") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).unwrap();
+            if text.contains("[traffic]") {
+                quatvo_campaign::AirspaceRun::from_path(&p)
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                airspaces += 1;
+            } else {
+                SimConfig::from_path(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            }
+        }
+    }
+    assert!(airspaces >= 5, "{airspaces}");
+}
