@@ -195,8 +195,23 @@ fn the_sim_crate_does_no_io() {
     assert!(deps.is_empty(), "quatvo-sim depends on {deps:?}");
     let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/quatvo-sim/src");
     let mut found = Vec::new();
-    for entry in std::fs::read_dir(&src).unwrap() {
-        let path = entry.unwrap().path();
+    // Every file of the crate's src/, its module folders included.
+    let (mut files, mut dirs) = (Vec::new(), vec![src]);
+    while let Some(d) = dirs.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else {
+                files.push(path);
+            }
+        }
+    }
+    assert!(
+        files.iter().any(|f| f.ends_with("airspace/pairs.rs")),
+        "the walk reaches sub-folders"
+    );
+    for path in files {
         let text = std::fs::read_to_string(&path).unwrap();
         for needle in [
             "std::fs",
