@@ -248,6 +248,33 @@ fn bad_airspace_values_name_their_key() {
     }
     let e = load_edited(|t| t.replace("[traffic]", "bogus = 1\n[traffic]")).unwrap_err();
     assert!(e.contains("bogus"), "{e}");
+    // Parse errors: the parser names the line; the message says what a
+    // value must be.
+    for (from, to, says) in [
+        (
+            "north_m = [0.0, 6000.0]",
+            "north_m = [0.0, 6000.0, 1.0]",
+            "exactly 2 numbers",
+        ),
+        (
+            "speed_m_s = [38.0, 42.0]",
+            "speed_m_s = [38.0]",
+            "exactly 2 numbers",
+        ),
+        (
+            "speed_m_s = [38.0, 42.0]",
+            "speed_m_s = [38.0, 42.0]\norigin = \"middle\"",
+            "a region is",
+        ),
+        (
+            "speed_m_s = [38.0, 42.0]",
+            "speed_m_s = [38.0, 42.0]\norigin = { north_m = [0.0, 1.0] }",
+            "both keys",
+        ),
+    ] {
+        let e = load_edited(|t| t.replacen(from, to, 1)).unwrap_err();
+        assert!(e.contains(says), "{to}: {e}");
+    }
 }
 
 /// Every shipped airspace file loads as `quatvo airspace` reads it, and

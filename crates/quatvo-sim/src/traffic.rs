@@ -60,8 +60,10 @@ pub struct SpawnSpec {
     /// When it asks to enter, s.
     pub t_s: f64,
     /// Its entry point, n-frame, m (within the sector).
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub origin_n_m: [f64; 3],
     /// Its destination, n-frame, m (within the sector).
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub destination_n_m: [f64; 3],
     /// Its speed, m/s.
     pub speed_m_s: f64,
@@ -93,12 +95,14 @@ fn default_min_route_m() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct SectorSpec {
     /// North extent `[min, max]`, m.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub north_m: [f64; 2],
     /// East extent `[min, max]`, m.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub east_m: [f64; 2],
     /// Heights flown `[low, high]`, m up, drawn uniformly (give this or
     /// `layers_m`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "quatvo_math::exact::option")]
     pub altitude_band_m: Option<[f64; 2]>,
     /// Discrete flight levels, m up, one drawn per flight.
     #[serde(default)]
@@ -120,16 +124,17 @@ pub struct FlowSpec {
     #[serde(default)]
     pub destination: Region,
     /// Speed range `[low, high]`, m/s, drawn uniformly.
+    #[serde(deserialize_with = "quatvo_math::exact::array")]
     pub speed_m_s: [f64; 2],
 }
 
 /// A region of the sector: its boundary, or a horizontal box in it.
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Default, Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum Region {
     /// `"edge"`: a point on the sector's boundary.
     #[default]
-    #[serde(with = "edge_word")]
+    #[serde(serialize_with = "edge_word")]
     #[schemars(with = "String")]
     Edge,
     /// `{ north_m = [min, max], east_m = [min, max] }`, within the sector.
@@ -141,19 +146,62 @@ pub enum Region {
     },
 }
 
-mod edge_word {
-    //! `Region::Edge` as the word "edge".
-    pub fn serialize<S: serde::Serializer>(s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str("edge")
+fn edge_word<S: serde::Serializer>(s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str("edge")
+}
+
+/// What a region is, for the error of anything else.
+const REGION_IS: &str = "a region is \"edge\" or { north_m = [min, max], east_m = [min, max] }";
+
+impl<'de> Deserialize<'de> for Region {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(RegionVisitor)
     }
-    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<(), D::Error> {
-        let word = <String as serde::Deserialize>::deserialize(d)?;
-        if word == "edge" {
-            Ok(())
+}
+
+struct RegionVisitor;
+
+/// `[min, max]` from exactly two numbers.
+fn two<E: serde::de::Error>(v: Vec<f64>) -> Result<[f64; 2], E> {
+    let n = v.len();
+    v.try_into()
+        .map_err(|_| E::invalid_length(n, &"an array of exactly 2 numbers `[min, max]`"))
+}
+
+impl<'de> serde::de::Visitor<'de> for RegionVisitor {
+    type Value = Region;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(REGION_IS)
+    }
+
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Region, E> {
+        if v == "edge" {
+            Ok(Region::Edge)
         } else {
-            Err(serde::de::Error::custom(format!(
-                "`{word}`: a region is \"edge\" or {{ north_m = [min, max], east_m = [min, max] }}"
-            )))
+            Err(E::custom(format!("`{v}`: {REGION_IS}")))
+        }
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Region, A::Error> {
+        use serde::de::Error;
+        let (mut north_m, mut east_m) = (None, None);
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "north_m" => north_m = Some(two(map.next_value::<Vec<f64>>()?)?),
+                "east_m" => east_m = Some(two(map.next_value::<Vec<f64>>()?)?),
+                other => {
+                    return Err(A::Error::custom(format!(
+                        "unknown key `{other}`: {REGION_IS}"
+                    )));
+                }
+            }
+        }
+        match (north_m, east_m) {
+            (Some(north_m), Some(east_m)) => Ok(Region::Box { north_m, east_m }),
+            _ => Err(A::Error::custom(format!(
+                "a box needs both keys: {REGION_IS}"
+            ))),
         }
     }
 }
