@@ -247,8 +247,8 @@ impl Airspace {
     }
 
     /// One plant step: flights that have arrived or left end; at a guidance
-    /// step, spawns; the snapshot, the metrics on it; then every flight's
-    /// guidance, control and plant step, in parallel.
+    /// step, spawns; the snapshot; then every flight's separations on it,
+    /// guidance, control and plant step, in parallel; then the losses.
     ///
     /// # Errors
     /// As [`Self::run`].
@@ -284,15 +284,10 @@ impl Airspace {
         } else if self.flights.iter().any(|f| f.moved_m > self.pairs.budget_m) {
             self.rebuild_near();
         }
-        self.pairs.score(
-            t,
-            &self.snap_p,
-            &mut self.flights,
-            &self.volumes,
-            &mut self.counts,
-            observer,
-        )?;
         self.fly(t, guide, control)?;
+        let r = self.volumes.nmac_horizontal_m;
+        self.pairs
+            .record_losses(t, &mut self.flights, r, &mut self.counts, observer)?;
         self.k += 1;
         Ok(())
     }
@@ -468,6 +463,7 @@ impl Airspace {
             truncated: 0,
             candidates: Vec::new(),
             failed: None,
+            los_hits: Vec::new(),
         });
         self.next_id += 1;
         self.counts.spawned += 1;

@@ -128,6 +128,9 @@ pub(crate) struct Flight {
     pub(crate) candidates: Vec<(f64, usize)>,
     /// Its step failed (the run stops at the first, by id).
     pub(crate) failed: Option<SimError>,
+    /// This step's losses of separation with a later flight: (its index,
+    /// the distance, the horizontal distance), m.
+    pub(crate) los_hits: Vec<(usize, f64, f64)>,
 }
 
 impl Flight {

@@ -12,8 +12,10 @@ use quatvo_geometry::MAX_INTRUDERS;
 use quatvo_guidance::{GuidanceConfig, protected_radius_m, threat_range_m};
 use rayon::prelude::*;
 
-/// What every flight's guidance step reads: the snapshot and the grid.
+/// What every flight's step reads: the snapshot, the grid, the near pairs.
 struct Traffic<'a> {
+    pairs: &'a super::Pairs,
+    volumes: &'a crate::FieldVolumes,
     snap_p: &'a [DVec3],
     snap_v: &'a [DVec3],
     grid: Option<&'a Grid>,
@@ -60,6 +62,8 @@ impl Airspace {
         let steady = self.wind.steady_n;
         let g = &self.template.guidance;
         let traffic = Traffic {
+            pairs: &self.pairs,
+            volumes: &self.volumes,
             snap_p: &self.snap_p,
             snap_v: &self.snap_v,
             grid: (self.broad_phase == BroadPhase::Grid).then_some(&self.grid),
@@ -67,6 +71,7 @@ impl Airspace {
             protected_m: protected_radius_m(g.protected_radius_m, g.protect),
         };
         self.flights.par_iter_mut().enumerate().for_each(|(i, f)| {
+            separations(f, i, &traffic);
             if guide {
                 guide_one(f, i, t, &traffic);
             }
@@ -77,6 +82,25 @@ impl Airspace {
         match self.flights.iter_mut().find_map(|f| f.failed.take()) {
             Some(e) => Err(e),
             None => Ok(()),
+        }
+    }
+}
+
+/// Flight `i`'s separations on the snapshot: its minimum separation
+/// (within DTHR), and its losses of separation with later flights.
+fn separations(f: &mut Flight, i: usize, tr: &Traffic<'_>) {
+    f.los_hits.clear();
+    let p = tr.snap_p[i];
+    let near_m = tr.pairs.near_m;
+    for &j in tr.pairs.neighbours(i) {
+        let j = j as usize;
+        let s = tr.snap_p[j] - p;
+        let d = s.length();
+        if d < near_m {
+            f.min_separation_m = f.min_separation_m.min(d);
+        }
+        if j > i && tr.volumes.nmac(s) {
+            f.los_hits.push((j, d, s.truncate().length()));
         }
     }
 }

@@ -31,6 +31,9 @@ pub(crate) struct Pairs {
     pub(crate) budget_m: f64,
     /// Near pairs, as indices into the flights (i < j), sorted.
     near: Vec<(u32, u32)>,
+    /// Each flight's near flights, ascending: `near_of[starts[i]..starts[i + 1]]`.
+    near_of: Vec<u32>,
+    starts: Vec<u32>,
     /// Pairs (ids) in conflict at the latest guidance step.
     conflicts: BTreeSet<(u64, u64)>,
     open: BTreeMap<(u64, u64), Open>,
@@ -51,6 +54,8 @@ impl Pairs {
             near_m,
             budget_m,
             near: Vec::new(),
+            near_of: Vec::new(),
+            starts: Vec::new(),
             conflicts: BTreeSet::new(),
             open: BTreeMap::new(),
         }
@@ -75,7 +80,40 @@ impl Pairs {
             });
         }
         self.near.sort_unstable();
+        self.index(snap_p.len());
         flights.iter_mut().for_each(|f| f.moved_m = 0.0);
+    }
+
+    /// Each of the `n` flights' near flights, from the sorted pairs: flight
+    /// i's list holds the a < i of pairs (a, i), then the b > i of (i, b),
+    /// each in order, so it ascends.
+    fn index(&mut self, n: usize) {
+        self.starts.clear();
+        self.starts.resize(n + 1, 0);
+        for &(i, j) in &self.near {
+            self.starts[i as usize + 1] += 1;
+            self.starts[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.starts[k + 1] += self.starts[k];
+        }
+        let mut fill: Vec<u32> = self.starts[..n].to_vec();
+        self.near_of.clear();
+        self.near_of.resize(self.near.len() * 2, 0);
+        for &(i, j) in &self.near {
+            self.near_of[fill[i as usize] as usize] = j;
+            fill[i as usize] += 1;
+            self.near_of[fill[j as usize] as usize] = i;
+            fill[j as usize] += 1;
+        }
+    }
+
+    /// Flight `i`'s near flights (indices, ascending).
+    pub(crate) fn neighbours(&self, i: usize) -> &[u32] {
+        match (self.starts.get(i), self.starts.get(i + 1)) {
+            (Some(&a), Some(&b)) => &self.near_of[a as usize..b as usize],
+            _ => &[],
+        }
     }
 
     /// The pairs now in conflict (MVP's state-based detection of the
@@ -114,53 +152,44 @@ impl Pairs {
         self.conflicts = now;
     }
 
-    /// Scores the snapshot: each flight's minimum separation, and the
-    /// losses of separation that start, go on or end at `t`.
-    pub(crate) fn score(
+    /// The losses of separation that start, go on or end at `t`, from each
+    /// flight's hits of this step (found with its minimum separation in
+    /// the parallel pass: [`Flight::los_hits`]), in flight order.
+    pub(crate) fn record_losses(
         &mut self,
         t: f64,
-        snap_p: &[DVec3],
         flights: &mut [Flight],
-        volumes: &FieldVolumes,
+        radius_m: f64,
         counts: &mut AirspaceCounts,
         observer: &mut dyn AirspaceObserver,
     ) -> Result<(), SimError> {
-        for &(i, j) in &self.near {
-            let (i, j) = (i as usize, j as usize);
-            let s = snap_p[j] - snap_p[i];
-            let d = s.length();
-            if d < self.near_m {
-                flights[i].min_separation_m = flights[i].min_separation_m.min(d);
-                flights[j].min_separation_m = flights[j].min_separation_m.min(d);
+        for i in 0..flights.len() {
+            for k in 0..flights[i].los_hits.len() {
+                let (j, d, h) = flights[i].los_hits[k];
+                let key = (flights[i].id, flights[j].id);
+                let o = self.open.entry(key).or_insert_with(|| {
+                    counts.los_events += 1;
+                    flights[i].los_count += 1;
+                    flights[j].los_count += 1;
+                    Open {
+                        start_s: t,
+                        min_separation_m: d,
+                        min_horizontal_m: h,
+                        seen: false,
+                    }
+                });
+                o.min_separation_m = o.min_separation_m.min(d);
+                o.min_horizontal_m = o.min_horizontal_m.min(h);
+                o.seen = true;
             }
-            if !volumes.nmac(s) {
-                continue;
-            }
-            let key = (flights[i].id, flights[j].id);
-            let h = s.truncate().length();
-            let o = self.open.entry(key).or_insert_with(|| {
-                counts.los_events += 1;
-                flights[i].los_count += 1;
-                flights[j].los_count += 1;
-                Open {
-                    start_s: t,
-                    min_separation_m: d,
-                    min_horizontal_m: h,
-                    seen: false,
-                }
-            });
-            o.min_separation_m = o.min_separation_m.min(d);
-            o.min_horizontal_m = o.min_horizontal_m.min(h);
-            o.seen = true;
         }
-        let radius = volumes.nmac_horizontal_m;
         let ended: Vec<(u64, u64)> = self
             .open
             .iter_mut()
             .filter_map(|(k, o)| (!std::mem::replace(&mut o.seen, false)).then_some(*k))
             .collect();
         for k in ended {
-            self.close(k, t, radius, counts, observer)?;
+            self.close(k, t, radius_m, counts, observer)?;
         }
         Ok(())
     }
@@ -232,5 +261,7 @@ impl Pairs {
             (*i, *j) = (a, b);
             a != u32::MAX && b != u32::MAX
         });
+        let n = new_index.iter().filter(|&&k| k != u32::MAX).count();
+        self.index(n);
     }
 }
