@@ -1,15 +1,14 @@
 //! `quatvo.airspace`'s native half: an airspace file flown into its output
 //! folder by `quatvo_campaign::airspace_out`, the code the command line
 //! uses, so the folder holds the same bytes; Ctrl-C stops it within a
-//! simulated minute of every arm (nothing is written).
+//! simulated minute (nothing is written; [`crate::interrupt`]).
 
 use crate::CampaignError;
 use pyo3::prelude::*;
 use quatvo_campaign::AirspaceRun;
 use quatvo_campaign::airspace_out::{ArmProgress, fly_to_dir};
 use std::path::Path;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 fn err(e: impl std::fmt::Display) -> PyErr {
     CampaignError::new_err(e.to_string())
@@ -43,9 +42,8 @@ pub fn run_airspace(
     quatvo_io::output::check_target(target)
         .and_then(|()| quatvo_io::output::check_not_input(target, &[Path::new(path), &base]))
         .map_err(err)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let (flag, target) = (Arc::clone(&stop), target.to_owned());
-    let flight = std::thread::spawn(move || {
+    let target = target.to_owned();
+    crate::interrupt::run_polling(py, "the airspace's flight panicked", move |flag| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
@@ -54,17 +52,6 @@ pub fn run_airspace(
         pool.install(|| fly_to_dir(&run, &target, &mut go))
             .map_err(|e| e.to_string())
             .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()))
-    });
-    while !flight.is_finished() {
-        py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
-        if let Err(e) = py.check_signals() {
-            stop.store(true, Ordering::Relaxed);
-            let _ = py.detach(|| flight.join());
-            return Err(e);
-        }
-    }
-    flight
-        .join()
-        .map_err(|_| err("the airspace's flight panicked"))?
-        .map_err(err)
+    })?
+    .map_err(err)
 }

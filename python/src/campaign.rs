@@ -71,13 +71,8 @@ pub fn run_shard<'py>(
     parts(py, &shard)
 }
 
-/// How often a flight from Python looks for Ctrl-C.
-const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(50);
-
-/// Shard `k` of `n` flown on its own thread while this one, with the GIL
-/// released between looks, checks for signals every [`SIGNAL_POLL`]: on
-/// Ctrl-C no further encounter starts, the thread is joined, and the
-/// signal's exception (`KeyboardInterrupt`) is raised.
+/// Shard `k` of `n` flown interruptibly ([`crate::interrupt::run_polling`]):
+/// on Ctrl-C no further encounter starts.
 fn fly_interruptible(
     py: Python<'_>,
     path: &str,
@@ -85,11 +80,9 @@ fn fly_interruptible(
     (k, n): (u64, u64),
     threads: Option<usize>,
 ) -> PyResult<Shard> {
-    use std::sync::Arc;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    let stop = Arc::new(AtomicBool::new(false));
-    let (flag, owned) = (Arc::clone(&stop), path.to_owned());
-    let flight = std::thread::spawn(move || {
+    use std::sync::atomic::Ordering;
+    let owned = path.to_owned();
+    crate::interrupt::run_polling(py, "the campaign's flight panicked", move |flag| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
@@ -100,19 +93,8 @@ fn fly_interruptible(
             })
         })
         .map_err(|e| e.to_string())
-    });
-    while !flight.is_finished() {
-        py.detach(|| std::thread::sleep(SIGNAL_POLL));
-        if let Err(e) = py.check_signals() {
-            stop.store(true, Ordering::Relaxed);
-            let _ = py.detach(|| flight.join());
-            return Err(e);
-        }
-    }
-    let joined = flight
-        .join()
-        .map_err(|_| err("the campaign's flight panicked"))?;
-    joined.map_err(err)
+    })?
+    .map_err(err)
 }
 
 /// Writes a shard's folder `out` as one set (runs.parquet, summary.json,

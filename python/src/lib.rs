@@ -31,6 +31,7 @@ mod avoid;
 mod campaign;
 mod columns;
 mod daa;
+mod interrupt;
 mod mvp;
 mod run;
 mod sim;
