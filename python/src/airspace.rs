@@ -24,15 +24,7 @@ pub fn run_airspace(
     out: &str,
     threads: Option<i64>,
 ) -> PyResult<String> {
-    let threads = match threads {
-        None => None,
-        Some(t @ 1..=1024) => Some(t as usize),
-        Some(t) => {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "`threads` must be from 1 to 1024, got {t}"
-            )));
-        }
-    };
+    let threads = crate::interrupt::threads(threads)?;
     let run = AirspaceRun::from_path(Path::new(path)).map_err(err)?;
     let base = Path::new(path)
         .parent()

@@ -55,15 +55,7 @@ pub fn run_shard<'py>(
 ) -> PyResult<Parts<'py>> {
     let (k, n) = (count("k", k)?, count("n", n)?);
     let encounters = encounters.map(|e| count("encounters", e)).transpose()?;
-    let threads = match threads {
-        None => None,
-        Some(t @ 1..=1024) => Some(t as usize),
-        Some(t) => {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "`threads` must be from 1 to 1024, got {t}"
-            )));
-        }
-    };
+    let threads = crate::interrupt::threads(threads)?;
     // Read once up front for its warnings (the flight reads it again).
     let (c, _, _) = shard::load(Path::new(path), encounters).map_err(err)?;
     crate::run::warn_renamed(py, &c.base_renamed)?;

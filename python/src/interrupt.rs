@@ -2,7 +2,8 @@
 //! its own while the calling thread, with the GIL released between looks,
 //! checks for signals every [`SIGNAL_POLL`]. On Ctrl-C the work's stop
 //! flag is set, the thread is joined, and the signal's exception
-//! (`KeyboardInterrupt`) is raised.
+//! (`KeyboardInterrupt`) is raised. And the one check of a `threads`
+//! argument.
 
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -32,4 +33,16 @@ pub fn run_polling<T: Send + 'static>(
     flight
         .join()
         .map_err(|_| crate::CampaignError::new_err(panicked.to_owned()))
+}
+
+/// A `threads` argument: `None` (one per core) or 1 to 1024, else a
+/// `ValueError` naming it.
+pub fn threads(threads: Option<i64>) -> PyResult<Option<usize>> {
+    match threads {
+        None => Ok(None),
+        Some(t @ 1..=1024) => Ok(Some(t as usize)),
+        Some(t) => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "`threads` must be from 1 to 1024, got {t}"
+        ))),
+    }
 }
