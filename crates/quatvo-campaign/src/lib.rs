@@ -7,11 +7,15 @@
 //! ownship's unequipped path and the flight of one arm to the early end
 //! ([`encounter`]), the campaign's parallel run and summary
 //! ([`campaign`]), the SHA-256 of every input a result is of
-//! ([`provenance`]), shards and their merge ([`shard`]), and the statistics ([`stats`]: Wilson intervals, the
-//! paired risk ratio).
+//! ([`provenance`]), shards and their merge ([`shard`]), and the
+//! statistics ([`stats`]: Wilson intervals, the paired risk ratio,
+//! Garwood's Poisson interval). Airspace files and their runs:
+//! [`airspace_file`] ([`AirspaceRun`]), [`airspace_run`] (each arm, the
+//! summary: losses per flight hour, the domino effect).
 //!
 //! With the default feature `outputs`: the campaign folder (runs.parquet,
-//! summary.md and its plots: [`report`], [`rows`]) and shards ([`shard`]).
+//! summary.md and its plots: [`report`], [`rows`]) and shards ([`shard`]);
+//! an airspace's folder (`airspace_out`, `airspace_plot`).
 //!
 //! Knows nothing about command lines or output formats beyond its own
 //! summary's schema and folder.

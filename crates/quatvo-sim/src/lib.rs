@@ -6,7 +6,10 @@
 //! any number of UAVs with any number of [`Observer`]s, the obstacles'
 //! true motion ([`ObstacleTrack::at`]), wind and sensing, the in-memory
 //! recorder ([`observe`], [`record`]: samples and their row layout), the
-//! metrics ([`Metrics`], [`Summary`]) and the physical limit ([`limit`]).
+//! metrics ([`Metrics`], [`Summary`]) and the physical limit ([`limit`]);
+//! airspaces: traffic that comes and goes ([`TrafficSpec`]), flown in
+//! parallel from one snapshot per step ([`Airspace`], with its grid
+//! [`broad_phase`] and its rows [`FlightRow`], [`LosRow`]).
 //! [`SimError`] is the one error of the stack above: its file variants are
 //! filled by `quatvo-io`.
 //!
