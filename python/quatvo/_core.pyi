@@ -98,5 +98,16 @@ def read_shard(dir: str) -> tuple[str, bytes, str]:
 def merge_shards(shards: list[tuple[str, bytes]]) -> tuple[str, bytes, str]:
     """Merges (shard.json text, runs.parquet bytes) pairs into the whole."""
 
-def run_airspace(path: str, out: str, threads: Optional[int]) -> str:
-    """Flies an airspace file into its folder; summary.json's text."""
+def run_airspace(
+    path: str,
+    out: str,
+    threads: Optional[int],
+    shard: Optional[tuple[int, int]],
+    resume: bool,
+) -> str:
+    """Flies an airspace file (or a shard of its cells) into its folder;
+    summary.json's text."""
+
+def merge_airspace(dirs: list[str], out: str) -> str:
+    """Merges an airspace run's shards' folders into one; summary.json's
+    text."""

@@ -6,7 +6,11 @@ the domino effect, the cost in path and time (docs/airspace.md).
 :func:`run` writes the same folder, byte for byte, as the command line,
 and returns an :class:`AirspaceResult` whose tables load as pyarrow tables
 (``.flights(arm)``, ``.los(arm)``), with real nulls where a value does not
-apply (``extra_path_m`` of a flight that did not arrive).
+apply (``extra_path_m`` of a flight that did not arrive). A run splits
+into shards of its cells (one density × one arm each: ``run(...,
+shard=(k, n))``), which :func:`merge` joins, and resumes after an
+interruption (``resume=True``); :func:`quatvo.dask.run_airspace` flies the
+shards on a Dask cluster.
 """
 
 from __future__ import annotations
@@ -30,12 +34,24 @@ class AirspaceResult:
     summary: dict[str, Any]
 
     def _dir(self, arm: str, rate_per_hour: Optional[float]) -> pathlib.Path:
+        rates = [d["rate_per_hour"] for d in self.summary["densities"]]
+        cell = arm.replace(":", "-")
+        if not (self.out / "shard.json").is_file() or not json.loads(
+                (self.out / "shard.json").read_text()).get("sweep", False):
+            if rate_per_hour is not None and rate_per_hour not in rates:
+                raise ValueError(f"no density {rate_per_hour!r}: the run has {rates}")
+            return self.out / cell
         if rate_per_hour is None:
-            if len(self.summary["densities"]) > 1:
-                raise ValueError("a sweep: give rate_per_hour, one of "
-                                 f"{[d['rate_per_hour'] for d in self.summary['densities']]}")
-            return self.out / arm.replace(":", "-")
-        return self.out / f"rate-{rate_per_hour:g}" / arm.replace(":", "-")
+            if len(rates) != 1:
+                raise ValueError(f"a sweep: give rate_per_hour, one of {rates}")
+            rate_per_hour = rates[0]
+        for d in sorted(self.out.glob("rate-*")):
+            try:
+                if float(d.name[len("rate-"):]) == float(rate_per_hour):
+                    return d / cell
+            except ValueError:
+                continue
+        raise ValueError(f"no density {rate_per_hour!r} in {self.out}: the run has {rates}")
 
     def flights(self, arm: str, rate_per_hour: Optional[float] = None):
         """flights.parquet of ``arm`` (at ``rate_per_hour`` in a sweep), as
@@ -51,12 +67,45 @@ class AirspaceResult:
         return pq.read_table(self._dir(arm, rate_per_hour) / "los.parquet")
 
 
-def run(path: PathLike, out: PathLike, threads: Optional[int] = None) -> AirspaceResult:
+def run(
+    path: PathLike,
+    out: PathLike,
+    threads: Optional[int] = None,
+    *,
+    shard: Optional[tuple[int, int]] = None,
+    resume: bool = False,
+) -> AirspaceResult:
     """Flies the airspace file ``path`` into the folder ``out`` (replaced
     as one set) on ``threads`` threads (default one per core; the result is
-    the same for any). Ctrl-C stops it and writes nothing.
+    the same for any).
+
+    ``shard=(k, n)`` flies only shard k of n of the cells (a cell is one
+    density × one arm), for :func:`merge`. Each finished cell is kept in
+    ``<out>.partial`` until the set is written; Ctrl-C stops the run
+    within a simulated minute, and ``resume=True`` goes on from the cells
+    already flown (the same bytes as an uninterrupted run).
 
     Raises :class:`quatvo.CampaignError` naming the file, the key and the
     problem for bad input."""
-    text = _core.run_airspace(os.fspath(path), os.fspath(out), threads)
+    if shard is not None:
+        if (not isinstance(shard, tuple) or len(shard) != 2
+                or not all(isinstance(x, int) and not isinstance(x, bool) for x in shard)):
+            raise ValueError(f"`shard` must be a (k, n) pair of whole numbers, got {shard!r}")
+    text = _core.run_airspace(os.fspath(path), os.fspath(out), threads, shard, bool(resume))
     return AirspaceResult(pathlib.Path(out), json.loads(text))
+
+
+def merge(folders: list[PathLike], out: PathLike) -> AirspaceResult:
+    """Merges the folders of an airspace run's shards (any order) into
+    ``out``: the folder one run writes, byte for byte. Raises
+    :class:`quatvo.CampaignError` when they are of different inputs or do
+    not cover every cell once."""
+    text = _core.merge_airspace([os.fspath(f) for f in folders], os.fspath(out))
+    return AirspaceResult(pathlib.Path(out), json.loads(text))
+
+
+def read(folder: PathLike) -> AirspaceResult:
+    """An airspace folder written before (a whole run, a shard or a
+    merge)."""
+    folder = pathlib.Path(folder)
+    return AirspaceResult(folder, json.loads((folder / "summary.json").read_text()))

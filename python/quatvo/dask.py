@@ -85,4 +85,55 @@ def run_campaign(
     return merge(parts, out)
 
 
-__all__ = ["run_campaign"]
+def _fly_airspace(path: str, out: str, k: int, n: int, threads: Optional[int]) -> str:
+    """Shard k of n of an airspace run, written to ``out`` on the worker;
+    its path back."""
+    from . import airspace
+
+    airspace.run(path, out, threads, shard=(k, n))
+    return out
+
+
+def run_airspace(
+    client: Any,
+    file: PathLike,
+    shards: int,
+    *,
+    out: PathLike,
+    shard_dir: Optional[PathLike] = None,
+    threads_per_shard: Optional[int] = 1,
+):
+    """Flies the airspace file ``file`` as ``shards`` shards of its cells
+    (one density × one arm each) on ``client`` (a
+    ``dask.distributed.Client``), then merges them into ``out``: the same
+    folder, byte for byte, as ``quatvo airspace FILE --out OUT``.
+
+    An airspace's rows are streamed to files, so the shards go through a
+    folder the workers share with the client: ``shard_dir`` (default
+    ``<out>.shards`` beside ``out``; ``shard_dir/<k>`` per shard, kept for
+    inspection). More shards than cells leave some empty, which is
+    harmless. Returns the merged :class:`quatvo.airspace.AirspaceResult`.
+    """
+    from . import airspace
+
+    if not isinstance(shards, int) or isinstance(shards, bool) or shards < 1:
+        raise ValueError(f"`shards` must be a whole number ≥ 1, got {shards!r}")
+    path = os.path.abspath(os.fspath(file))
+    target = os.path.abspath(os.fspath(out))
+    base = os.path.abspath(os.fspath(shard_dir)) if shard_dir is not None else target + ".shards"
+    futures = [
+        client.submit(
+            _fly_airspace,
+            path,
+            os.path.join(base, str(k)),
+            k,
+            shards,
+            threads_per_shard,
+            pure=False,
+        )
+        for k in range(1, shards + 1)
+    ]
+    return airspace.merge(client.gather(futures), target)
+
+
+__all__ = ["run_airspace", "run_campaign"]

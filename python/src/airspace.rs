@@ -6,25 +6,40 @@
 use crate::CampaignError;
 use pyo3::prelude::*;
 use quatvo_campaign::AirspaceRun;
-use quatvo_campaign::airspace_out::{ArmProgress, fly_to_dir};
-use std::path::Path;
+use quatvo_campaign::airspace_out::ArmProgress;
+use quatvo_campaign::airspace_shard::{self, FlyOptions};
+use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 
 fn err(e: impl std::fmt::Display) -> PyErr {
     CampaignError::new_err(e.to_string())
 }
 
-/// Flies the airspace file `path` into `out` on `threads` threads (None:
-/// one per core), the GIL released; returns summary.json's text.
+/// Flies the airspace file `path` (or shard `k` of `n` of its cells) into
+/// `out` on `threads` threads (None: one per core), the GIL released,
+/// going on from the cells of an interrupted run with `resume`; returns
+/// summary.json's text.
 #[pyfunction]
-#[pyo3(signature = (path, out, threads))]
+#[pyo3(signature = (path, out, threads, shard, resume))]
 pub fn run_airspace(
     py: Python<'_>,
     path: &str,
     out: &str,
     threads: Option<i64>,
+    shard: Option<(i64, i64)>,
+    resume: bool,
 ) -> PyResult<String> {
     let threads = crate::interrupt::threads(threads)?;
+    let shard = match shard {
+        None => None,
+        Some((k, n)) if k >= 1 && n >= 1 => Some((k as u64, n as u64)),
+        Some((k, n)) => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "`shard` must be (k, n) with 1 <= k <= n, got ({k}, {n})"
+            )));
+        }
+    };
+    let opts = FlyOptions { shard, resume };
     let run = AirspaceRun::from_path(Path::new(path)).map_err(err)?;
     let base = Path::new(path)
         .parent()
@@ -41,9 +56,20 @@ pub fn run_airspace(
             .build()
             .map_err(|e| e.to_string())?;
         let mut go = |_: &str, _: ArmProgress<'_>| !flag.load(Ordering::Relaxed);
-        pool.install(|| fly_to_dir(&run, &target, &mut go))
+        pool.install(|| airspace_shard::fly_to_dir(&run, &target, opts, &mut go))
             .map_err(|e| e.to_string())
             .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()))
     })?
     .map_err(err)
+}
+
+/// Merges the shards' folders `dirs` into `out`; returns summary.json's
+/// text.
+#[pyfunction]
+pub fn merge_airspace(py: Python<'_>, dirs: Vec<String>, out: &str) -> PyResult<String> {
+    let dirs: Vec<PathBuf> = dirs.into_iter().map(PathBuf::from).collect();
+    let out = PathBuf::from(out);
+    py.detach(|| airspace_shard::merge(&dirs, &out))
+        .map_err(err)
+        .and_then(|s| serde_json::to_string_pretty(&s).map_err(err))
 }

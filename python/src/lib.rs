@@ -65,6 +65,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;
     m.add_function(wrap_pyfunction!(mvp::mvp, m)?)?;
     m.add_function(wrap_pyfunction!(airspace::run_airspace, m)?)?;
+    m.add_function(wrap_pyfunction!(airspace::merge_airspace, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_shard, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::draws, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::write_shard, m)?)?;

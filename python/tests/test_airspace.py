@@ -49,3 +49,26 @@ def test_bad_input_names_the_key(small):
         quatvo.airspace.run(small / "bad.toml", small / "out")
     with pytest.raises(ValueError, match="threads"):
         quatvo.airspace.run(small / "a.toml", small / "out", threads=0)
+
+
+def _tree(folder):
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_shards_flown_from_python_merge_to_the_command_lines_folder(small, quatvo_bin):
+    """The oracle is ``quatvo airspace`` flown whole: two shards of its
+    cells flown from Python and merged give every file of its folder."""
+    run_cli(quatvo_bin, "airspace", str(small / "a.toml"), "--out", str(small / "cli-whole"))
+    parts = [quatvo.airspace.run(small / "a.toml", small / f"part{k}", threads=1, shard=(k, 2))
+             for k in (1, 2)]
+    assert [len(p.summary["densities"]) for p in parts] == [1, 1]
+    merged = quatvo.airspace.merge([small / "part2", small / "part1"], small / "merged")
+    assert _tree(small / "merged") == _tree(small / "cli-whole")
+    assert merged.flights("quatvo", 800).num_rows > 0
+    assert quatvo.airspace.read(small / "merged").summary == merged.summary
+    with pytest.raises(quatvo.CampaignError, match=r"cover cells 0\.\.4 of 8"):
+        quatvo.airspace.merge([small / "part1"], small / "m2")
+    with pytest.raises(ValueError, match="shard"):
+        quatvo.airspace.run(small / "a.toml", small / "x", shard=(1, "2"))
+    with pytest.raises(quatvo.CampaignError, match="K must be from 1 to N"):
+        quatvo.airspace.run(small / "a.toml", small / "x", shard=(3, 2))

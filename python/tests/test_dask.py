@@ -51,3 +51,24 @@ def test_dask_shards_written_by_the_workers_give_the_command_lines_bytes(quatvo_
     )
     for name in ("summary.json", "runs.parquet"):
         assert (tmp_path / "shards" / "2" / name).read_bytes() == (tmp_path / "cli-2" / name).read_bytes()
+
+
+def test_dask_airspace_gives_the_command_lines_folder(quatvo_bin, tmp_path):
+    """The oracle is ``quatvo airspace`` on one machine: the small sweep
+    (two densities, 300 s) flown as 3 shards of its cells on two worker
+    processes and merged gives every file of its folder, byte for byte."""
+    import shutil
+
+    shutil.copy(SCENARIOS / "airspace" / "base.toml", tmp_path / "base.toml")
+    text = (SCENARIOS / "airspace" / "small-sweep.toml").read_text()
+    (tmp_path / "a.toml").write_text(text.replace("duration_s = 600.0", "duration_s = 300.0").replace(
+        "[100.0, 200.0, 400.0, 800.0]", "[200.0, 800.0]"))
+    run_cli(quatvo_bin, "airspace", str(tmp_path / "a.toml"), "--out", str(tmp_path / "cli"))
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        r = quatvo.dask.run_airspace(client, tmp_path / "a.toml", 3, out=tmp_path / "dask")
+    tree = lambda d: {p.relative_to(d): p.read_bytes() for p in d.rglob("*") if p.is_file()}  # noqa: E731
+    assert tree(tmp_path / "dask") == tree(tmp_path / "cli")
+    assert sorted(p.name for p in (tmp_path / "dask.shards").iterdir()) == ["1", "2", "3"]
+    assert r.summary["densities"][1]["rate_per_hour"] == 800.0

@@ -162,17 +162,8 @@ impl AirspaceRun {
 }
 
 fn arms(file: &AirspaceFile) -> Result<Vec<Arm>, (String, String)> {
-    let plain = !file.name.is_empty()
-        && file.name.len() <= 64
-        && file
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c));
-    if !plain {
-        return Err((
-            "name".into(),
-            "must be 1 to 64 characters of letters, digits, `-` and `_`".into(),
-        ));
+    if !quatvo_sim::traffic::is_plain_name(&file.name) {
+        return Err(("name".into(), quatvo_sim::traffic::PLAIN_NAME_RULE.into()));
     }
     let mut out = Vec::new();
     for (i, a) in file.arms.iter().enumerate() {

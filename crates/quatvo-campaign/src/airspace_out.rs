@@ -1,18 +1,19 @@
-//! An airspace run's output folder, written as one set: for each density
-//! and arm, `flights.parquet` and `los.parquet`, streamed in batches as the
-//! run goes (memory stays flat in the duration); then `summary.json` and
-//! `summary.md` (with a sweep, `los-per-flight-hour.svg`). Without a sweep the arms' folders sit at the top
-//! (`<out>/<arm>/`), with one under `rate-<flights per hour>/`.
+//! The files of an airspace run: each cell's (one density × one arm)
+//! `flights.parquet` and `los.parquet`, streamed in batches as the run
+//! goes (memory stays flat in the duration), and its `counts.json`
+//! ([`fly_cell`]); the folder's `summary.json` and `summary.md` (with a
+//! sweep, `los-per-flight-hour.svg`). `airspace_shard` puts them together
+//! as one set.
 
 use crate::CampaignError;
 use crate::airspace_file::AirspaceRun;
-use crate::airspace_run::{AirspaceSummary, fly_arm, summarise};
+use crate::airspace_run::{AirspaceInfo, AirspaceSummary, fly_arm};
 use crate::rows::DIGEST_KEY;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
-use quatvo_io::output::{OutputSet, write_atomic};
-use quatvo_sim::{Airspace, AirspaceObserver, FlightRow, LosRow, SimError};
+use quatvo_io::output::write_atomic;
+use quatvo_sim::{Airspace, AirspaceCounts, AirspaceObserver, FlightRow, LosRow, SimError};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::BufWriter;
@@ -223,9 +224,9 @@ impl AirspaceObserver for ParquetRows {
     }
 }
 
-/// How far an airspace run got, for a progress display: each arm
+/// How far an airspace run got, for a progress display: each cell
 /// (labelled `<rate>/h <arm>`) starts, steps (every simulated minute) and
-/// ends.
+/// ends, or is kept from the checkpoints of an interrupted run.
 pub enum ArmProgress<'a> {
     /// It starts.
     Start,
@@ -233,24 +234,30 @@ pub enum ArmProgress<'a> {
     Step(&'a Airspace),
     /// It is done.
     Done,
+    /// It was flown before the run was interrupted, and is kept.
+    Kept,
 }
 
-/// Flies every density and arm of `run` into `dir`, as one output set;
-/// `progress(label, event)` is told how far it got, and stops the run
-/// (nothing written) by returning false.
+/// The file of a cell's counts, written last: a cell folder that has it is
+/// whole.
+pub const COUNTS: &str = "counts.json";
+
+/// Flies cell `j` of `info` (of `run`) into the empty folder `dir`:
+/// flights.parquet and los.parquet streamed, then counts.json.
 ///
 /// # Errors
 /// As [`fly_arm`], and any write.
-pub fn fly_to_dir(
+pub fn fly_cell(
     run: &AirspaceRun,
+    info: &AirspaceInfo,
+    j: u64,
     dir: &Path,
     progress: &mut dyn FnMut(&str, ArmProgress<'_>) -> bool,
-) -> Result<AirspaceSummary, CampaignError> {
+) -> Result<AirspaceCounts, CampaignError> {
     let write = |e: SimError| CampaignError::Write {
         path: dir.display().to_string(),
         source: Box::new(e),
     };
-    let set = OutputSet::begin(dir).map_err(write)?;
     let flows: Vec<String> = run
         .file
         .traffic
@@ -258,49 +265,33 @@ pub fn fly_to_dir(
         .iter()
         .map(|f| f.name.clone())
         .collect();
-    let mut results = Vec::with_capacity(run.densities.len());
-    for (d, &rate) in run.rates_per_hour.iter().enumerate() {
-        let mut counts = Vec::with_capacity(run.arms.len());
-        for (&arm, name) in run.arms.iter().zip(&run.file.arms) {
-            let sub = match run.file.sweep {
-                Some(_) => set
-                    .path()
-                    .join(format!("rate-{rate}"))
-                    .join(name.replace(':', "-")),
-                None => set.path().join(name.replace(':', "-")),
-            };
-            std::fs::create_dir_all(&sub).map_err(|e| write(out_err(&sub, e)))?;
-            let digest = &run.provenance.digest;
-            let mut rows = ParquetRows {
-                flows: flows.clone(),
-                flights: Stream::new(sub.join("flights.parquet"), flight_schema(), digest)
-                    .map_err(write)?,
-                los: Stream::new(sub.join("los.parquet"), los_schema(), digest).map_err(write)?,
-                flight_rows: Vec::new(),
-                los_rows: Vec::new(),
-                schemas: (flight_schema(), los_schema()),
-            };
-            let label = format!("{rate}/h {name}");
-            if !progress(&label, ArmProgress::Start) {
-                return Err(CampaignError::Interrupted);
-            }
-            let c = fly_arm(run, d, arm, &mut rows, &mut |a| {
-                progress(&label, ArmProgress::Step(a))
-            })?;
-            rows.close().map_err(write)?;
-            progress(&label, ArmProgress::Done);
-            counts.push(c);
-        }
-        results.push(counts);
+    let digest = &run.provenance.digest;
+    let mut rows = ParquetRows {
+        flows,
+        flights: Stream::new(dir.join("flights.parquet"), flight_schema(), digest)
+            .map_err(write)?,
+        los: Stream::new(dir.join("los.parquet"), los_schema(), digest).map_err(write)?,
+        flight_rows: Vec::new(),
+        los_rows: Vec::new(),
+        schemas: (flight_schema(), los_schema()),
+    };
+    let label = info.label(j);
+    if !progress(&label, ArmProgress::Start) {
+        return Err(CampaignError::Interrupted);
     }
-    let summary = summarise(run, &results);
-    write_summary(set.path(), &summary).map_err(write)?;
-    set.commit().map_err(write)?;
-    Ok(summary)
+    let (d, a) = info.cell(j);
+    let c = fly_arm(run, d, run.arms[a], &mut rows, &mut |s| {
+        progress(&label, ArmProgress::Step(s))
+    })?;
+    rows.close().map_err(write)?;
+    let json = serde_json::to_string(&c).map_err(|e| write(out_err(dir, e)))?;
+    write_atomic(&dir.join(COUNTS), json.as_bytes()).map_err(write)?;
+    progress(&label, ArmProgress::Done);
+    Ok(c)
 }
 
 /// summary.json, summary.md and, with a sweep, its plot, into `dir`.
-fn write_summary(dir: &Path, summary: &AirspaceSummary) -> Result<(), SimError> {
+pub(crate) fn write_summary(dir: &Path, summary: &AirspaceSummary) -> Result<(), SimError> {
     let json = serde_json::to_string_pretty(summary).map_err(|e| out_err(dir, e))?;
     write_atomic(&dir.join("summary.json"), json.as_bytes())?;
     write_atomic(&dir.join("summary.md"), markdown(summary).as_bytes())?;

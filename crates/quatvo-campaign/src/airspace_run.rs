@@ -183,42 +183,136 @@ fn arm_summary(c: &AirspaceCounts, none_conflicts: Option<u64>) -> ArmAirspace {
     }
 }
 
-/// The summary of `results[d][a]`: density d's counts of `run.arms[a]`.
+/// What an airspace folder's results are of (its `shard.json`): the
+/// file's name, seed and duration, the separation scored, the densities
+/// and arms, the SHA-256 of every input, and which cells it holds.
+///
+/// A cell is one density × one arm: cell `j` is density `j / arms`, arm
+/// `j % arms` (sweep order, then the file's arm order). A whole run holds
+/// every cell; a shard (`--shard K/N`) cells `[(K−1)·C/N, K·C/N)`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AirspaceInfo {
+    /// The file's name.
+    pub name: String,
+    /// The traffic's seed.
+    pub seed: u64,
+    /// Simulated time of each run, s.
+    pub duration_s: f64,
+    /// The separation scored: horizontal radius, m (the NMAC cylinder).
+    pub separation_horizontal_m: f64,
+    /// And half-height, m.
+    pub separation_vertical_m: f64,
+    /// Each density's summed rate, flights per hour, in sweep order.
+    pub rates_per_hour: Vec<f64>,
+    /// The arms, in the file's order.
+    pub arms: Vec<String>,
+    /// Whether the file has a `[sweep]` (each density's arms under
+    /// `rate-<flights per hour>/`).
+    pub sweep: bool,
+    /// What the results are of.
+    pub provenance: Provenance,
+    /// The cells of the whole run.
+    pub cells: u64,
+    /// This folder's cells, [start, end).
+    pub range: [u64; 2],
+    /// Which shard it is, [K, N]; absent for a whole run or a merge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[u64; 2]>,
+}
+
+impl AirspaceInfo {
+    /// The whole of `run`: every cell.
+    #[must_use]
+    pub fn whole(run: &AirspaceRun) -> Self {
+        let volumes = run
+            .config(Arm::None)
+            .map(|c| *c.volumes())
+            .unwrap_or_default();
+        let cells = (run.densities.len() * run.arms.len()) as u64;
+        Self {
+            name: run.file.name.clone(),
+            seed: run.file.traffic.seed,
+            duration_s: run.file.traffic.duration_s,
+            separation_horizontal_m: volumes.nmac_horizontal_m,
+            separation_vertical_m: volumes.nmac_vertical_m,
+            rates_per_hour: run.rates_per_hour.clone(),
+            arms: run.file.arms.clone(),
+            sweep: run.file.sweep.is_some(),
+            provenance: run.provenance.clone(),
+            cells,
+            range: [0, cells],
+            shard: None,
+        }
+    }
+
+    /// Cell `j`'s density and arm (indices).
+    #[must_use]
+    pub fn cell(&self, j: u64) -> (usize, usize) {
+        let arms = self.arms.len().max(1) as u64;
+        ((j / arms) as usize, (j % arms) as usize)
+    }
+
+    /// Cell `j`'s folder, relative to the run's: `<arm>/`, or with a sweep
+    /// `rate-<flights per hour>/<arm>/` (`:` of an arm's name as `-`).
+    #[must_use]
+    pub fn cell_dir(&self, j: u64) -> std::path::PathBuf {
+        let (d, a) = self.cell(j);
+        let arm = self.arms[a].replace(':', "-");
+        if self.sweep {
+            std::path::Path::new(&format!("rate-{}", self.rates_per_hour[d])).join(arm)
+        } else {
+            arm.into()
+        }
+    }
+
+    /// Cell `j` for a progress line: `<rate>/h <arm>`.
+    #[must_use]
+    pub fn label(&self, j: u64) -> String {
+        let (d, a) = self.cell(j);
+        format!("{}/h {}", self.rates_per_hour[d], self.arms[a])
+    }
+}
+
+/// The summary of the cells `results` (cell index, its counts) of `info`:
+/// each density that has a cell there, with the arms it has. The domino
+/// effect of an arm needs `none` at its density among them.
 #[must_use]
-pub fn summarise(run: &AirspaceRun, results: &[Vec<AirspaceCounts>]) -> AirspaceSummary {
-    let volumes = run
-        .config(Arm::None)
-        .map(|c| *c.volumes())
-        .unwrap_or_default();
-    let densities = results
-        .iter()
-        .zip(&run.rates_per_hour)
-        .map(|(counts, &rate_per_hour)| {
-            let none = run.arms.iter().position(|a| *a == Arm::None);
-            let none_conflicts = none.map(|i| counts[i].conflicts);
-            let arms = run
-                .file
-                .arms
-                .iter()
-                .zip(counts)
-                .map(|(name, c)| {
-                    let reference = (name != "none").then_some(none_conflicts).flatten();
-                    (name.clone(), arm_summary(c, reference))
-                })
-                .collect();
-            DensitySummary {
-                rate_per_hour,
-                arms,
-            }
-        })
-        .collect();
+pub fn summarise(info: &AirspaceInfo, results: &[(u64, AirspaceCounts)]) -> AirspaceSummary {
+    let mut densities: Vec<DensitySummary> = Vec::new();
+    for (d, &rate_per_hour) in info.rates_per_hour.iter().enumerate() {
+        let here: Vec<(usize, &AirspaceCounts)> = results
+            .iter()
+            .map(|(j, c)| (info.cell(*j), c))
+            .filter(|((dd, _), _)| *dd == d)
+            .map(|((_, a), c)| (a, c))
+            .collect();
+        if here.is_empty() {
+            continue;
+        }
+        let none_conflicts = here
+            .iter()
+            .find(|(a, _)| info.arms[*a] == "none")
+            .map(|(_, c)| c.conflicts);
+        let arms = here
+            .iter()
+            .map(|&(a, c)| {
+                let name = &info.arms[a];
+                let reference = (name != "none").then_some(none_conflicts).flatten();
+                (name.clone(), arm_summary(c, reference))
+            })
+            .collect();
+        densities.push(DensitySummary {
+            rate_per_hour,
+            arms,
+        });
+    }
     AirspaceSummary {
-        name: run.file.name.clone(),
-        seed: run.file.traffic.seed,
-        duration_s: run.file.traffic.duration_s,
-        separation_horizontal_m: volumes.nmac_horizontal_m,
-        separation_vertical_m: volumes.nmac_vertical_m,
+        name: info.name.clone(),
+        seed: info.seed,
+        duration_s: info.duration_s,
+        separation_horizontal_m: info.separation_horizontal_m,
+        separation_vertical_m: info.separation_vertical_m,
         densities,
-        provenance: run.provenance.clone(),
+        provenance: info.provenance.clone(),
     }
 }

@@ -8,6 +8,10 @@ pub enum CampaignError {
     /// The flight was stopped before it was done (Ctrl-C).
     #[error("interrupted: no result was written")]
     Interrupted,
+    /// The checkpoints of an interrupted run cannot be resumed, or their
+    /// folder cannot be written (the message names it and says why).
+    #[error("{0}")]
+    Checkpoint(String),
     /// A file could not be read.
     #[error(transparent)]
     Input(#[from] quatvo_io::input::InputError),

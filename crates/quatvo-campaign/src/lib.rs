@@ -11,11 +11,13 @@
 //! statistics ([`stats`]: Wilson intervals, the paired risk ratio,
 //! Garwood's Poisson interval). Airspace files and their runs:
 //! [`airspace_file`] ([`AirspaceRun`]), [`airspace_run`] (each arm, the
-//! summary: losses per flight hour, the domino effect).
+//! summary: losses per flight hour, the domino effect; the cells a folder
+//! holds); checkpoints for `--resume` ([`checkpoint`]).
 //!
 //! With the default feature `outputs`: the campaign folder (runs.parquet,
 //! summary.md and its plots: [`report`], [`rows`]) and shards ([`shard`]);
-//! an airspace's folder (`airspace_out`, `airspace_plot`).
+//! an airspace's folder, its shards, resume and merge (`airspace_out`,
+//! `airspace_plot`, `airspace_shard`).
 //!
 //! Knows nothing about command lines or output formats beyond its own
 //! summary's schema and folder.
@@ -37,7 +39,10 @@ pub mod airspace_out;
 #[cfg(feature = "outputs")]
 pub mod airspace_plot;
 pub mod airspace_run;
+#[cfg(feature = "outputs")]
+pub mod airspace_shard;
 pub mod campaign;
+pub mod checkpoint;
 pub mod draw;
 pub mod encounter;
 pub mod error;
@@ -55,7 +60,7 @@ pub mod table;
 pub mod vertical;
 
 pub use airspace_file::{AirspaceFile, AirspaceRun};
-pub use airspace_run::{AirspaceSummary, fly_arm};
+pub use airspace_run::{AirspaceInfo, AirspaceSummary, fly_arm};
 pub use campaign::{ArmSummary, Row, Summary, fly_range, fly_range_until, summarise};
 pub use draw::{Draw, draw};
 pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, Span};

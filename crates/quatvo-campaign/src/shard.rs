@@ -62,7 +62,7 @@ fn argument(name: &str, problem: String) -> CampaignError {
     }
 }
 
-fn merge_error(problem: impl Into<String>) -> CampaignError {
+pub(crate) fn merge_error(problem: impl Into<String>) -> CampaignError {
     CampaignError::Invalid {
         file: "(merge)".into(),
         key: "shards".into(),
@@ -277,6 +277,39 @@ impl Shard {
     }
 }
 
+/// Checks that `ranges` (of shards) cover `0..total` once each; `units`
+/// names what they count in the error.
+pub(crate) fn check_cover(
+    mut ranges: Vec<[u64; 2]>,
+    total: u64,
+    units: &str,
+) -> Result<(), CampaignError> {
+    ranges.sort_unstable();
+    let mut next = 0;
+    for r in &ranges {
+        if r[0] < next {
+            return Err(merge_error(format!(
+                "{units} {}..{} are in more than one shard",
+                r[0],
+                next.min(r[1])
+            )));
+        }
+        if r[0] > next {
+            return Err(merge_error(format!(
+                "{units} {next}..{} are in no shard",
+                r[0]
+            )));
+        }
+        next = r[1];
+    }
+    if next != total {
+        return Err(merge_error(format!(
+            "they cover {units} 0..{next} of {total}"
+        )));
+    }
+    Ok(())
+}
+
 /// Merges shards of one campaign, in any order, into the whole: the rows in
 /// encounter order and their summary. Errors when the shards are of
 /// different campaigns or do not cover the encounters once each.
@@ -300,31 +333,8 @@ pub fn merge(shards: Vec<Shard>) -> Result<Shard, CampaignError> {
             )));
         }
     }
-    let mut ranges: Vec<[u64; 2]> = shards.iter().map(|s| s.info.range).collect();
-    ranges.sort_unstable();
-    let mut next = 0;
-    for r in &ranges {
-        if r[0] < next {
-            return Err(merge_error(format!(
-                "encounters {}..{} are in more than one shard",
-                r[0],
-                next.min(r[1])
-            )));
-        }
-        if r[0] > next {
-            return Err(merge_error(format!(
-                "encounters {next}..{} are in no shard",
-                r[0]
-            )));
-        }
-        next = r[1];
-    }
-    if next != first.encounters {
-        return Err(merge_error(format!(
-            "they cover encounters 0..{next} of {}",
-            first.encounters
-        )));
-    }
+    let ranges: Vec<[u64; 2]> = shards.iter().map(|s| s.info.range).collect();
+    check_cover(ranges, first.encounters, "encounters")?;
     let mut rows: Vec<Row> = shards.into_iter().flat_map(|s| s.rows).collect();
     rows.sort_by_key(|r| r.draw.index);
     let info = ShardInfo {

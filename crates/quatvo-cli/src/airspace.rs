@@ -1,10 +1,15 @@
-//! `quatvo airspace FILE --out DIR [--threads N]`: flies an airspace file
-//! (every density × arm), prints one progress line per simulated ten
-//! minutes on stderr and the summary's table on stdout.
+//! `quatvo airspace FILE --out DIR [--threads N] [--shard K/N] [--resume]`:
+//! flies an airspace file (every density × arm, or a shard of those
+//! cells), prints one progress line per simulated ten minutes on stderr
+//! and the summary's table on stdout; `quatvo airspace merge DIR... --out
+//! DIR` merges shards. Shards, checkpoints and the merge are
+//! `quatvo_campaign::airspace_shard`'s (shared with the Python package).
 
+use clap::{Arg, ArgAction, ArgMatches, Command};
 use quatvo_campaign::AirspaceRun;
 use quatvo_campaign::airspace_out::ArmProgress;
-use std::path::Path;
+use quatvo_campaign::airspace_shard::{self, FlyOptions};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -23,16 +28,120 @@ Output files (in DIR, replaced as one set):
                           p95 extra path and time, delayed spawns; the SHA-256
                           of every input
   summary.md              the same as tables
+  <arm>/counts.json       what the summary is computed from
+  shard.json              what `merge` needs: the cells, the SHA-256 of every
+                          input
 With [sweep], each density's arms are under rate-<flights per hour>/.
-Results are the same bit for bit for any --threads.";
+A cell is one density × one arm; --shard K/N flies cells
+[(K-1)·C/N, K·C/N) and `quatvo airspace merge` puts shards together.
+Each finished cell is kept in DIR.partial until the set is written;
+--resume goes on from there. Results are the same bit for bit for any
+--threads, any --shard split (merged) and any resume.";
+
+/// The `airspace` command and its `merge`.
+pub fn cli() -> Command {
+    let path = |id: &'static str, help: &'static str| {
+        Arg::new(id)
+            .help(help)
+            .value_parser(clap::value_parser!(PathBuf))
+    };
+    Command::new("airspace")
+        .about("Fly an airspace file: traffic in a sector, every arm (and density)")
+        .after_help(HELP)
+        .args_conflicts_with_subcommands(true)
+        .subcommand_negates_reqs(true)
+        .arg(
+            path("file", "The airspace file (TOML)")
+                .value_name("FILE")
+                .required(true),
+        )
+        .arg(
+            path("out", "Output folder")
+                .long("out")
+                .value_name("DIR")
+                .required(true),
+        )
+        .arg(
+            Arg::new("threads")
+                .long("threads")
+                .help("Worker threads, 1 to 1024 (default: one per core)")
+                .value_name("N")
+                .value_parser(clap::value_parser!(u16).range(1..=1024)),
+        )
+        .arg(
+            Arg::new("shard")
+                .long("shard")
+                .help("Fly only shard K of N (1-based) of the cells, for `merge`")
+                .value_name("K/N"),
+        )
+        .arg(
+            Arg::new("resume")
+                .long("resume")
+                .help("Keep the cells (DIR.partial) an interrupted run finished")
+                .action(ArgAction::SetTrue),
+        )
+        .subcommand(
+            Command::new("merge")
+                .about("Merge the folders of an airspace run's shards into one")
+                .arg(
+                    path("dirs", "The shards' folders")
+                        .value_name("DIR")
+                        .num_args(1..)
+                        .required(true),
+                )
+                .arg(
+                    path("out", "Output folder")
+                        .long("out")
+                        .value_name("DIR")
+                        .required(true),
+                ),
+        )
+}
+
+/// Runs `quatvo airspace …`.
+pub fn dispatch(m: &ArgMatches) -> ExitCode {
+    let p = |m: &ArgMatches, k: &str| m.get_one::<PathBuf>(k).cloned().unwrap_or_default();
+    if let Some(("merge", mm)) = m.subcommand() {
+        let dirs: Vec<PathBuf> = mm
+            .get_many::<PathBuf>("dirs")
+            .map(|v| v.cloned().collect())
+            .unwrap_or_default();
+        return match airspace_shard::merge(&dirs, &p(mm, "out")) {
+            Ok(s) => {
+                println!(
+                    "merged {} shard(s) into {}\n",
+                    dirs.len(),
+                    p(mm, "out").display()
+                );
+                print!("{}", quatvo_campaign::airspace_out::markdown(&s));
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e, 1),
+        };
+    }
+    let shard = match m
+        .get_one::<String>("shard")
+        .map(|s| crate::campaign::parse_shard(s))
+    {
+        None => None,
+        Some(Ok(kn)) => Some(kn),
+        Some(Err(e)) => return fail(e, 64),
+    };
+    let opts = FlyOptions {
+        shard,
+        resume: m.get_flag("resume"),
+    };
+    let threads = m.get_one::<u16>("threads").map(|&t| usize::from(t));
+    run(&p(m, "file"), &p(m, "out"), threads, opts)
+}
 
 fn fail(e: impl std::fmt::Display, code: u8) -> ExitCode {
     eprintln!("error: {e}");
     ExitCode::from(code)
 }
 
-/// Runs the command.
-pub fn run(file: &Path, out: &Path, threads: Option<usize>) -> ExitCode {
+/// Flies `file` into `out`.
+fn run(file: &Path, out: &Path, threads: Option<usize>, opts: FlyOptions) -> ExitCode {
     let run = match AirspaceRun::from_path(file) {
         Ok(r) => r,
         Err(e) => return fail(e, 1),
@@ -57,6 +166,7 @@ pub fn run(file: &Path, out: &Path, threads: Option<usize>) -> ExitCode {
     let mut progress = |label: &str, event: ArmProgress<'_>| {
         match event {
             ArmProgress::Start => arm_start = Instant::now(),
+            ArmProgress::Kept => eprintln!("{name} {label}: kept from the checkpoints"),
             ArmProgress::Done => eprintln!(
                 "{name} {label}: flown in {:.1} s",
                 arm_start.elapsed().as_secs_f64()
@@ -76,17 +186,34 @@ pub fn run(file: &Path, out: &Path, threads: Option<usize>) -> ExitCode {
         }
         true
     };
-    let summary = match pool
-        .install(|| quatvo_campaign::airspace_out::fly_to_dir(&run, out, &mut progress))
+    let summary = match pool.install(|| airspace_shard::fly_to_dir(&run, out, opts, &mut progress))
     {
         Ok(s) => s,
-        Err(e) => return fail(e, 2),
+        Err(quatvo_campaign::CampaignError::Invalid { problem, .. }) if opts.shard.is_some() => {
+            return fail(format!("--shard {problem}"), 64);
+        }
+        Err(e @ quatvo_campaign::CampaignError::Checkpoint(_)) => return fail(e, 1),
+        Err(e) => {
+            let partial = quatvo_campaign::checkpoint::partial_dir(out);
+            if partial.exists() {
+                eprintln!(
+                    "note: the cells flown are kept in {}; --resume goes on from them",
+                    partial.display()
+                );
+            }
+            return fail(e, 2);
+        }
     };
+    let cells = (run.densities.len() * run.arms.len()) as u64;
+    let (k, n) = opts.shard.unwrap_or((1, 1));
+    let range = quatvo_campaign::shard::shard_range(cells, k, n).unwrap_or(0..cells);
     println!(
-        "{}: {} density(ies) × {} arms in {:.1} s, wrote {}\n",
+        "{}: {} density(ies) × {} arms (cells {}..{} of {cells}) in {:.1} s, wrote {}\n",
         run.file.name,
         run.densities.len(),
         run.arms.len(),
+        range.start,
+        range.end,
         wall.elapsed().as_secs_f64(),
         out.display()
     );

@@ -6,8 +6,9 @@
 //! (shared with the Python package); this file adds the command line, the
 //! thread pool, the progress bar and the checkpoints of `--resume`.
 
+use quatvo_campaign::checkpoint::{Key, partial_dir};
 use quatvo_campaign::shard::{self, Shard};
-use quatvo_campaign::{Campaign, Provenance, fly_range};
+use quatvo_campaign::{Campaign, fly_range};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -17,7 +18,7 @@ fn fail(msg: impl std::fmt::Display, code: u8) -> ExitCode {
 }
 
 /// Parses `K/N` (the range check is `shard::shard_range`'s).
-fn parse_shard(s: &str) -> Result<(u64, u64), String> {
+pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {
     let (k, n) = s.split_once('/').ok_or("--shard must be K/N, as 2/8")?;
     let (k, n): (u64, u64) = (
         k.parse().map_err(|_| "--shard: K is not a whole number")?,
@@ -85,9 +86,9 @@ pub fn run(a: &RunArgs) -> ExitCode {
     let Some(provenance) = c.provenance.clone() else {
         return fail("the campaign's inputs were not read", 1);
     };
-    let key = CheckpointKey {
+    let key = Key {
         provenance,
-        encounters: c.count,
+        count: c.count,
         range: [range.start, range.end],
     };
     let wall = std::time::Instant::now();
@@ -143,40 +144,6 @@ pub fn run(a: &RunArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-/// Where a run keeps its checkpoints: `DIR.partial` beside `DIR`.
-fn partial_dir(out: &Path) -> PathBuf {
-    let mut name = out.file_name().unwrap_or_default().to_owned();
-    name.push(".partial");
-    out.with_file_name(name)
-}
-
-/// What the checkpoints of a run are of (`DIR.partial/key`, JSON): a
-/// resume takes them only for the same inputs, count and range.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-struct CheckpointKey {
-    provenance: Provenance,
-    encounters: u64,
-    range: [u64; 2],
-}
-
-impl CheckpointKey {
-    /// Why checkpoints of `old` cannot be resumed as `self`, if they cannot.
-    fn refusal(&self, old: Option<&Self>) -> Option<String> {
-        let Some(old) = old else {
-            return Some("they are of another campaign or an older quatvo".into());
-        };
-        if old.encounters != self.encounters || old.range != self.range {
-            return Some(format!(
-                "they are of encounters {:?} of {}, this run is of {:?} of {}",
-                old.range, old.encounters, self.range, self.encounters
-            ));
-        }
-        old.provenance
-            .difference(&self.provenance)
-            .map(|d| format!("since they were written, {d}"))
-    }
-}
-
 /// The checkpoint file of encounters `start..end`.
 fn chunk_name(start: u64, end: u64) -> String {
     format!("rows-{start}-{end}.parquet")
@@ -212,28 +179,10 @@ fn fly_chunked(
     c: &Campaign,
     range: std::ops::Range<u64>,
     partial: &Path,
-    key: &CheckpointKey,
+    key: &Key,
     a: &RunArgs,
 ) -> Result<Vec<quatvo_campaign::Row>, String> {
-    let key_file = partial.join("key");
-    let old: Option<CheckpointKey> = std::fs::read_to_string(&key_file)
-        .ok()
-        .and_then(|k| serde_json::from_str(&k).ok());
-    let refusal = key.refusal(old.as_ref());
-    if a.resume && partial.exists() {
-        if let Some(why) = &refusal {
-            return Err(format!(
-                "{}: the checkpoints cannot be resumed: {why}; remove them or run without --resume",
-                partial.display()
-            ));
-        }
-    }
-    if !a.resume || refusal.is_some() {
-        let _ = std::fs::remove_dir_all(partial);
-    }
-    std::fs::create_dir_all(partial).map_err(|e| format!("{}: {e}", partial.display()))?;
-    let key_json = serde_json::to_string_pretty(key).map_err(|e| e.to_string())?;
-    quatvo_io::output::write_atomic(&key_file, key_json.as_bytes()).map_err(|e| e.to_string())?;
+    key.ready(partial, a.resume, "encounters")?;
     let kept = chunks_in(partial);
     let bar = crate::progress::Progress::new(&c.file.name, range.end - range.start);
     let mut rows = Vec::new();

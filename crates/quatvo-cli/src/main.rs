@@ -12,8 +12,10 @@
 //!   DIR... --out DIR` merges its shards; `quatvo campaign status DIR...`
 //!   says which are done, interrupted or missing (exit 3 until complete).
 //!
-//! - `quatvo airspace FILE --out DIR [--threads N]` flies an airspace
-//!   file: traffic spawned into a sector, every arm, every density.
+//! - `quatvo airspace FILE --out DIR [--threads N] [--shard K/N]
+//!   [--resume]` flies an airspace file: traffic spawned into a sector,
+//!   every arm, every density; `quatvo airspace merge DIR... --out DIR`
+//!   merges its shards.
 //!
 //! Exit codes: 0 success, 1 bad input, 2 simulation failure (for a
 //! campaign: some encounters could not be flown, and the set, written
@@ -105,33 +107,7 @@ fn cli() -> Command {
                 ),
         )
         .subcommand(campaign_cli())
-        .subcommand(
-            Command::new("airspace")
-                .about("Fly an airspace file: traffic in a sector, every arm (and density)")
-                .after_help(airspace::HELP)
-                .arg(
-                    Arg::new("file")
-                        .help("The airspace file (TOML)")
-                        .value_name("FILE")
-                        .required(true)
-                        .value_parser(clap::value_parser!(PathBuf)),
-                )
-                .arg(
-                    Arg::new("out")
-                        .long("out")
-                        .help("Output folder")
-                        .value_name("DIR")
-                        .required(true)
-                        .value_parser(clap::value_parser!(PathBuf)),
-                )
-                .arg(
-                    Arg::new("threads")
-                        .long("threads")
-                        .help("Worker threads, 1 to 1024 (default: one per core)")
-                        .value_name("N")
-                        .value_parser(clap::value_parser!(u16).range(1..=1024)),
-                ),
-        )
+        .subcommand(airspace::cli())
         .subcommand(
             Command::new("import-daa")
                 .about("Turn a DAIDALUS .daa encounter into a scenario file")
@@ -631,11 +607,7 @@ fn main() -> ExitCode {
             m.get_flag("allow-outside"),
         ),
         Some(("campaign", m)) => campaign_cmd(m),
-        Some(("airspace", m)) => {
-            let p = |k: &str| m.get_one::<PathBuf>(k).cloned().unwrap_or_default();
-            let threads = m.get_one::<u16>("threads").map(|&t| usize::from(t));
-            airspace::run(&p("file"), &p("out"), threads)
-        }
+        Some(("airspace", m)) => airspace::dispatch(m),
         Some(("import-daa", m)) => {
             let p = |k: &str| m.get_one::<PathBuf>(k).cloned().unwrap_or_default();
             import_daa(&p("daa"), &p("template"), &p("out"))

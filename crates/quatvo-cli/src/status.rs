@@ -20,12 +20,6 @@ enum State {
     Unreadable(String),
 }
 
-fn partial_of(dir: &Path) -> PathBuf {
-    let mut name = dir.file_name().unwrap_or_default().to_owned();
-    name.push(".partial");
-    dir.with_file_name(name)
-}
-
 /// Encounters checkpointed in `partial`, and the range its key is of.
 fn checkpointed(partial: &Path) -> Option<(u64, u64)> {
     let key = std::fs::read_to_string(partial.join("key")).ok()?;
@@ -58,7 +52,7 @@ fn state(dir: &Path) -> State {
             Err(e) => State::Unreadable(e.to_string()),
         };
     }
-    match checkpointed(&partial_of(dir)) {
+    match checkpointed(&quatvo_campaign::checkpoint::partial_dir(dir)) {
         Some((checkpointed, of)) => State::Interrupted { checkpointed, of },
         None => State::NotFlown,
     }

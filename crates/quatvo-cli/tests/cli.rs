@@ -1344,3 +1344,168 @@ fn a_campaign_from_two_paths_writes_the_same_bytes_and_merges_without_its_files(
         );
     }
 }
+
+/// The small airspace sweep cut to two densities, two arms and 300 s (four
+/// cells), with its base, in a fresh folder.
+fn airspace_copy(tag: &str) -> (PathBuf, PathBuf) {
+    let dir = temp_dir(tag);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/airspace");
+    std::fs::copy(root.join("base.toml"), dir.join("base.toml")).unwrap();
+    let text = std::fs::read_to_string(root.join("small-sweep.toml")).unwrap();
+    let cut = text
+        .replace("duration_s = 600.0", "duration_s = 300.0")
+        .replace("[100.0, 200.0, 400.0, 800.0]", "[200.0, 800.0]")
+        .replace(
+            r#"arms = ["none", "quatvo", "mvp", "orca"]"#,
+            r#"arms = ["none", "quatvo"]"#,
+        );
+    assert_ne!(text, cut);
+    std::fs::write(dir.join("a.toml"), cut).unwrap();
+    (dir.clone(), dir.join("a.toml"))
+}
+
+/// Every file under `dir`, by path relative to it, with its bytes.
+fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_owned()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_owned();
+                out.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn airspace(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "airspace",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    quatvo(&args)
+}
+
+/// The oracle is the airspace flown whole, on two threads: its three
+/// shards (one thread each) merged in another order give every file of
+/// its folder, byte for byte; a merge that misses a shard is refused.
+#[test]
+fn airspace_shards_merged_are_the_whole_runs_bytes() {
+    let (dir, file) = airspace_copy("airspace-shards");
+    let whole = airspace(&file, &dir.join("whole"), &["--threads", "2"]);
+    assert!(whole.status.success(), "{}", err_of(&whole));
+    for k in 1..=3 {
+        let s = format!("{k}/3");
+        let o = airspace(
+            &file,
+            &dir.join(format!("s{k}")),
+            &["--shard", &s, "--threads", "1"],
+        );
+        assert!(o.status.success(), "{}", err_of(&o));
+    }
+    let d = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let m = quatvo(&[
+        "airspace",
+        "merge",
+        &d("s3"),
+        &d("s1"),
+        &d("s2"),
+        "--out",
+        &d("merged"),
+    ]);
+    assert!(m.status.success(), "{}", err_of(&m));
+    let (a, b) = (tree(&dir.join("whole")), tree(&dir.join("merged")));
+    assert_eq!(
+        a.len(),
+        16,
+        "4 cells × 3 files, shard.json, summary ×2, the plot"
+    );
+    assert_eq!(
+        a.iter().map(|x| &x.0).collect::<Vec<_>>(),
+        b.iter().map(|x| &x.0).collect::<Vec<_>>()
+    );
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{} differs", name.display());
+    }
+    let short = quatvo(&["airspace", "merge", &d("s1"), &d("s3"), "--out", &d("m2")]);
+    assert_eq!(short.status.code(), Some(1));
+    assert!(
+        err_of(&short).contains("cells 1..2 are in no shard"),
+        "{}",
+        err_of(&short)
+    );
+    assert!(!dir.join("m2").exists());
+}
+
+/// Starts `quatvo airspace FILE --out OUT` and kills it (SIGKILL) once
+/// its first cell is kept in `OUT.partial`, before the set is written.
+fn kill_after_first_cell(file: &Path, out: &Path) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quatvo"))
+        .args([
+            "airspace",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut name = out.file_name().unwrap().to_owned();
+    name.push(".partial");
+    let first = out.with_file_name(name).join("cell-0").join("counts.json");
+    let t0 = std::time::Instant::now();
+    while !first.exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(
+        first.exists() && !out.exists(),
+        "killed after one cell, before the end"
+    );
+}
+
+/// An airspace run killed once its first cell is kept, then run again
+/// with `--resume`, gives the bytes of the run never interrupted (the
+/// oracle), and says which cell it kept; a resume after the airspace file
+/// changed is refused naming the file.
+#[test]
+fn an_airspace_run_resumes_after_a_kill_to_the_same_bytes() {
+    let (dir, file) = airspace_copy("airspace-resume");
+    let whole = airspace(&file, &dir.join("whole"), &[]);
+    assert!(whole.status.success(), "{}", err_of(&whole));
+    let cut = dir.join("cut");
+    kill_after_first_cell(&file, &cut);
+    let r = airspace(&file, &cut, &["--resume"]);
+    assert!(r.status.success(), "{}", err_of(&r));
+    assert!(
+        err_of(&r).contains("200/h none: kept from the checkpoints"),
+        "{}",
+        err_of(&r)
+    );
+    assert_eq!(tree(&dir.join("whole")), tree(&cut));
+    assert!(!dir.join("cut.partial").exists(), "checkpoints removed");
+    // Cells of another airspace file are not taken.
+    let cut2 = dir.join("cut2");
+    kill_after_first_cell(&file, &cut2);
+    let text = std::fs::read_to_string(&file).unwrap();
+    std::fs::write(&file, text.replace("seed = 1", "seed = 2")).unwrap();
+    let o = airspace(&file, &cut2, &["--resume"]);
+    assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+    assert!(
+        err_of(&o).contains("cannot be resumed")
+            && err_of(&o).contains("airspace file `a.toml` differs"),
+        "{}",
+        err_of(&o)
+    );
+    assert!(!cut2.exists());
+}

@@ -49,7 +49,7 @@ pub enum BroadPhase {
 pub type SourceFactory = Arc<dyn Fn(&GuidanceConfig) -> Box<dyn VelocitySource> + Send + Sync>;
 
 /// What an airspace run counts, beyond its rows.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AirspaceCounts {
     /// Flights asked for within the duration.
     pub requested: u64,

@@ -488,19 +488,23 @@ impl SpawnSpec {
     }
 }
 
+/// What [`is_plain_name`] asks, for messages.
+pub const PLAIN_NAME_RULE: &str = "must be 1 to 64 characters of letters, digits, `-` and `_`";
+
+/// Whether `name` is 1 to 64 ASCII letters, digits, `-` and `_`: a flow's
+/// or an airspace's name, which name output columns and folders.
+#[must_use]
+pub fn is_plain_name(name: &str) -> bool {
+    (1..=crate::config::MAX_NAME_BYTES).contains(&name.len())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c))
+}
+
 impl FlowSpec {
     fn validate(&self, key: &str, sector: &SectorSpec) -> Result<(), TrafficError> {
-        let plain = !self.name.is_empty()
-            && self.name.len() <= 64
-            && self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c));
-        if !plain {
-            return Err(bad(
-                format!("{key}.name"),
-                "must be 1 to 64 characters of letters, digits, `-` and `_`",
-            ));
+        if !is_plain_name(&self.name) {
+            return Err(bad(format!("{key}.name"), PLAIN_NAME_RULE));
         }
         let r = self.rate_per_hour;
         if !(r.is_finite() && (0.0..=1e6).contains(&r)) {
