@@ -107,14 +107,15 @@ fn one_thread_or_two_give_the_same_bits() {
 /// Oracle: a brute-force scan of every pair of every snapshot, with the
 /// NMAC test written out (|Δh| < 152.4 m and |Δz| < 30.48 m). Its events
 /// (a pair inside from one step to the first step outside) must be the
-/// run's loss rows, one for one, with the same minimum distance.
+/// run's loss rows, one for one, with the same minimum distance and the
+/// pair's midpoint at its first step of that distance.
 #[test]
 fn every_loss_row_is_a_pair_a_brute_force_scan_finds_inside_the_cylinder() {
     #[derive(Default)]
     struct Scan {
         rows: Rows,
-        open: std::collections::BTreeMap<(u64, u64), (f64, f64)>,
-        events: Vec<(u64, u64, f64, f64, f64)>,
+        open: std::collections::BTreeMap<(u64, u64), (f64, f64, [f64; 3])>,
+        events: Vec<(u64, u64, f64, f64, f64, [f64; 3])>,
         last_ids: Vec<u64>,
     }
     impl AirspaceObserver for Scan {
@@ -130,7 +131,8 @@ fn every_loss_row_is_a_pair_a_brute_force_scan_finds_inside_the_cylinder() {
                 for j in i + 1..p.len() {
                     let s = p[j] - p[i];
                     if s.truncate().length() < 152.4 && s.z.abs() < 30.48 {
-                        inside.insert((ids[i], ids[j]), s.length());
+                        let mid = (p[i] + p[j]) / 2.0;
+                        inside.insert((ids[i], ids[j]), (s.length(), [mid.x, mid.y, mid.z]));
                     }
                 }
             }
@@ -141,12 +143,14 @@ fn every_loss_row_is_a_pair_a_brute_force_scan_finds_inside_the_cylinder() {
                 .copied()
                 .collect();
             for k in ended {
-                let (start, min) = self.open.remove(&k).unwrap();
-                self.events.push((k.0, k.1, start, t, min));
+                let (start, min, at) = self.open.remove(&k).unwrap();
+                self.events.push((k.0, k.1, start, t, min, at));
             }
-            for (k, d) in inside {
-                let e = self.open.entry(k).or_insert((t, d));
-                e.1 = e.1.min(d);
+            for (k, (d, mid)) in inside {
+                let e = self.open.entry(k).or_insert((t, d, mid));
+                if d < e.1 {
+                    (e.1, e.2) = (d, mid);
+                }
             }
             self.last_ids = ids.to_vec();
         }
@@ -159,16 +163,99 @@ fn every_loss_row_is_a_pair_a_brute_force_scan_finds_inside_the_cylinder() {
         .rows
         .los
         .iter()
-        .map(|r| (r.flight_a, r.flight_b, r.start_s, r.min_separation_m))
+        .map(|r| {
+            (
+                r.flight_a,
+                r.flight_b,
+                r.start_s,
+                r.min_separation_m,
+                r.at_n.to_array(),
+            )
+        })
         .collect();
     rows.sort_by(|a, b| a.partial_cmp(b).unwrap());
     // Pairs still inside when a flight or the run ended close there too:
     // the scan's open events are closed at their last step's time + dt.
-    let mut events: Vec<_> = scan.events.iter().map(|e| (e.0, e.1, e.2, e.4)).collect();
-    events.extend(scan.open.iter().map(|(k, v)| (k.0, k.1, v.0, v.1)));
+    let mut events: Vec<_> = scan
+        .events
+        .iter()
+        .map(|e| (e.0, e.1, e.2, e.4, e.5))
+        .collect();
+    events.extend(scan.open.iter().map(|(k, v)| (k.0, k.1, v.0, v.1, v.2)));
     events.sort_by(|a, b| a.partial_cmp(b).unwrap());
     assert!(rows.len() >= 10, "{}", rows.len());
-    assert_eq!(rows, events);
+    assert_eq!(rows.len(), events.len());
+    for (r, e) in rows.iter().zip(&events) {
+        assert_eq!((r.0, r.1, r.2, r.3), (e.0, e.1, e.2, e.3));
+        // The midpoint: p + s/2 in the run, (p_i + p_j)/2 here.
+        let (run, at) = (glam::DVec3::from_array(r.4), glam::DVec3::from_array(e.4));
+        assert!((run - at).length() < 1e-9, "{run:?} vs {at:?}");
+    }
+}
+
+/// The top view's tracks (`quatvo_campaign::airspace_tracks`) against a
+/// brute-force record of every snapshot at a multiple of 10 s (counted in
+/// plant steps): one track per flight seen at such an instant, holding its
+/// (north, east) at each, and one loss marker per loss row, at its
+/// midpoint.
+#[test]
+fn the_top_views_tracks_are_the_snapshots_every_ten_seconds() {
+    use quatvo_campaign::airspace_tracks::{TRACK_EVERY_S, Tracks};
+    #[derive(Default)]
+    struct Both {
+        tracks: Tracks,
+        rows: Rows,
+        every: std::collections::BTreeMap<u64, Vec<[f32; 2]>>,
+        step: u64,
+    }
+    impl AirspaceObserver for Both {
+        fn on_flight(&mut self, row: &FlightRow) -> Result<(), SimError> {
+            self.tracks.on_flight(row)?;
+            self.rows.on_flight(row)
+        }
+        fn on_los(&mut self, row: &LosRow) -> Result<(), SimError> {
+            self.tracks.on_los(row)?;
+            self.rows.on_los(row)
+        }
+        fn on_snapshot(&mut self, t: f64, ids: &[u64], p: &[glam::DVec3]) {
+            self.tracks.on_snapshot(t, ids, p);
+            // 10 s is 1,000 plant steps of 10 ms.
+            if self.step.is_multiple_of(1000) {
+                for (id, p) in ids.iter().zip(p) {
+                    self.every
+                        .entry(*id)
+                        .or_default()
+                        .push([p.x as f32, p.y as f32]);
+                }
+            }
+            self.step += 1;
+        }
+    }
+    let config = base().without_avoidance().unwrap();
+    assert_eq!(config.time().spec.plant_step_s, 0.01);
+    assert_eq!(TRACK_EVERY_S, 10.0);
+    let mut a = Airspace::new(&config, &traffic(600.0, 240.0)).unwrap();
+    let mut b = Both::default();
+    a.run(&mut b, 1000, &mut |_| true).unwrap();
+    let mut got: Vec<Vec<[f32; 2]>> = b.tracks.all().map(|t| t.points.clone()).collect();
+    let mut want: Vec<Vec<[f32; 2]>> = b.every.into_values().collect();
+    let key = |v: &Vec<[f32; 2]>| {
+        v.iter()
+            .map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .collect::<Vec<_>>()
+    };
+    got.sort_by_key(key);
+    want.sort_by_key(key);
+    assert!(want.len() >= 20, "{}", want.len());
+    assert_eq!(got, want);
+    let at: Vec<[f32; 2]> = b
+        .rows
+        .los
+        .iter()
+        .map(|r| [r.at_n.x as f32, r.at_n.y as f32])
+        .collect();
+    assert!(!at.is_empty());
+    assert_eq!(b.tracks.losses, at);
 }
 
 /// An airspace file with `edit` applied to the small sweep's text, read

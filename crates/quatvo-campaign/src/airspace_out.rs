@@ -1,13 +1,14 @@
 //! The files of an airspace run: each cell's (one density × one arm)
 //! `flights.parquet` and `los.parquet`, streamed in batches as the run
 //! goes (memory stays flat in the duration), and its `counts.json`
-//! ([`fly_cell`]); the folder's `summary.json` and `summary.md` (with a
+//! and its `top-view.svg` ([`fly_cell`]); the folder's `summary.json` and `summary.md` (with a
 //! sweep, `los-per-flight-hour.svg`). `airspace_shard` puts them together
 //! as one set.
 
 use crate::CampaignError;
 use crate::airspace_file::AirspaceRun;
 use crate::airspace_run::{AirspaceInfo, AirspaceSummary, fly_arm};
+use crate::airspace_tracks::Tracks;
 use crate::rows::DIGEST_KEY;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{DataType, Field, Schema};
@@ -111,6 +112,9 @@ fn los_schema() -> Arc<Schema> {
         ("min_separation_m", F, false),
         ("min_horizontal_m", F, false),
         ("intrusion_m", F, false),
+        ("north_m", F, false),
+        ("east_m", F, false),
+        ("altitude_m", F, false),
     ])
 }
 
@@ -195,6 +199,9 @@ impl ParquetRows {
             floats(&r, |x| x.min_separation_m),
             floats(&r, |x| x.min_horizontal_m),
             floats(&r, |x| x.intrusion_m),
+            floats(&r, |x| x.at_n.x),
+            floats(&r, |x| x.at_n.y),
+            floats(&r, |x| -x.at_n.z),
         ];
         self.los.write(&self.schemas.1, cols)
     }
@@ -238,6 +245,49 @@ pub enum ArmProgress<'a> {
     Kept,
 }
 
+/// The rows to their files and the tracks to memory, for the top view.
+struct Both {
+    rows: ParquetRows,
+    tracks: Tracks,
+}
+
+impl AirspaceObserver for Both {
+    fn on_flight(&mut self, row: &FlightRow) -> Result<(), SimError> {
+        self.tracks.on_flight(row)?;
+        self.rows.on_flight(row)
+    }
+    fn on_los(&mut self, row: &LosRow) -> Result<(), SimError> {
+        self.tracks.on_los(row)?;
+        self.rows.on_los(row)
+    }
+    fn on_snapshot(&mut self, t_s: f64, ids: &[u64], p_n: &[glam::DVec3]) {
+        self.tracks.on_snapshot(t_s, ids, p_n);
+    }
+}
+
+/// Cell `j`'s top view, to `path`.
+fn top_view(
+    run: &AirspaceRun,
+    info: &AirspaceInfo,
+    j: u64,
+    tracks: &Tracks,
+    path: &Path,
+) -> Result<(), SimError> {
+    let s = &run.file.traffic.sector;
+    let n = tracks.all().count();
+    let title = format!(
+        "{} {}: {n} tracks (a point every {:.0} s), {} losses of separation (red ×)",
+        info.name,
+        info.label(j),
+        tracks.every_s(),
+        tracks.losses.len()
+    );
+    let size = crate::airspace_plot::top_view_size(s.north_m, s.east_m);
+    quatvo_io::plot::svg(path, size, |a| {
+        crate::airspace_plot::top_view(a, tracks, (s.north_m, s.east_m), &title)
+    })
+}
+
 /// The file of a cell's counts, written last: a cell folder that has it is
 /// whole.
 pub const COUNTS: &str = "counts.json";
@@ -266,7 +316,7 @@ pub fn fly_cell(
         .map(|f| f.name.clone())
         .collect();
     let digest = &run.provenance.digest;
-    let mut rows = ParquetRows {
+    let rows = ParquetRows {
         flows,
         flights: Stream::new(dir.join("flights.parquet"), flight_schema(), digest)
             .map_err(write)?,
@@ -280,10 +330,15 @@ pub fn fly_cell(
         return Err(CampaignError::Interrupted);
     }
     let (d, a) = info.cell(j);
-    let c = fly_arm(run, d, run.arms[a], &mut rows, &mut |s| {
+    let mut both = Both {
+        rows,
+        tracks: Tracks::default(),
+    };
+    let c = fly_arm(run, d, run.arms[a], &mut both, &mut |s| {
         progress(&label, ArmProgress::Step(s))
     })?;
-    rows.close().map_err(write)?;
+    both.rows.close().map_err(write)?;
+    top_view(run, info, j, &both.tracks, &dir.join("top-view.svg")).map_err(write)?;
     let json = serde_json::to_string(&c).map_err(|e| write(out_err(dir, e)))?;
     write_atomic(&dir.join(COUNTS), json.as_bytes()).map_err(write)?;
     progress(&label, ArmProgress::Done);

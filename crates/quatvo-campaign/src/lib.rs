@@ -17,7 +17,8 @@
 //! With the default feature `outputs`: the campaign folder (runs.parquet,
 //! summary.md and its plots: [`report`], [`rows`]) and shards ([`shard`]);
 //! an airspace's folder, its shards, resume and merge (`airspace_out`,
-//! `airspace_plot`, `airspace_shard`).
+//! `airspace_plot`, `airspace_shard`, `airspace_tracks`: each cell's
+//! top view).
 //!
 //! Knows nothing about command lines or output formats beyond its own
 //! summary's schema and folder.
@@ -41,6 +42,8 @@ pub mod airspace_plot;
 pub mod airspace_run;
 #[cfg(feature = "outputs")]
 pub mod airspace_shard;
+#[cfg(feature = "outputs")]
+pub mod airspace_tracks;
 pub mod campaign;
 pub mod checkpoint;
 pub mod draw;

@@ -21,7 +21,11 @@ Output files (in DIR, replaced as one set):
                           flights), minimum separation (within DTHR), losses
   <arm>/los.parquet       one row per loss of separation (the NMAC cylinder
                           of the base's [separation]): the pair, start, end,
-                          duration, minimum separation, intrusion depth
+                          duration, minimum separation, intrusion depth,
+                          where (the pair's midpoint at its least distance)
+  <arm>/top-view.svg      the sector, every flight's track (a point every
+                          10 s, or 20, 40, ... past 300,000 points) and
+                          each loss of separation (red ×)
   summary.json            per arm: flight hours, conflicts, losses per flight
                           hour with an exact Poisson 95 % interval, time in
                           loss, the domino effect against `none`, mean and

@@ -1425,8 +1425,8 @@ fn airspace_shards_merged_are_the_whole_runs_bytes() {
     let (a, b) = (tree(&dir.join("whole")), tree(&dir.join("merged")));
     assert_eq!(
         a.len(),
-        16,
-        "4 cells × 3 files, shard.json, summary ×2, the plot"
+        20,
+        "4 cells × 4 files, shard.json, summary ×2, the plot"
     );
     assert_eq!(
         a.iter().map(|x| &x.0).collect::<Vec<_>>(),

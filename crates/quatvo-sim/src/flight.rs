@@ -88,6 +88,9 @@ pub struct LosRow {
     /// How deep it went: the cylinder's radius minus the least horizontal
     /// distance, m.
     pub intrusion_m: f64,
+    /// Where: the pair's midpoint (n-frame, m) at the first step of its
+    /// least 3-D distance.
+    pub at_n: DVec3,
 }
 
 /// Watches an airspace run: each flight as it ends, each loss of
@@ -128,9 +131,10 @@ pub(crate) struct Flight {
     pub(crate) candidates: Vec<(f64, usize)>,
     /// Its step failed (the run stops at the first, by id).
     pub(crate) failed: Option<SimError>,
-    /// This step's losses of separation with a later flight: (its index,
-    /// the distance, the horizontal distance), m.
-    pub(crate) los_hits: Vec<(usize, f64, f64)>,
+    /// This step's losses of separation with a later flight: its index,
+    /// the distance, the horizontal distance (m), and the pair's midpoint
+    /// (n-frame, m).
+    pub(crate) los_hits: Vec<(usize, f64, f64, DVec3)>,
 }
 
 impl Flight {

@@ -100,7 +100,7 @@ fn separations(f: &mut Flight, i: usize, tr: &Traffic<'_>) {
             f.min_separation_m = f.min_separation_m.min(d);
         }
         if j > i && tr.volumes.nmac(s) {
-            f.los_hits.push((j, d, s.truncate().length()));
+            f.los_hits.push((j, d, s.truncate().length(), p + 0.5 * s));
         }
     }
 }

@@ -20,6 +20,8 @@ struct Open {
     start_s: f64,
     min_separation_m: f64,
     min_horizontal_m: f64,
+    /// The pair's midpoint at the first step of its least distance, m.
+    at_n: glam::DVec3,
     /// Still inside at the latest scored step.
     seen: bool,
 }
@@ -165,7 +167,7 @@ impl Pairs {
     ) -> Result<(), SimError> {
         for i in 0..flights.len() {
             for k in 0..flights[i].los_hits.len() {
-                let (j, d, h) = flights[i].los_hits[k];
+                let (j, d, h, mid) = flights[i].los_hits[k];
                 let key = (flights[i].id, flights[j].id);
                 let o = self.open.entry(key).or_insert_with(|| {
                     counts.los_events += 1;
@@ -175,10 +177,14 @@ impl Pairs {
                         start_s: t,
                         min_separation_m: d,
                         min_horizontal_m: h,
+                        at_n: mid,
                         seen: false,
                     }
                 });
-                o.min_separation_m = o.min_separation_m.min(d);
+                if d < o.min_separation_m {
+                    o.min_separation_m = d;
+                    o.at_n = mid;
+                }
                 o.min_horizontal_m = o.min_horizontal_m.min(h);
                 o.seen = true;
             }
@@ -214,6 +220,7 @@ impl Pairs {
             min_separation_m: o.min_separation_m,
             min_horizontal_m: o.min_horizontal_m,
             intrusion_m: radius_m - o.min_horizontal_m,
+            at_n: o.at_n,
         })
     }
 
