@@ -6,7 +6,11 @@ table of docs/airspace.md: losses of separation (the NMAC cylinder), the
 least separation, and the slowest arrival against the direct 3 km at
 40 m/s (75 s).
 
-    python python/bench/swaps.py [--quatvo target/release/quatvo] [--write-only]
+    python python/bench/swaps.py [--quatvo target/release/quatvo] [--write-only] [--heading-only]
+
+``--heading-only`` flies the same files with the airspace base's setting
+(docs/deviations.md D48: wings-level planes, the one plane δ = 0), from
+copies in a temporary folder; the files written stay the default planes'.
 """
 
 import argparse
@@ -104,6 +108,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quatvo", default=str(ROOT / "target" / "release" / "quatvo"))
     ap.add_argument("--write-only", action="store_true")
+    ap.add_argument("--heading-only", action="store_true")
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     files = []
@@ -119,9 +124,15 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     for n, resp, p in files:
         with tempfile.TemporaryDirectory() as d:
-            subprocess.run([args.quatvo, "run", str(p), "--out", d, "--no-plots"],
+            if args.heading_only:
+                text = p.read_text().replace("planes_deg = [0.0, 45.0, -45.0, 90.0]", "planes_deg = [0.0]")
+                text = text.replace('plane_mode = "updated"',
+                                    'plane_mode = "fixed"\nfixed_plane_deg = 0.0\nplane_frame = "level"')
+                p = pathlib.Path(d) / p.name
+                p.write_text(text)
+            subprocess.run([args.quatvo, "run", str(p), "--out", str(pathlib.Path(d) / "out"), "--no-plots"],
                            check=True, capture_output=True)
-            s = json.loads((pathlib.Path(d) / "summary.json").read_text())
+            s = json.loads((pathlib.Path(d) / "out" / "summary.json").read_text())
         uavs = s["uavs"]
         arrivals = [u.get("arrival_time_s") for u in uavs]
         slowest = max((a for a in arrivals if a is not None), default=float("nan"))

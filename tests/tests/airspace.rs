@@ -258,6 +258,42 @@ fn the_top_views_tracks_are_the_snapshots_every_ten_seconds() {
     assert_eq!(b.tracks.losses, at);
 }
 
+/// The shipped base resolves by heading alone in wings-level planes
+/// (D48): in a dense small airspace every flight stays within the NMAC
+/// cylinder's half-height (30.48 m) of its level, so no loss is avoided by
+/// leaving the level; with the paper's body planes and inclined set (the
+/// base as it was), flights strayed by hundreds of metres.
+#[test]
+fn heading_only_flights_keep_their_level() {
+    let shipped = base();
+    let g = shipped.uavs()[0].guidance();
+    assert_eq!(g.plane_frame, quatvo_guidance::PlaneFrame::Level);
+    let (rows, counts) = fly(&shipped, &traffic(600.0, 240.0), BroadPhase::Grid);
+    assert!(counts.conflicts > 0 && rows.flights.len() >= 20);
+    for f in &rows.flights {
+        let level = -f.request.origin_n.z;
+        let [low, high] = f.altitude_range_m;
+        assert!(
+            level - low < 30.48 && high - level < 30.48,
+            "flight {}: {low}..{high} m at level {level} m",
+            f.id
+        );
+    }
+    // The paper's planes in the body frame, for contrast: some flight
+    // leaves its level by more than the half-height.
+    let mut raw = crate::common::load_raw("airspace/base.toml");
+    raw.avoidance.plane_mode = quatvo_io::scenario::PlaneMode::Updated;
+    raw.avoidance.planes_deg = vec![0.0, 45.0, -45.0, 90.0];
+    raw.avoidance.plane_frame = quatvo_io::scenario::PlaneFrameKey::Body;
+    let paper = SimConfig::from_file(&raw, "paper-planes", None).unwrap();
+    let (rows, _) = fly(&paper, &traffic(600.0, 240.0), BroadPhase::Grid);
+    let strayed = rows.flights.iter().filter(|f| {
+        let level = -f.request.origin_n.z;
+        level - f.altitude_range_m[0] > 30.48 || f.altitude_range_m[1] - level > 30.48
+    });
+    assert!(strayed.count() > 0);
+}
+
 /// An airspace file with `edit` applied to the small sweep's text, read
 /// from a folder that also holds the base.
 fn load_edited(edit: impl Fn(String) -> String) -> Result<(), String> {

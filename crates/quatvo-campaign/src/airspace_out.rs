@@ -96,6 +96,8 @@ fn flight_schema() -> Arc<Schema> {
         ("extra_time_s", F, true),
         ("min_separation_m", F, true),
         ("remaining_m", F, false),
+        ("lowest_altitude_m", F, false),
+        ("highest_altitude_m", F, false),
         ("los_count", U32, false),
         ("truncated_decisions", U32, false),
     ])
@@ -171,6 +173,8 @@ impl ParquetRows {
             maybe(&r, |x| x.extra_time_s),
             maybe(&r, |x| x.min_separation_m),
             floats(&r, |x| x.remaining_m),
+            floats(&r, |x| x.altitude_range_m[0]),
+            floats(&r, |x| x.altitude_range_m[1]),
             Arc::new(UInt32Array::from(
                 r.iter().map(|x| x.los_count).collect::<Vec<_>>(),
             )),
@@ -386,8 +390,8 @@ pub fn markdown(s: &AirspaceSummary) -> String {
             m,
             "| arm | flight h | peak aloft | conflicts / h | domino | LoS | LoS / h [95 %] | \
              LoS time s | extra path m (mean, p95) | extra time s (mean, p95) | arrived | \
-             left at edge (median m short) | delayed spawns |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|"
+             left at edge (median m short) | delayed spawns | off level (p95, max m) |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for (name, a) in &d.arms {
             let ci = a
@@ -398,7 +402,7 @@ pub fn markdown(s: &AirspaceSummary) -> String {
             };
             let _ = writeln!(
                 m,
-                "| {name} | {:.1} | {} | {} | {} | {} | {} {ci} | {:.1} | {} | {} | {} | {} | {} |",
+                "| {name} | {:.1} | {} | {} | {} | {} | {} {ci} | {:.1} | {} | {} | {} | {} | {} | {} |",
                 a.flight_hours,
                 a.peak_aloft,
                 opt(a.conflicts_per_flight_hour, 2),
@@ -414,6 +418,10 @@ pub fn markdown(s: &AirspaceSummary) -> String {
                     None => a.left_at_edge.to_string(),
                 },
                 a.delayed_spawns,
+                match a.vertical_deviation_m {
+                    Some(v) => format!("{} ({:.1}, {:.1})", a.flights_off_level, v.p95, v.max),
+                    None => "–".into(),
+                },
             );
         }
         m.push('\n');

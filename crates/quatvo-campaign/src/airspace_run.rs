@@ -57,6 +57,8 @@ pub struct Spread {
     pub median: f64,
     /// The 95th percentile.
     pub p95: f64,
+    /// The largest.
+    pub max: f64,
 }
 
 fn spread(v: &[f64]) -> Option<Spread> {
@@ -70,6 +72,7 @@ fn spread(v: &[f64]) -> Option<Spread> {
         mean: s.iter().sum::<f64>() / s.len() as f64,
         median: s[rank(0.5)],
         p95: s[rank(0.95)],
+        max: s[s.len() - 1],
     })
 }
 
@@ -119,6 +122,12 @@ pub struct ArmAirspace {
     pub extra_time_s: Option<Spread>,
     /// Guidance steps that kept only the nearest 64 threats.
     pub truncated_decisions: u64,
+    /// How far each flight strayed from its cruise altitude, m: a flight
+    /// that leaves it by more than the cylinder's half-height separates
+    /// vertically, and may leave the sector's band.
+    pub vertical_deviation_m: Option<Spread>,
+    /// Flights that strayed by more than the cylinder's half-height.
+    pub flights_off_level: u64,
 }
 
 /// One density: its rate and each arm.
@@ -153,7 +162,7 @@ fn per_hour(k: f64, hours: f64) -> Option<f64> {
     (hours > 0.0).then(|| k / hours)
 }
 
-fn arm_summary(c: &AirspaceCounts, none_conflicts: Option<u64>) -> ArmAirspace {
+fn arm_summary(c: &AirspaceCounts, none_conflicts: Option<u64>, half_height_m: f64) -> ArmAirspace {
     let hours = c.flight_time_s / 3600.0;
     let ci = poisson_exact(c.los_events, 0.05);
     ArmAirspace {
@@ -180,6 +189,12 @@ fn arm_summary(c: &AirspaceCounts, none_conflicts: Option<u64>) -> ArmAirspace {
         extra_path_m: spread(&c.extra_path_m),
         extra_time_s: spread(&c.extra_time_s),
         truncated_decisions: c.truncated_decisions,
+        vertical_deviation_m: spread(&c.vertical_deviation_m),
+        flights_off_level: c
+            .vertical_deviation_m
+            .iter()
+            .filter(|&&d| d > half_height_m)
+            .count() as u64,
     }
 }
 
@@ -298,7 +313,10 @@ pub fn summarise(info: &AirspaceInfo, results: &[(u64, AirspaceCounts)]) -> Airs
             .map(|&(a, c)| {
                 let name = &info.arms[a];
                 let reference = (name != "none").then_some(none_conflicts).flatten();
-                (name.clone(), arm_summary(c, reference))
+                (
+                    name.clone(),
+                    arm_summary(c, reference, info.separation_vertical_m),
+                )
             })
             .collect();
         densities.push(DensitySummary {

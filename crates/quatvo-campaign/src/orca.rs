@@ -14,6 +14,12 @@
 //! time horizon is the guidance's look-ahead (at least 10 s). ORCA may slow
 //! down; a fixed-wing aircraft may not, so the direction of ORCA's velocity
 //! is flown at the UAV's speed.
+//!
+//! When quatvo resolves by heading alone (`plane_frame = "level"` and the
+//! one fixed plane δ = 0, as the airspace base flies), the fair ORCA does
+//! too: it solves on the horizontal projection (every position and
+//! velocity with z = 0, so ORCA's planes are vertical and its velocity
+//! level) and its velocity is flown level.
 
 use glam::DVec3;
 use quatvo_guidance::{KinematicState, ObstacleState, VelocitySource};
@@ -36,6 +42,16 @@ pub struct Orca {
     /// to turn by α); the intruders' relative positions are advanced by
     /// δ of the turn ORCA asks for (`Response::INSTANT`: not at all).
     pub response: quatvo_guidance::Response,
+    /// Solve on the horizontal projection and fly level (see the module's
+    /// doc).
+    pub horizontal: bool,
+}
+
+/// Whether `g` resolves by heading alone: level planes, the one plane
+/// δ = 0.
+fn heading_only(g: &quatvo_guidance::GuidanceConfig) -> bool {
+    g.plane_frame == quatvo_guidance::PlaneFrame::Level
+        && matches!(g.plane_policy, quatvo_guidance::PlanePolicy::Fixed { delta_rad } if delta_rad == 0.0)
 }
 
 /// The passes of the fixed point δ → ORCA's velocity → its turn α → δ(α).
@@ -51,6 +67,7 @@ impl Orca {
             goal_n: Some(g.goal_n),
             full_radius: true,
             response: g.response,
+            horizontal: heading_only(g),
         }
     }
 
@@ -63,6 +80,7 @@ impl Orca {
             goal_n: None,
             full_radius: false,
             response: quatvo_guidance::Response::INSTANT,
+            horizontal: false,
         }
     }
 }
@@ -110,12 +128,19 @@ impl Orca {
         delay_s: f64,
     ) -> Option<DVec3> {
         let speed = state.v_n.length();
+        let flat = |v: DVec3| {
+            if self.horizontal {
+                DVec3::new(v.x, v.y, 0.0)
+            } else {
+                v
+            }
+        };
         // Positions relative to the UAV keep f32's digits.
         let r_ps = intruders[0].1;
         let own_r = if self.full_radius { r_ps } else { 0.5 * r_ps };
         let me = dodgy_3d::Agent {
             position: dodgy_3d::Vec3::ZERO,
-            velocity: f32v(state.v_n),
+            velocity: f32v(flat(state.v_n)),
             radius: own_r as f32,
             avoidance_responsibility: 1.0,
         };
@@ -124,8 +149,8 @@ impl Orca {
             .map(|(o, r)| {
                 let ahead = (o.v_n - state.v_n) * delay_s;
                 Cow::Owned(dodgy_3d::Agent {
-                    position: f32v(o.p_n - state.p_n + ahead),
-                    velocity: f32v(o.v_n),
+                    position: f32v(flat(o.p_n - state.p_n + ahead)),
+                    velocity: f32v(flat(o.v_n)),
                     radius: (r - own_r).max(0.0) as f32,
                     avoidance_responsibility: 0.0,
                 })
@@ -133,8 +158,8 @@ impl Orca {
             .collect();
         let preferred = self
             .goal_n
-            .and_then(|g| (g - state.p_n).try_normalize())
-            .map_or(state.v_n, |u| u * speed);
+            .and_then(|g| flat(g - state.p_n).try_normalize())
+            .map_or(flat(state.v_n), |u| u * speed);
         let opts = dodgy_3d::AvoidanceOptions {
             time_horizon: self.time_horizon_s as f32,
         };
@@ -145,7 +170,7 @@ impl Orca {
             self.time_step_s as f32,
             &opts,
         );
-        let v = DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+        let v = flat(DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z)));
         v.try_normalize().map(|u| u * speed)
     }
 }
@@ -232,5 +257,27 @@ mod tests {
         let mut plain = Orca::plain(25.0, 0.5);
         let v = plain.velocity(&state, &[(behind, 100.0)]).unwrap();
         assert!((v - state.v_n).length() < 1e-3, "{v}");
+    }
+
+    /// Horizontal ORCA against a head-on intruder 20 m off the line and
+    /// 10 m below: its velocity is level, at the UAV's speed, and its
+    /// straight-line closest approach in the horizontal projection (the
+    /// oracle) clears r_ps.
+    #[test]
+    fn horizontal_orca_turns_level_and_clears_in_the_horizontal() {
+        let (state, mut o, _) = head_on(20.0);
+        o.p_n.z = 10.0;
+        let mut orca = Orca {
+            horizontal: true,
+            ..Orca::plain(25.0, 0.5)
+        };
+        let v = orca.velocity(&state, &[(o, 100.0)]).unwrap();
+        assert_eq!(v.z, 0.0);
+        assert!((v.length() - 40.0).abs() < 1e-9);
+        let w = (v - o.v_n).truncate();
+        let r = (o.p_n - state.p_n).truncate();
+        let t = (r.dot(w) / w.length_squared()).max(0.0);
+        let miss = (r - w * t).length();
+        assert!(miss >= 99.0, "miss {miss} m with v = {v}");
     }
 }

@@ -9,12 +9,10 @@ use crate::mode::{ModeLogic, ModeReason, enters, next_mode};
 use crate::policy::DecisionPolicy;
 use crate::shared::{Assessment, Core, response_fixed_point};
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
-use glam::DQuat;
 use quatvo_geometry::{
     AvoidConfig, AvoidOutcome, Avoidance, AvoidanceCase, GeometryError, Intruder, Ownship,
-    PlaneSource, SFrame, avoid,
+    PlaneSource, avoid,
 };
-use quatvo_math::shortest_arc_from_x;
 
 /// What an avoidance step gives: the plane used (if any) and whether the
 /// UAV is inside a protected sphere.
@@ -131,11 +129,11 @@ impl Core {
         obstacles: &[ObstacleState],
     ) -> Result<Avoidance, GeometryError> {
         let cfg = &self.config;
-        let q_ns = state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(DQuat::IDENTITY);
+        let (v_n, frame) = self.decision_frame(state);
         let own = Ownship {
             p_n: state.p_n,
-            v_n: state.v_n,
-            frame: SFrame::from_quat(q_ns),
+            v_n,
+            frame,
         };
         let fixed;
         let (planes, refine): (&[f64], bool) = match &cfg.plane_policy {

@@ -44,6 +44,22 @@ pub enum Decision {
     Mvp,
 }
 
+/// The s-frame the avoidance planes 𝒜𝒢 are taken in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PlaneFrame {
+    /// The paper's (§2.1): the body's attitude turned onto the velocity,
+    /// `q_ns = q_nb ⊗ q_bs`. δ = 0 is the wings' plane, so in a banked turn
+    /// it tilts, and the candidates of δ = 0 climb or dive.
+    #[default]
+    Body,
+    /// Wings level: the decision is made for the UAV's velocity levelled
+    /// (its heading, at its speed), with `y_s` horizontal. δ = 0 is the
+    /// horizontal plane whatever the bank or the climb, so `planes_deg =
+    /// [0]` resolves by heading alone, as traffic in an altitude band
+    /// does (docs/deviations.md D48).
+    Level,
+}
+
 /// Who takes the avoidance against a cooperative intruder (another UAV
 /// that runs the same guidance).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -123,6 +139,8 @@ pub struct GuidanceConfig {
     pub alpha_max_rad: f64,
     /// The plane policy.
     pub plane_policy: PlanePolicy,
+    /// The s-frame the planes are taken in.
+    pub plane_frame: PlaneFrame,
     /// How eq. 15 is evaluated.
     pub mode_logic: ModeLogic,
     /// How several obstacles are treated.

@@ -41,7 +41,7 @@ pub use behaviours::{
 };
 pub use by_source::VelocitySource;
 pub use config::{
-    Decision, GuidanceConfig, MAX_POSITION_M, PlanePolicy, ProtectedCylinder, Response,
+    Decision, GuidanceConfig, MAX_POSITION_M, PlaneFrame, PlanePolicy, ProtectedCylinder, Response,
     Responsibility, protected_radius_m, threat_range_m,
 };
 pub use error::GuidanceError;

@@ -8,12 +8,11 @@ use crate::mode::{ModeLogic, ModeReason, enters, next_mode};
 use crate::policy::DecisionPolicy;
 use crate::shared::{Assessment, Core, response_fixed_point};
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use quatvo_geometry::{
-    AvoidancePlane, GeometryError, PlaneSolution, PlaneSource, SFrame, VoCone, select_avoidance,
+    AvoidancePlane, GeometryError, PlaneSolution, PlaneSource, VoCone, select_avoidance,
     solve_plane,
 };
-use quatvo_math::shortest_arc_from_x;
 
 /// [`Decision::MostUrgent`](crate::Decision).
 pub(crate) struct MostUrgent;
@@ -102,9 +101,7 @@ impl Core {
         cone: &VoCone,
     ) -> Result<(PlaneSolution, Option<PlaneSource>), GeometryError> {
         let cfg = &self.config;
-        let q_ns = state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(DQuat::IDENTITY);
-        let frame = SFrame::from_quat(q_ns);
-        let v = state.v_n;
+        let (v, frame) = self.decision_frame(state);
         match &cfg.plane_policy {
             PlanePolicy::Updated { planes_rad } => {
                 select_avoidance(cone, &frame, v, planes_rad, cfg.alpha_max_rad)

@@ -4,12 +4,13 @@
 //! command and the avoidance point of eq. 25.
 
 use crate::behaviours::{AvoidanceTask, DestinationTask};
-use crate::config::{GuidanceConfig, Responsibility, threat_range_m};
+use crate::config::{GuidanceConfig, PlaneFrame, Responsibility, threat_range_m};
 use crate::mode::{ModeInputs, ModeReason, lambda_rad};
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
 use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose};
 use glam::DVec3;
-use quatvo_geometry::{GeometryError, VoCone};
+use quatvo_geometry::{GeometryError, SFrame, VoCone};
+use quatvo_math::shortest_arc_from_x;
 
 /// The most times a kinodynamic decision is solved again for the delay of
 /// the turn it found. The iteration α ← solve(δ(α)) rises to the fixed
@@ -117,6 +118,29 @@ impl Core {
             frame = frame.then(&t.evaluate(&ctx, &frame));
         }
         (frame, outputs[0], outputs[1])
+    }
+
+    /// The velocity a decision is made for and its s-frame
+    /// ([`PlaneFrame`]): the UAV's own with the body's s-frame, or levelled
+    /// (its heading at its speed) with `y_s` horizontal. A velocity with no
+    /// heading (straight up or down) keeps the body's.
+    pub(crate) fn decision_frame(&self, state: &KinematicState) -> (DVec3, SFrame) {
+        let body = || {
+            let q_ns =
+                state.q_nb * shortest_arc_from_x(state.v_b()).unwrap_or(glam::DQuat::IDENTITY);
+            (state.v_n, SFrame::from_quat(q_ns))
+        };
+        if self.config.plane_frame == PlaneFrame::Body {
+            return body();
+        }
+        let h = DVec3::new(state.v_n.x, state.v_n.y, 0.0);
+        match h.try_normalize() {
+            Some(dir) if h.length() > 1e-6 * state.v_n.length() => {
+                let v = dir * state.v_n.length();
+                SFrame::from_velocity(v).map_or_else(|_| body(), |f| (v, f))
+            }
+            _ => body(),
+        }
     }
 
     /// The apex of `o`'s cone for a UAV at velocity `v`: `o`'s velocity, or

@@ -9,8 +9,8 @@ use crate::input;
 use glam::DVec3;
 use quatvo_dynamics::{AircraftParams, AircraftState};
 use quatvo_guidance::{
-    AltitudeFloor, BankToTurn, Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy,
-    ProtectedCylinder, Response, Responsibility,
+    AltitudeFloor, BankToTurn, Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlaneFrame,
+    PlanePolicy, ProtectedCylinder, Response, Responsibility,
 };
 use quatvo_math::quat_from_scalar_first;
 use quatvo_sim::FieldVolumes;
@@ -104,6 +104,12 @@ pub struct AvoidanceSection {
     /// The plane δ for `plane_mode = "fixed"`, degrees.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixed_plane_deg: Option<f64>,
+    /// `"body"` (default, the paper's: the planes turn with the wings, so
+    /// in a banked turn δ = 0 climbs or dives) or `"level"` (δ = 0 is the
+    /// horizontal plane whatever the bank or climb: with `planes_deg =
+    /// [0]`, resolution by heading alone).
+    #[serde(default)]
+    pub plane_frame: PlaneFrameKey,
     /// `"latched"` (default) or `"as-printed"`: how eq. 15 is evaluated.
     #[serde(default)]
     pub mode_logic: ModeLogicKey,
@@ -245,6 +251,19 @@ pub enum FrameKey {
     Level,
     /// The paper's shortest arc.
     ShortestArc,
+}
+
+/// `avoidance.plane_frame`.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlaneFrameKey {
+    /// The body's attitude on the velocity (the paper's, the default).
+    #[default]
+    Body,
+    /// Wings level: δ = 0 horizontal.
+    Level,
 }
 
 /// `avoidance.responsibility`.
@@ -726,6 +745,7 @@ impl Default for AvoidanceSection {
             planes_deg: vec![0.0, 45.0, -45.0, 90.0],
             plane_mode: PlaneMode::Updated,
             fixed_plane_deg: None,
+            plane_frame: PlaneFrameKey::default(),
             mode_logic: ModeLogicKey::default(),
             decision: DecisionKey::default(),
             responsibility: ResponsibilityKey::default(),
@@ -1113,6 +1133,10 @@ impl ScenarioFile {
             lambda_star_rad: av.lambda_star_deg.to_radians(),
             alpha_max_rad: av.alpha_max_deg.to_radians(),
             plane_policy,
+            plane_frame: match av.plane_frame {
+                PlaneFrameKey::Body => PlaneFrame::Body,
+                PlaneFrameKey::Level => PlaneFrame::Level,
+            },
             mode_logic: match av.mode_logic {
                 ModeLogicKey::Latched => ModeLogic::Latched,
                 ModeLogicKey::AsPrinted => ModeLogic::AsPrinted,

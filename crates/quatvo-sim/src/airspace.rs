@@ -87,6 +87,10 @@ pub struct AirspaceCounts {
     /// Distance left to the destination of each flight that left at the
     /// edge, m.
     pub edge_remaining_m: Vec<f64>,
+    /// How far each flight strayed from its cruise altitude (its entry's),
+    /// up or down, m, in order of ending.
+    #[serde(default)]
+    pub vertical_deviation_m: Vec<f64>,
 }
 
 /// An airspace run in progress.
@@ -362,6 +366,10 @@ impl Airspace {
         }
         c.extra_path_m.extend(row.extra_path_m);
         c.extra_time_s.extend(row.extra_time_s);
+        let cruise = -row.request.origin_n.z;
+        let [low, high] = row.altitude_range_m;
+        c.vertical_deviation_m
+            .push((cruise - low).max(high - cruise));
     }
 
     /// Moves the requests now due to the queue, then spawns each waiting
@@ -459,6 +467,7 @@ impl Airspace {
             path_m: 0.0,
             moved_m: 0.0,
             min_separation_m: f64::INFINITY,
+            z_range_m: [r.origin_n.z; 2],
             los_count: 0,
             truncated: 0,
             candidates: Vec::new(),

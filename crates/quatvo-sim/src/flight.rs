@@ -62,6 +62,9 @@ pub struct FlightRow {
     pub min_separation_m: Option<f64>,
     /// Horizontal distance left to its destination when it ended, m.
     pub remaining_m: f64,
+    /// The lowest and the highest altitude it flew at (m up, −z of the
+    /// n-frame), sampled every plant step.
+    pub altitude_range_m: [f64; 2],
     /// Losses of separation it took part in.
     pub los_count: u32,
     /// Guidance steps at which it had more threats than one decision takes
@@ -125,6 +128,8 @@ pub(crate) struct Flight {
     /// Distance moved since the near pairs were last found, m.
     pub(crate) moved_m: f64,
     pub(crate) min_separation_m: f64,
+    /// The least and the greatest z reached, m (n-frame, down).
+    pub(crate) z_range_m: [f64; 2],
     pub(crate) los_count: u32,
     pub(crate) truncated: u32,
     /// (distance, index) of its threats, a buffer.
@@ -159,6 +164,7 @@ impl Flight {
             extra_time_s: arrived.then_some(flight_time_s - to_arrival_m / r.speed_m_s),
             min_separation_m: (self.min_separation_m < near_m).then_some(self.min_separation_m),
             remaining_m: (r.destination_n - self.p_n()).truncate().length(),
+            altitude_range_m: [-self.z_range_m[1], -self.z_range_m[0]],
             los_count: self.los_count,
             truncated_decisions: self.truncated,
         }

@@ -53,6 +53,7 @@
 //!     plane_policy: PlanePolicy::Updated {
 //!         planes_rad: [0.0, 45.0, -45.0, 90.0].map(f64::to_radians).to_vec(),
 //!     },
+//!     plane_frame: quatvo_guidance::PlaneFrame::Body,
 //!     mode_logic: ModeLogic::Latched,
 //!     decision: Decision::AllThreats,
 //!     lookahead_time_s: 60.0,

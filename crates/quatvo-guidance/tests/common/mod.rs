@@ -27,6 +27,7 @@ pub fn config(
         plane_policy: PlanePolicy::Updated {
             planes_rad: vec![0.0],
         },
+        plane_frame: quatvo_guidance::PlaneFrame::Body,
         mode_logic: ModeLogic::Latched,
         decision: Decision::AllThreats,
         responsibility,

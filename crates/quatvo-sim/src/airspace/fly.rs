@@ -158,5 +158,7 @@ fn fly_one(f: &mut Flight, t: f64, dt: f64, control: Option<(DVec3, f64)>) -> Re
     let moved = (f.uav.plant.state.p_n - before).length();
     f.path_m += moved;
     f.moved_m += moved;
+    let z = f.uav.plant.state.p_n.z;
+    f.z_range_m = [f.z_range_m[0].min(z), f.z_range_m[1].max(z)];
     Ok(())
 }
