@@ -2,7 +2,7 @@
 package's functions (``quatvo.run``, ``quatvo.avoid``, ``quatvo.campaign``);
 these are their native halves."""
 
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -85,7 +85,12 @@ def draws(path: str, n: Optional[int]) -> dict[str, Any]:
     """The first n encounters of a campaign file as numpy columns."""
 
 def run_shard(
-    path: str, k: int, n: int, encounters: Optional[int], threads: Optional[int]
+    path: str,
+    k: int,
+    n: int,
+    encounters: Optional[int],
+    threads: Optional[int],
+    progress: Optional[Callable[[int, int, str], Any]] = None,
 ) -> tuple[str, bytes, str]:
     """Shard k of n: (shard.json text, runs.parquet bytes, summary.json text)."""
 
@@ -104,6 +109,7 @@ def run_airspace(
     threads: Optional[int],
     shard: Optional[tuple[int, int]],
     resume: bool,
+    progress: Optional[Callable[[int, int, str], Any]] = None,
 ) -> str:
     """Flies an airspace file (or a shard of its cells) into its folder;
     summary.json's text."""

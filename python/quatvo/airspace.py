@@ -19,7 +19,7 @@ import json
 import os
 import pathlib
 from dataclasses import dataclass
-from typing import Any, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 from . import _core
 
@@ -74,6 +74,7 @@ def run(
     *,
     shard: Optional[tuple[int, int]] = None,
     resume: bool = False,
+    progress: Optional[Callable[[int, int, str], Any]] = None,
 ) -> AirspaceResult:
     """Flies the airspace file ``path`` into the folder ``out`` (replaced
     as one set) on ``threads`` threads (default one per core; the result is
@@ -85,13 +86,20 @@ def run(
     within a simulated minute, and ``resume=True`` goes on from the cells
     already flown (the same bytes as an uninterrupted run).
 
+    ``progress(done, total, cell)``, if given, is called about every 50 ms
+    and once at the end, from the calling thread: ``done`` of ``total``
+    simulated seconds over the cells flown here, ``cell`` the one in
+    flight (``"5000/h quatvo"``); an exception it raises stops the run.
+
     Raises :class:`quatvo.CampaignError` naming the file, the key and the
     problem for bad input."""
     if shard is not None:
         if (not isinstance(shard, tuple) or len(shard) != 2
                 or not all(isinstance(x, int) and not isinstance(x, bool) for x in shard)):
             raise ValueError(f"`shard` must be a (k, n) pair of whole numbers, got {shard!r}")
-    text = _core.run_airspace(os.fspath(path), os.fspath(out), threads, shard, bool(resume))
+    if progress is not None and not callable(progress):
+        raise TypeError(f"`progress` must be callable as progress(done, total, cell), got {progress!r}")
+    text = _core.run_airspace(os.fspath(path), os.fspath(out), threads, shard, bool(resume), progress)
     return AirspaceResult(pathlib.Path(out), json.loads(text))
 
 

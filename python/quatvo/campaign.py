@@ -15,7 +15,7 @@ import json
 import operator
 import os
 from dataclasses import dataclass
-from typing import Any, Iterable, Optional, Union
+from typing import Any, Callable, Iterable, Optional, Union
 
 from . import _core
 
@@ -59,6 +59,12 @@ class Shard:
         return pq.read_table(io.BytesIO(self.parquet))
 
 
+def _check_progress(progress: Any) -> None:
+    """A progress argument is None or callable."""
+    if progress is not None and not callable(progress):
+        raise TypeError(f"`progress` must be callable as progress(done, total, what), got {progress!r}")
+
+
 def _count(name: str, v: Any) -> int:
     """``v`` as a whole number (operator.index: never a float silently
     truncated) that fits the native side's 64 bits; the ranges themselves
@@ -76,19 +82,28 @@ def run_shard(
     *,
     encounters: Optional[int] = None,
     threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int, str], Any]] = None,
 ) -> Shard:
     """Flies shard ``k`` of ``n`` (1 ≤ k ≤ n) of the campaign file ``file``:
     encounters ``[(k−1)·N/n, k·N/n)`` of its N (``encounters`` replaces the
     file's N). ``threads``: worker threads (None: one per core).
 
+    ``progress(done, total, "encounters")``, if given, is called about
+    every 50 ms while encounters are flown and once at the end, from the
+    calling thread; an exception it raises stops the flight and is raised
+    here. With tqdm: ``bar = tqdm(total=n); progress=lambda d, t, _:
+    bar.update(d - bar.n)``.
+
     Raises :class:`quatvo.CampaignError` naming the key for a bad file or
     argument."""
+    _check_progress(progress)
     info, parquet, summary = _core.run_shard(
         os.fspath(file),
         _count("k", k),
         _count("n", n),
         None if encounters is None else _count("encounters", encounters),
         None if threads is None else _count("threads", threads),
+        progress,
     )
     return Shard(info, bytes(parquet), summary)
 
@@ -137,9 +152,11 @@ def run(
     *,
     encounters: Optional[int] = None,
     threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int, str], Any]] = None,
 ) -> Shard:
-    """Flies the whole campaign on this machine (and writes ``out``)."""
-    whole = run_shard(file, 1, 1, encounters=encounters, threads=threads)
+    """Flies the whole campaign on this machine (and writes ``out``);
+    ``progress`` as in :func:`run_shard`."""
+    whole = run_shard(file, 1, 1, encounters=encounters, threads=threads, progress=progress)
     if out is not None:
         whole.write(out)
     return whole

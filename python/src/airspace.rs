@@ -20,7 +20,7 @@ fn err(e: impl std::fmt::Display) -> PyErr {
 /// going on from the cells of an interrupted run with `resume`; returns
 /// summary.json's text.
 #[pyfunction]
-#[pyo3(signature = (path, out, threads, shard, resume))]
+#[pyo3(signature = (path, out, threads, shard, resume, progress=None))]
 pub fn run_airspace(
     py: Python<'_>,
     path: &str,
@@ -28,6 +28,7 @@ pub fn run_airspace(
     threads: Option<i64>,
     shard: Option<(i64, i64)>,
     resume: bool,
+    progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<String> {
     let threads = crate::interrupt::threads(threads)?;
     let shard = match shard {
@@ -50,12 +51,31 @@ pub fn run_airspace(
         .and_then(|()| quatvo_io::output::check_not_input(target, &[Path::new(path), &base]))
         .map_err(err)?;
     let target = target.to_owned();
-    crate::interrupt::run_polling(py, "the airspace's flight panicked", move |flag| {
+    let cells = (run.densities.len() * run.arms.len()) as u64;
+    let (k, n) = opts.shard.unwrap_or((1, 1));
+    let range = quatvo_campaign::shard::shard_range(cells, k, n).unwrap_or(0..cells);
+    let duration_s = run.file.traffic.duration_s;
+    let total_s = ((range.end - range.start) as f64 * duration_s).round() as u64;
+    let panicked = "the airspace's flight panicked";
+    crate::interrupt::run_polling(py, panicked, progress.as_ref(), move |flag, report| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| e.to_string())?;
-        let mut go = |_: &str, _: ArmProgress<'_>| !flag.load(Ordering::Relaxed);
+        // Progress in simulated seconds over the shard's cells.
+        let mut finished = 0.0;
+        let mut go = |label: &str, event: ArmProgress<'_>| {
+            let now = match event {
+                ArmProgress::Start => finished,
+                ArmProgress::Step(a) => finished + a.time_s(),
+                ArmProgress::Done | ArmProgress::Kept => {
+                    finished += duration_s;
+                    finished
+                }
+            };
+            report.set(now.round() as u64, total_s, label);
+            !flag.load(Ordering::Relaxed)
+        };
         pool.install(|| airspace_shard::fly_to_dir(&run, &target, opts, &mut go))
             .map_err(|e| e.to_string())
             .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()))

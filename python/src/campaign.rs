@@ -44,7 +44,7 @@ fn count(name: &str, v: i64) -> PyResult<u64> {
 /// ranges themselves are checked where they are defined (`shard_range`,
 /// the campaign file's `encounters`).
 #[pyfunction]
-#[pyo3(signature = (path, k, n, encounters, threads))]
+#[pyo3(signature = (path, k, n, encounters, threads, progress=None))]
 pub fn run_shard<'py>(
     py: Python<'py>,
     path: &str,
@@ -52,6 +52,7 @@ pub fn run_shard<'py>(
     n: i64,
     encounters: Option<i64>,
     threads: Option<i64>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Parts<'py>> {
     let (k, n) = (count("k", k)?, count("n", n)?);
     let encounters = encounters.map(|e| count("encounters", e)).transpose()?;
@@ -59,28 +60,50 @@ pub fn run_shard<'py>(
     // Read once up front for its warnings (the flight reads it again).
     let (c, _, _) = shard::load(Path::new(path), encounters).map_err(err)?;
     crate::run::warn_renamed(py, &c.base_renamed)?;
-    let shard = fly_interruptible(py, path, encounters, (k, n), threads)?;
+    let range = shard::shard_range(c.count, k, n).map_err(err)?;
+    let total = range.end - range.start;
+    let shard = fly_interruptible(
+        py,
+        path,
+        encounters,
+        (k, n, total),
+        threads,
+        progress.as_ref(),
+    )?;
     parts(py, &shard)
 }
 
-/// Shard `k` of `n` flown interruptibly ([`crate::interrupt::run_polling`]):
-/// on Ctrl-C no further encounter starts.
+/// Shard `k` of `n` (of `total` encounters) flown interruptibly
+/// ([`crate::interrupt::run_polling`]): on Ctrl-C no further encounter
+/// starts; `progress(done, total, "encounters")` is told how many are
+/// flown.
 fn fly_interruptible(
     py: Python<'_>,
     path: &str,
     encounters: Option<u64>,
-    (k, n): (u64, u64),
+    (k, n, total): (u64, u64, u64),
     threads: Option<usize>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Shard> {
-    use std::sync::atomic::Ordering;
+    use std::sync::atomic::{AtomicU64, Ordering};
     let owned = path.to_owned();
-    crate::interrupt::run_polling(py, "the campaign's flight panicked", move |flag| {
+    let panicked = "the campaign's flight panicked";
+    crate::interrupt::run_polling(py, panicked, progress, move |flag, report| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| e.to_string())?;
+        let flown = AtomicU64::new(0);
+        report.set(0, total, "encounters");
+        let tick = || {
+            report.set(
+                flown.fetch_add(1, Ordering::Relaxed) + 1,
+                total,
+                "encounters",
+            )
+        };
         pool.install(|| {
-            Shard::fly_until(Path::new(&owned), encounters, k, n, &|| {
+            Shard::fly_until(Path::new(&owned), encounters, k, n, &tick, &|| {
                 flag.load(Ordering::Relaxed)
             })
         })

@@ -72,3 +72,16 @@ def test_shards_flown_from_python_merge_to_the_command_lines_folder(small, quatv
         quatvo.airspace.run(small / "a.toml", small / "x", shard=(1, "2"))
     with pytest.raises(quatvo.CampaignError, match="K must be from 1 to N"):
         quatvo.airspace.run(small / "a.toml", small / "x", shard=(3, 2))
+
+
+def test_progress_reaches_every_cells_simulated_time(small):
+    """The oracle is the file: 8 cells of 300 s, so the last call is
+    (2400, 2400, <the last cell>), and every cell's label is seen."""
+    calls = []
+    quatvo.airspace.run(small / "a.toml", small / "prog", threads=1, progress=lambda *a: calls.append(a))
+    assert calls[-1] == (2400, 2400, "800/h orca")
+    done = [c[0] for c in calls]
+    assert done == sorted(done) and {c[1] for c in calls} == {2400}
+    with pytest.raises(ZeroDivisionError):
+        quatvo.airspace.run(small / "a.toml", small / "prog2", progress=lambda d, t, c: 1 / 0)
+    assert not (small / "prog2").exists()

@@ -168,3 +168,27 @@ def test_ctrl_c_stops_a_long_campaign_with_keyboard_interrupt(tmp_path):
     assert "KeyboardInterrupt" in err, err[-2000:]
     assert waited < 10.0, f"{waited:.1f} s"
     assert not out.exists()
+
+
+def test_progress_counts_every_encounter_and_its_exception_stops_the_flight(whole):
+    """The oracle is the encounter count: the calls rise to (N, N), and the
+    rows are those of a flight without a callback. A callback that raises
+    stops the flight with its own exception."""
+    calls = []
+    s = quatvo.campaign.run_shard(CAMPAIGN, 1, 1, encounters=N, progress=lambda *a: calls.append(a))
+    assert calls[-1] == (N, N, "encounters")
+    done = [c[0] for c in calls]
+    assert done == sorted(done) and all(c[1] == N for c in calls)
+    assert s.parquet == whole.parquet
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, total, what):
+        if done > 0:
+            raise Stop(done)
+
+    with pytest.raises(Stop):
+        quatvo.campaign.run_shard(CAMPAIGN, 1, 1, encounters=400, progress=stop)
+    with pytest.raises(TypeError, match="progress"):
+        quatvo.campaign.run_shard(CAMPAIGN, 1, 1, encounters=N, progress=5)

@@ -201,21 +201,22 @@ impl Shard {
         k: u64,
         n: u64,
     ) -> Result<Self, CampaignError> {
-        Self::fly_until(path, encounters, k, n, &|| false)
+        Self::fly_until(path, encounters, k, n, &|| {}, &|| false)
     }
 
-    /// [`Self::fly`], stopped once `stop` says so
-    /// ([`crate::fly_range_until`]).
+    /// [`Self::fly`], calling `tick` once per encounter flown (from any
+    /// thread), stopped once `stop` says so ([`crate::fly_range_until`]).
     pub fn fly_until(
         path: &Path,
         encounters: Option<u64>,
         k: u64,
         n: u64,
+        tick: &(dyn Fn() + Sync),
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Result<Self, CampaignError> {
         let (c, text, _) = load(path, encounters)?;
         let range = shard_range(c.count, k, n)?;
-        let rows = fly_range_until(&c, range, &|| {}, stop)?;
+        let rows = fly_range_until(&c, range, tick, stop)?;
         Self::new(&c, &text, (k, n), rows)
     }
 
