@@ -5,7 +5,8 @@
 //! DIR` merges shards. Shards, checkpoints and the merge are
 //! `quatvo_campaign::airspace_shard`'s (shared with the Python package).
 
-use clap::{Arg, ArgAction, ArgMatches, Command};
+use crate::args;
+use clap::{ArgMatches, Command};
 use quatvo_campaign::AirspaceRun;
 use quatvo_campaign::airspace_out::ArmProgress;
 use quatvo_campaign::airspace_shard::{self, FlyOptions};
@@ -44,72 +45,34 @@ Each finished cell is kept in DIR.partial until the set is written;
 
 /// The `airspace` command and its `merge`.
 pub fn cli() -> Command {
-    let path = |id: &'static str, help: &'static str| {
-        Arg::new(id)
-            .help(help)
-            .value_parser(clap::value_parser!(PathBuf))
-    };
     Command::new("airspace")
         .about("Fly an airspace file: traffic in a sector, every arm (and density)")
         .after_help(HELP)
         .args_conflicts_with_subcommands(true)
         .subcommand_negates_reqs(true)
         .arg(
-            path("file", "The airspace file (TOML)")
+            args::path("file", "The airspace file (TOML)")
                 .value_name("FILE")
                 .required(true),
         )
-        .arg(
-            path("out", "Output folder")
-                .long("out")
-                .value_name("DIR")
-                .required(true),
-        )
-        .arg(
-            Arg::new("threads")
-                .long("threads")
-                .help("Worker threads, 1 to 1024 (default: one per core)")
-                .value_name("N")
-                .value_parser(clap::value_parser!(u16).range(1..=1024)),
-        )
-        .arg(
-            Arg::new("shard")
-                .long("shard")
-                .help("Fly only shard K of N (1-based) of the cells, for `merge`")
-                .value_name("K/N"),
-        )
-        .arg(
-            Arg::new("resume")
-                .long("resume")
-                .help("Keep the cells (DIR.partial) an interrupted run finished")
-                .action(ArgAction::SetTrue),
-        )
-        .subcommand(
-            Command::new("merge")
-                .about("Merge the folders of an airspace run's shards into one")
-                .arg(
-                    path("dirs", "The shards' folders")
-                        .value_name("DIR")
-                        .num_args(1..)
-                        .required(true),
-                )
-                .arg(
-                    path("out", "Output folder")
-                        .long("out")
-                        .value_name("DIR")
-                        .required(true),
-                ),
-        )
+        .arg(args::out())
+        .arg(args::threads())
+        .arg(args::shard(
+            "Fly only shard K of N (1-based) of the cells, for `merge`",
+        ))
+        .arg(args::resume(
+            "Keep the cells (DIR.partial) an interrupted run finished",
+        ))
+        .subcommand(args::merge(
+            "Merge the folders of an airspace run's shards into one",
+        ))
 }
 
 /// Runs `quatvo airspace …`.
 pub fn dispatch(m: &ArgMatches) -> ExitCode {
     let p = |m: &ArgMatches, k: &str| m.get_one::<PathBuf>(k).cloned().unwrap_or_default();
     if let Some(("merge", mm)) = m.subcommand() {
-        let dirs: Vec<PathBuf> = mm
-            .get_many::<PathBuf>("dirs")
-            .map(|v| v.cloned().collect())
-            .unwrap_or_default();
+        let dirs = args::dirs(mm);
         return match airspace_shard::merge(&dirs, &p(mm, "out")) {
             Ok(s) => {
                 println!(

@@ -23,6 +23,7 @@
 //! error.
 
 mod airspace;
+mod args;
 mod campaign;
 mod progress;
 mod status;
@@ -168,27 +169,17 @@ Results are the same for any --threads, any --shard split (merged) and
 any interruption (resumed).";
 
 fn campaign_cli() -> Command {
-    let path = |id: &'static str, help: &'static str| {
-        Arg::new(id)
-            .help(help)
-            .value_parser(clap::value_parser!(PathBuf))
-    };
     Command::new("campaign")
         .about("Fly an encounter campaign (or merge its shards)")
         .after_help(CAMPAIGN_HELP)
         .args_conflicts_with_subcommands(true)
         .subcommand_negates_reqs(true)
         .arg(
-            path("file", "The campaign file (TOML)")
+            args::path("file", "The campaign file (TOML)")
                 .value_name("FILE")
                 .required(true),
         )
-        .arg(
-            path("out", "Output folder")
-                .long("out")
-                .value_name("DIR")
-                .required(true),
-        )
+        .arg(args::out())
         .arg(
             Arg::new("encounters")
                 .long("encounters")
@@ -196,25 +187,11 @@ fn campaign_cli() -> Command {
                 .value_name("N")
                 .value_parser(clap::value_parser!(u64)),
         )
-        .arg(
-            Arg::new("threads")
-                .long("threads")
-                .help("Worker threads, 1 to 1024 (default: one per core)")
-                .value_name("N")
-                .value_parser(clap::value_parser!(u16).range(1..=1024)),
-        )
-        .arg(
-            Arg::new("shard")
-                .long("shard")
-                .help("Fly only shard K of N (1-based), for `merge`")
-                .value_name("K/N"),
-        )
-        .arg(
-            Arg::new("resume")
-                .long("resume")
-                .help("Go on from the checkpoints (DIR.partial) of an interrupted run")
-                .action(ArgAction::SetTrue),
-        )
+        .arg(args::threads())
+        .arg(args::shard("Fly only shard K of N (1-based), for `merge`"))
+        .arg(args::resume(
+            "Go on from the checkpoints (DIR.partial) of an interrupted run",
+        ))
         .arg(
             Arg::new("chunk")
                 .long("chunk")
@@ -230,45 +207,24 @@ fn campaign_cli() -> Command {
                      the shards and encounters missing (exit 0: complete, 3: not yet)",
                 )
                 .arg(
-                    path("dirs", "The shards' output folders")
+                    args::path("dirs", "The shards' output folders")
                         .value_name("DIR")
                         .num_args(1..)
                         .required(true),
                 ),
         )
-        .subcommand(
-            Command::new("merge")
-                .about("Merge the folders of a campaign's shards into one")
-                .arg(
-                    path("dirs", "The shards' folders")
-                        .value_name("DIR")
-                        .num_args(1..)
-                        .required(true),
-                )
-                .arg(
-                    path("out", "Output folder")
-                        .long("out")
-                        .value_name("DIR")
-                        .required(true),
-                ),
-        )
+        .subcommand(args::merge(
+            "Merge the folders of a campaign's shards into one",
+        ))
 }
 
 fn campaign_cmd(m: &clap::ArgMatches) -> ExitCode {
     let p = |m: &clap::ArgMatches, k: &str| m.get_one::<PathBuf>(k).cloned().unwrap_or_default();
     if let Some(("status", mm)) = m.subcommand() {
-        let dirs: Vec<PathBuf> = mm
-            .get_many::<PathBuf>("dirs")
-            .map(|v| v.cloned().collect())
-            .unwrap_or_default();
-        return status::status(&dirs);
+        return status::status(&args::dirs(mm));
     }
     if let Some(("merge", mm)) = m.subcommand() {
-        let dirs: Vec<PathBuf> = mm
-            .get_many::<PathBuf>("dirs")
-            .map(|v| v.cloned().collect())
-            .unwrap_or_default();
-        return campaign::merge(&dirs, &p(mm, "out"));
+        return campaign::merge(&args::dirs(mm), &p(mm, "out"));
     }
     campaign::run(&campaign::RunArgs {
         file: p(m, "file"),
