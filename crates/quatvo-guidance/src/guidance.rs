@@ -44,6 +44,7 @@ impl Guidance {
             Decision::AllThreats => Box::new(AllThreats),
             Decision::Mvp => Box::new(BySource(Box::new(Mvp {
                 settings: MvpSettings::with_look_ahead(config.lookahead_time_s.max(10.0)),
+                level: config.plane_frame == crate::config::PlaneFrame::Level,
             }))),
         };
         Ok(Self {

@@ -227,6 +227,10 @@ pub fn heading_only(velocity_n: DVec3, v_own_n: DVec3) -> DVec3 {
 pub struct Mvp {
     /// The detection's look-ahead and the margin.
     pub settings: MvpSettings,
+    /// Fly the resolution level, at the UAV's speed, instead of keeping its
+    /// vertical rate: what the VO gets with `plane_frame = "level"` (D48),
+    /// so that in an altitude band MVP keeps its level too.
+    pub level: bool,
 }
 
 impl VelocitySource for Mvp {
@@ -241,7 +245,16 @@ impl VelocitySource for Mvp {
     ) -> Option<DVec3> {
         let zones = intruders.iter().map(|(o, r)| (o.p_n, o.v_n, *r, *r));
         let (v, _) = resolve(state.p_n, state.v_n, zones, &self.settings);
-        Some(heading_only(v, state.v_n))
+        let track = heading_only(v, state.v_n);
+        if self.level {
+            let level = DVec3::new(track.x, track.y, 0.0);
+            return Some(
+                level
+                    .try_normalize()
+                    .map_or(track, |u| u * state.v_n.length()),
+            );
+        }
+        Some(track)
     }
 }
 
@@ -316,5 +329,42 @@ mod tests {
             assert!(heading_only(nv, v).is_finite());
         }
         assert!(heading_only(DVec3::ZERO, DVec3::ZERO).is_finite());
+    }
+
+    /// A descending UAV (40 m/s north, 5 m/s down) against a head-on
+    /// intruder 20 m east: the level MVP's velocity has no vertical
+    /// component and the UAV's speed (the oracle: the geometry of a level
+    /// vector), and the same track as the heading-only one.
+    #[test]
+    fn level_mvp_flies_its_track_level_at_the_uavs_speed() {
+        let state = KinematicState {
+            p_n: DVec3::ZERO,
+            v_n: DVec3::new(40.0, 0.0, 5.0),
+            q_nb: glam::DQuat::IDENTITY,
+        };
+        let o = ObstacleState {
+            p_n: DVec3::new(1000.0, 20.0, 0.0),
+            v_n: DVec3::new(-40.0, 0.0, 0.0),
+            cooperative: false,
+            protected_radius_m: None,
+            uncertainty_m: 0.0,
+        };
+        let settings = MvpSettings::with_look_ahead(25.0);
+        let mut kept = Mvp {
+            settings,
+            level: false,
+        };
+        let mut level = Mvp {
+            settings,
+            level: true,
+        };
+        let k = kept.velocity(&state, &[(o, 152.4)]).unwrap();
+        let l = level.velocity(&state, &[(o, 152.4)]).unwrap();
+        assert_eq!(k.z, 5.0);
+        assert_eq!(l.z, 0.0);
+        assert!((l.length() - state.v_n.length()).abs() < 1e-9);
+        assert!(k.y.abs() > 0.1, "it resolves: {k}");
+        let track = |v: DVec3| v.y.atan2(v.x);
+        assert!((track(k) - track(l)).abs() < 1e-12);
     }
 }
