@@ -12,7 +12,8 @@ down). Column names carry their units, as in the CSV files of
 - :class:`Simulation` steps a run from Python (``.step(seconds)``,
   ``.run_until(t)``, ``.state``, ``.summary()``), ending as :func:`run` does.
 - :func:`validate` loads a scenario as :func:`run` does and flies nothing;
-  :func:`read_daa` reads a DAIDALUS ``.daa`` file into numpy columns (NED).
+  :func:`read_daa` reads a DAIDALUS ``.daa`` file into numpy columns (NED);
+  :func:`write_daa` writes such columns back (Euclidean, SI).
 - :func:`avoid` is the avoidance geometry alone: numpy arrays in, the
   avoidance velocity and the decision out.
 - :func:`mvp` is the Modified Voltage Potential resolution, the field's
@@ -28,7 +29,7 @@ down). Column names carry their units, as in the CSV files of
 from ._core import MAX_INTRUDERS, CampaignError, ScenarioError, SimulationError
 from ._run import Result, run, validate
 from ._sim import Simulation
-from ._core import read_daa
+from ._core import read_daa, write_daa
 from ._avoid import Avoidance, avoid
 from ._mvp import Resolution, mvp
 from . import airspace, campaign
@@ -47,6 +48,7 @@ __all__ = [
     "campaign",
     "mvp",
     "read_daa",
+    "write_daa",
     "run",
     "validate",
 ]

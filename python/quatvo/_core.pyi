@@ -35,6 +35,10 @@ def validate_scenario(kind: str, scenario: Any) -> dict[str, Any]:
 def read_daa(path: str) -> dict[str, Any]:
     """A .daa file's states as numpy columns in the n-frame (NED, m, m/s)."""
 
+def write_daa(path: str, columns: dict[str, Any]) -> None:
+    """Columns shaped as read_daa's (name, t_s, x_n_m … vz_n_m_s) as a
+    Euclidean .daa file, written atomically."""
+
 def write_run(kind: str, scenario: Any, dir: str, plots: bool) -> str:
     """Fly a scenario into dir as `quatvo run --out dir` does."""
 

@@ -1,5 +1,6 @@
-//! `quatvo.read_daa`'s native half: a DAIDALUS `.daa` file (either form,
-//! with its units row) as numpy columns in the n-frame (NED, m, m/s).
+//! `quatvo.read_daa` and `quatvo.write_daa`: a DAIDALUS `.daa` file (either
+//! form, with its units row) read as numpy columns in the n-frame (NED, m,
+//! m/s), and such columns written back in the Euclidean form.
 
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
@@ -43,4 +44,57 @@ pub fn read_daa<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>
         None => out.set_item("origin", py.None())?,
     }
     Ok(out)
+}
+
+/// One float column of `columns`, by name, or an error naming it.
+fn column(columns: &Bound<'_, PyDict>, name: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
+    let bad = |p: String| PyValueError::new_err(format!("write_daa: `{name}` {p}"));
+    let v: Vec<f64> = columns
+        .get_item(name)?
+        .ok_or_else(|| bad("is missing".into()))?
+        .extract()
+        .map_err(|_| bad("must be a sequence of numbers".into()))?;
+    if let Some(n) = n.filter(|&n| n != v.len()) {
+        return Err(bad(format!("has {} values, `name` has {n}", v.len())));
+    }
+    if let Some(i) = v.iter().position(|x| !(x.is_finite() && x.abs() <= 1e9)) {
+        return Err(PyValueError::new_err(format!(
+            "write_daa: `{name}[{i}]` = {} is not a finite number within 10^9",
+            v[i]
+        )));
+    }
+    Ok(v)
+}
+
+/// Writes `columns` (the shape [`read_daa`] returns: `name`, `t_s`,
+/// `x_n_m` … `vz_n_m_s`, n-frame) to `path` as a Euclidean `.daa` file
+/// (SI units row), atomically. A geodetic file's `origin` is not written:
+/// the file is in the n-frame. A bad column raises `ValueError` naming it.
+#[pyfunction]
+pub fn write_daa(path: &str, columns: &Bound<'_, PyDict>) -> PyResult<()> {
+    let names: Vec<String> = columns
+        .get_item("name")?
+        .ok_or_else(|| PyValueError::new_err("write_daa: `name` is missing"))?
+        .extract()
+        .map_err(|_| PyValueError::new_err("write_daa: `name` must be a list of strings"))?;
+    if let Some(i) = names.iter().position(|s| s.trim().is_empty()) {
+        return Err(PyValueError::new_err(format!(
+            "write_daa: `name`[{i}] is empty"
+        )));
+    }
+    let n = Some(names.len());
+    let keys = [
+        "t_s", "x_n_m", "y_n_m", "z_n_m", "vx_n_m_s", "vy_n_m_s", "vz_n_m_s",
+    ];
+    let mut cols = Vec::with_capacity(keys.len());
+    for k in keys {
+        cols.push(column(columns, k, n)?);
+    }
+    let mut w = quatvo_io::daa::DaaWriter::new();
+    for (i, name) in names.iter().enumerate() {
+        let v3 = |a: usize| glam::DVec3::new(cols[a][i], cols[a + 1][i], cols[a + 2][i]);
+        w.row(name, cols[0][i], v3(1), v3(4));
+    }
+    quatvo_io::output::write_atomic(Path::new(path), w.finish().as_bytes())
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }

@@ -61,6 +61,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::write_run, m)?)?;
     m.add_class::<sim::PySimulation>()?;
     m.add_function(wrap_pyfunction!(daa::read_daa, m)?)?;
+    m.add_function(wrap_pyfunction!(daa::write_daa, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_native, m)?)?;
     m.add_function(wrap_pyfunction!(avoid::avoid, m)?)?;
     m.add_function(wrap_pyfunction!(mvp::mvp, m)?)?;

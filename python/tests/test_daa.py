@@ -55,3 +55,24 @@ def test_read_daa_gives_a_geodetic_files_origin_and_names_a_bad_line(tmp_path):
     bad.write_text("\n".join(text) + "\n")
     with pytest.raises(ValueError, match="bad.daa"):
         quatvo.read_daa(str(bad))
+
+
+def test_write_daa_round_trips_the_shipped_files_states(tmp_path):
+    """The oracle is the shipped file's own states (read_daa, checked above
+    against the format by hand): written and read back, every state agrees
+    to the written 4 decimals; a bad column raises naming it."""
+    import numpy as np
+
+    src = quatvo.read_daa(str(SCENARIOS / "daa" / "head-on-turning.daa"))
+    quatvo.write_daa(str(tmp_path / "out.daa"), src)
+    back = quatvo.read_daa(str(tmp_path / "out.daa"))
+    assert back["name"] == src["name"] and back["origin"] is None
+    for k in ("t_s", "x_n_m", "y_n_m", "z_n_m", "vx_n_m_s", "vy_n_m_s", "vz_n_m_s"):
+        assert np.max(np.abs(back[k] - src[k])) <= 5e-5, k
+    bad = dict(src, vz_n_m_s=list(src["vz_n_m_s"][:-1]))
+    with pytest.raises(ValueError, match="`vz_n_m_s` has"):
+        quatvo.write_daa(str(tmp_path / "bad.daa"), bad)
+    nan = dict(src, x_n_m=[float("nan")] * len(src["name"]))
+    with pytest.raises(ValueError, match=r"`x_n_m\[0\]`"):
+        quatvo.write_daa(str(tmp_path / "bad.daa"), nan)
+    assert not (tmp_path / "bad.daa").exists()
