@@ -35,7 +35,7 @@ pub struct ObstacleState {
     /// Velocity v_OBS^n, m/s.
     pub v_n: DVec3,
     /// Whether it is another UAV running this guidance (it may then take
-    /// its share of the avoidance, [`Responsibility`]).
+    /// its share of the avoidance, [`Responsibility`](crate::Responsibility)).
     pub cooperative: bool,
     /// Its own protected radius, m (`None`: the configuration's r_ps).
     pub protected_radius_m: Option<f64>,
