@@ -167,10 +167,50 @@ pub fn read_info(dir: &Path) -> Result<AirspaceInfo, CampaignError> {
         dir: dir.display().to_string(),
         source,
     })?;
-    serde_json::from_str(&text).map_err(|e| CampaignError::Parse {
+    let info: AirspaceInfo = serde_json::from_str(&text).map_err(|e| CampaignError::Parse {
         file: path.display().to_string(),
         message: format!("not an airspace folder's shard.json: {e}"),
-    })
+    })?;
+    check_info(&info).map_err(|(key, problem)| CampaignError::Invalid {
+        file: path.display().to_string(),
+        key: key.into(),
+        problem,
+    })?;
+    Ok(info)
+}
+
+/// What a shard.json read from disk must hold before its cells are named
+/// (every index in range, every folder name plain): a hand-edited one
+/// gets an error naming the key, not a panic or a path outside the set.
+fn check_info(i: &AirspaceInfo) -> Result<(), (&'static str, String)> {
+    if i.arms.is_empty() || i.rates_per_hour.is_empty() {
+        return Err(("arms", "and `rates_per_hour` must not be empty".into()));
+    }
+    if let Some(a) = i
+        .arms
+        .iter()
+        .find(|a| !quatvo_sim::traffic::is_plain_name(&a.replace(':', "-")))
+    {
+        return Err(("arms", format!("`{a}` is not an arm's name")));
+    }
+    if let Some(r) = i
+        .rates_per_hour
+        .iter()
+        .find(|r| !(r.is_finite() && **r > 0.0))
+    {
+        return Err(("rates_per_hour", format!("{r} is not a positive rate")));
+    }
+    let cells = (i.arms.len() * i.rates_per_hour.len()) as u64;
+    if i.cells != cells {
+        return Err((
+            "cells",
+            format!("is {}, not densities × arms = {cells}", i.cells),
+        ));
+    }
+    if !(i.range[0] <= i.range[1] && i.range[1] <= cells) {
+        return Err(("range", format!("{:?} is not within 0..{cells}", i.range)));
+    }
+    Ok(())
 }
 
 /// Merges the folders of an airspace run's shards, in any order, into

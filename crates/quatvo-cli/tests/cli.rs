@@ -1443,6 +1443,28 @@ fn airspace_shards_merged_are_the_whole_runs_bytes() {
         err_of(&short)
     );
     assert!(!dir.join("m2").exists());
+    // A hand-edited shard.json is refused naming its key: a count past the
+    // cells (it would index past them) and an arm that is a path.
+    let info = std::fs::read_to_string(dir.join("s3/shard.json")).unwrap();
+    for (from, to, key) in [
+        ("\"cells\": 4,", "\"cells\": 40,", "`cells`"),
+        ("\"none\",", "\"../none\",", "`arms`"),
+    ] {
+        assert!(info.contains(from), "{from}");
+        std::fs::write(dir.join("s3/shard.json"), info.replace(from, to)).unwrap();
+        let o = quatvo(&[
+            "airspace",
+            "merge",
+            &d("s1"),
+            &d("s2"),
+            &d("s3"),
+            "--out",
+            &d("m3"),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{}", err_of(&o));
+        assert!(err_of(&o).contains(key), "{key}: {}", err_of(&o));
+        assert!(!dir.join("m3").exists());
+    }
 }
 
 /// Starts `quatvo airspace FILE --out OUT` and kills it (SIGKILL) once
