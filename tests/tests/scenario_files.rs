@@ -360,25 +360,123 @@ fn schema_has(schema: &serde_json::Value, node: &serde_json::Value, segments: &[
     schema_has(schema, child, rest)
 }
 
-/// The table that names a validation error's key (quatvo-sim's
-/// `FILE_KEYS`) names only keys the schema has: a renamed or removed key
-/// cannot linger there.
+/// Every numeric leaf of a table, as (key path, element path): the key as
+/// a validation error names it (`obstacles[0].position_n_m`) and the path to
+/// the number itself (its array element, if any).
+fn numeric_leaves(v: &toml::Value, key: &str, at: Vec<Step>, out: &mut Vec<(String, Vec<Step>)>) {
+    match v {
+        toml::Value::Integer(_) | toml::Value::Float(_) => out.push((key.to_owned(), at)),
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let key = if key.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{key}.{k}")
+                };
+                let mut at = at.clone();
+                at.push(Step::Key(k.clone()));
+                numeric_leaves(x, &key, at, out);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                let mut at = at.clone();
+                at.push(Step::Index(i));
+                // An array of tables indexes the key; an array of numbers
+                // is one key.
+                let key = if x.is_table() {
+                    format!("{key}[{i}]")
+                } else {
+                    key.to_owned()
+                };
+                numeric_leaves(x, &key, at, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[derive(Clone)]
+enum Step {
+    Key(String),
+    Index(usize),
+}
+
+fn leaf_mut<'a>(v: &'a mut toml::Value, at: &[Step]) -> &'a mut toml::Value {
+    at.iter().fold(v, |v, s| match s {
+        Step::Key(k) => &mut v[k.as_str()],
+        Step::Index(i) => &mut v[*i],
+    })
+}
+
+/// The oracle is the mutation itself: every number of every shipped
+/// scenario is set, one at a time, to NaN, and the file must be refused
+/// with an error naming the key that was changed (no table maps a
+/// parameter to its key, so this is what holds each check's key right).
+/// An absurd value (−10³⁰⁰) must be refused or flown, and when refused the
+/// key it names must be one the schema has.
 #[test]
-fn every_key_a_validation_error_names_is_in_the_schema() {
+fn a_nan_in_any_key_of_a_shipped_scenario_is_refused_naming_that_key() {
     let schema = quatvo_io::scenario::json_schema();
-    let missing: Vec<&str> = quatvo_sim::validated_file_keys()
-        .filter(|k| !schema_has(&schema, &schema, &k.split('.').collect::<Vec<_>>()))
-        .collect();
-    assert!(missing.is_empty(), "not in the schema: {missing:?}");
-    // The check can fail: a key the schema lacks is found.
-    assert!(!schema_has(
-        &schema,
-        &schema,
-        &["avoidance", "lookahead_time"]
-    ));
-    assert!(schema_has(
-        &schema,
-        &schema,
-        &["obstacles[{i}]", "position_n_m"]
-    ));
+    let in_schema = |key: &str| {
+        let generic: String = key
+            .split('.')
+            .map(|seg| match seg.find('[') {
+                Some(i) => format!("{}[{{i}}]", &seg[..i]),
+                None => seg.to_owned(),
+            })
+            .collect::<Vec<_>>()
+            .join(".");
+        schema_has(&schema, &schema, &generic.split('.').collect::<Vec<_>>())
+    };
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    for path in shipped() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let base: toml::Value = toml::from_str(&text).unwrap();
+        let mut leaves = Vec::new();
+        numeric_leaves(&base, "", Vec::new(), &mut leaves);
+        for (key, at) in leaves {
+            for bad in [f64::NAN, -1e300] {
+                let mut v = base.clone();
+                *leaf_mut(&mut v, &at) = toml::Value::Float(bad);
+                let name = path.display().to_string();
+                let result = ScenarioFile::parse_value(v, &name)
+                    .and_then(|p| SimConfig::from_file(&p.scenario, &name, path.parent()));
+                let named = match &result {
+                    Ok(_) if bad.is_nan() => None,
+                    Ok(_) => continue,
+                    Err(quatvo_sim::SimError::Invalid { key: k, .. }) => Some(k.clone()),
+                    Err(e @ quatvo_sim::SimError::Parse { .. }) => {
+                        let e = e.to_string();
+                        let last = key.rsplit('.').next().unwrap();
+                        e.contains(last).then(|| key.clone())
+                    }
+                    Err(_) => None,
+                };
+                checked += 1;
+                let right = match &named {
+                    Some(k) if bad.is_nan() => *k == key,
+                    Some(k) => in_schema(k),
+                    None => false,
+                };
+                if !right {
+                    wrong.push(format!(
+                        "{name}: `{key}` = {bad}: {:?}",
+                        result.as_ref().err().map(ToString::to_string)
+                    ));
+                }
+            }
+        }
+    }
+    assert!(checked > 500, "{checked}");
+    assert!(
+        wrong.is_empty(),
+        "{} of {checked}:\n{}",
+        wrong.len(),
+        wrong.join("\n")
+    );
+    // The schema check can fail: a key the schema lacks is found.
+    assert!(!in_schema("avoidance.lookahead_time"));
+    assert!(in_schema("obstacles[3].position_n_m"));
 }

@@ -5,6 +5,7 @@ use crate::error::{ControlError, gain};
 use crate::options::LawOptions;
 use glam::{DQuat, DVec3, DVec4};
 use quatvo_dynamics::{AircraftModel, AircraftState, Controls, derivative};
+use quatvo_math::require::Param;
 use quatvo_math::{attitude_error, attitude_error_matrix, rotation_angle, shortest_arc_from_x};
 
 /// What the guidance asks of the attitude loop.
@@ -75,14 +76,14 @@ impl AttitudeLaw {
         ks: DVec3,
         options: LawOptions,
     ) -> Result<Self, ControlError> {
-        gain("kappa1", kappa1)?;
-        gain("kappa2", kappa2)?;
+        gain(Param::new("kappa1", "control.kappa1"), kappa1)?;
+        gain(Param::new("kappa2", "control.kappa2"), kappa2)?;
         for k in ks.to_array() {
-            gain("ks", k)?;
+            gain(Param::new("ks", "control.ks"), k)?;
         }
         quatvo_math::require::non_negative(options.w_ref_dot_filter_s).map_err(|violation| {
             ControlError::InvalidParameter {
-                name: "w_ref_dot_filter_s",
+                param: Param::new("w_ref_dot_filter_s", "control.variant"),
                 violation,
             }
         })?;

@@ -1,17 +1,17 @@
 //! The one error type of `quatvo-control`.
 
-use quatvo_math::require::Violation;
+use quatvo_math::require::{Param, Violation};
 
 /// A control law could not be built or could not produce a command.
-/// Parameters are named as the law's constructor arguments (`k1`,
-/// `kappa1`, …); the file layer maps them to file keys.
+/// Parameters are named by the law's constructor arguments (`k1`,
+/// `kappa1`, …) and, beside them, by their scenario keys ([`Param`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControlError {
     /// A gain or setting is out of range.
-    #[error("invalid control parameter `{name}`: {violation}")]
+    #[error("invalid control parameter `{}`: {violation}", param.field)]
     InvalidParameter {
         /// The parameter.
-        name: &'static str,
+        param: Param,
         /// What is wrong with it.
         violation: Violation,
     },
@@ -31,13 +31,13 @@ pub const MAX_GAIN: f64 = 1e6;
 pub const MAX_SPEED_M_S: f64 = 3000.0;
 
 /// `v` if it is positive, finite and at most `max`.
-pub(crate) fn positive_at_most(name: &'static str, v: f64, max: f64) -> Result<f64, ControlError> {
+pub(crate) fn positive_at_most(param: Param, v: f64, max: f64) -> Result<f64, ControlError> {
     let check = quatvo_math::require::positive(v)
         .and_then(|v| quatvo_math::require::bounded(&[v], max).map(|()| v));
-    check.map_err(|violation| ControlError::InvalidParameter { name, violation })
+    check.map_err(|violation| ControlError::InvalidParameter { param, violation })
 }
 
 /// A gain: positive, finite and at most [`MAX_GAIN`].
-pub(crate) fn gain(name: &'static str, v: f64) -> Result<f64, ControlError> {
-    positive_at_most(name, v, MAX_GAIN)
+pub(crate) fn gain(param: Param, v: f64) -> Result<f64, ControlError> {
+    positive_at_most(param, v, MAX_GAIN)
 }

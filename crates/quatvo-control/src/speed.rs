@@ -3,6 +3,7 @@
 use crate::error::{ControlError, MAX_SPEED_M_S, gain, positive_at_most};
 use crate::options::LawOptions;
 use quatvo_dynamics::{AircraftModel, AircraftState};
+use quatvo_math::require::Param;
 
 /// Eqs. 40–44: a thrust T_x that drives the speed v = ‖v^b‖ to v_d.
 ///
@@ -44,9 +45,13 @@ impl SpeedLaw {
         options: LawOptions,
     ) -> Result<Self, ControlError> {
         Ok(Self {
-            k1: gain("k1", k1)?,
-            k2: gain("k2", k2)?,
-            speed_m_s: positive_at_most("speed", speed_m_s, MAX_SPEED_M_S)?,
+            k1: gain(Param::new("k1", "control.k1"), k1)?,
+            k2: gain(Param::new("k2", "control.k2"), k2)?,
+            speed_m_s: positive_at_most(
+                Param::new("speed", "goal.speed_m_s"),
+                speed_m_s,
+                MAX_SPEED_M_S,
+            )?,
             options,
             x1: 0.0,
         })

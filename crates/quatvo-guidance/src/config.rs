@@ -4,7 +4,7 @@
 //! early end share ([`threat_range_m`]).
 
 use crate::behaviours::{AltitudeFloor, BankToTurn};
-use crate::error::{GuidanceError, param};
+use crate::error::{GuidanceError, inconsistent, param};
 use crate::mode::ModeLogic;
 use crate::task::LineOfSightFrame;
 use glam::DVec3;
@@ -101,10 +101,12 @@ impl Response {
         use quatvo_math::require::{bounded, non_negative};
         param(
             "response.delay_s",
+            "avoidance.kinodynamic",
             non_negative(self.delay_s).and_then(|_| bounded(&[self.delay_s], 1e3)),
         )?;
         param(
             "response.turn_rate_rad_s",
+            "avoidance.kinodynamic",
             non_negative(self.turn_rate_rad_s).and_then(|_| bounded(&[self.turn_rate_rad_s], 1e3)),
         )?;
         Ok(())
@@ -210,90 +212,159 @@ impl GuidanceConfig {
 
     /// Checks every field: each against its own range, then d_safe > r_ps.
     pub fn validate(&self) -> Result<(), GuidanceError> {
+        self.validate_scalars()?;
+        self.plane_policy.validate()?;
+        self.validate_options()?;
+        if self.safe_distance_m <= self.protected_radius_m {
+            return Err(inconsistent(
+                "safe_distance_m",
+                "avoidance.safe_distance_m",
+                "must be larger than the protected radius r_ps",
+            ));
+        }
+        if self.safe_distance_m <= self.protected_radius_for_m(self.protected_radius_m) {
+            return Err(inconsistent(
+                "safe_distance_m",
+                "avoidance.safe_distance_m",
+                "must be larger than the protected cylinder's bounding sphere",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The scalars, each against its own range.
+    fn validate_scalars(&self) -> Result<(), GuidanceError> {
         use quatvo_math::require::{bounded, in_open_range, in_range, non_negative, positive};
-        param("goal_n", bounded(&self.goal_n.to_array(), MAX_POSITION_M))?;
-        param("protected_radius_m", positive(self.protected_radius_m))?;
-        param("safe_distance_m", positive(self.safe_distance_m))?;
-        param("period_s", positive(self.period_s))?;
+        param(
+            "goal_n",
+            "goal.position_n_m",
+            bounded(&self.goal_n.to_array(), MAX_POSITION_M),
+        )?;
+        param(
+            "protected_radius_m",
+            "avoidance.protected_radius_m",
+            positive(self.protected_radius_m),
+        )?;
+        param(
+            "safe_distance_m",
+            "avoidance.safe_distance_m",
+            positive(self.safe_distance_m),
+        )?;
+        param(
+            "period_s",
+            "time.guidance_period_s",
+            positive(self.period_s),
+        )?;
         param(
             "lookahead_time_s",
+            "avoidance.lookahead_time_s",
             non_negative(self.lookahead_time_s)
                 .and_then(|_| bounded(&[self.lookahead_time_s], 1e4)),
         )?;
         self.response.validate()?;
         let pi = core::f64::consts::PI;
-        param("lambda_star_rad", in_range(self.lambda_star_rad, 0.0, pi))?;
-        param("alpha_max_rad", in_open_range(self.alpha_max_rad, 0.0, pi))?;
-        match &self.plane_policy {
-            PlanePolicy::Updated { planes_rad } => {
-                if planes_rad.is_empty() {
-                    return Err(GuidanceError::Inconsistent {
-                        name: "planes_rad",
-                        problem: "must list at least one plane",
-                    });
-                }
-                const _: () = assert!(MAX_PLANES == 32, "the message below says 32");
-                if planes_rad.len() > MAX_PLANES {
-                    return Err(GuidanceError::Inconsistent {
-                        name: "planes_rad",
-                        problem: "must list at most 32 planes (one decision's limit)",
-                    });
-                }
-                param("planes_rad", bounded(planes_rad, 2.0 * pi))?;
-            }
-            PlanePolicy::Fixed { delta_rad } => {
-                param("delta_rad", bounded(&[*delta_rad], 2.0 * pi))?;
-            }
-        }
+        param(
+            "lambda_star_rad",
+            "avoidance.lambda_star_deg",
+            in_range(self.lambda_star_rad, 0.0, pi),
+        )?;
+        param(
+            "alpha_max_rad",
+            "avoidance.alpha_max_deg",
+            in_open_range(self.alpha_max_rad, 0.0, pi),
+        )?;
+        Ok(())
+    }
+
+    /// The altitude floor, the bank-to-turn and the protected cylinder, when set.
+    fn validate_options(&self) -> Result<(), GuidanceError> {
+        use quatvo_math::require::{bounded, in_open_range, non_negative, positive};
+        let pi = core::f64::consts::PI;
         if let Some(f) = &self.altitude_floor {
             param(
                 "altitude_floor.ground_z_m",
+                "terrain.ground_altitude_m",
                 bounded(&[f.ground_z_m], MAX_POSITION_M),
             )?;
             param(
                 "altitude_floor.floor_height_m",
+                "terrain.floor_height_m",
                 non_negative(f.floor_height_m).and_then(|_| bounded(&[f.floor_height_m], 1e4)),
             )?;
             param(
                 "altitude_floor.climb_deg_per_m",
+                "terrain.floor_climb_deg_per_m",
                 positive(f.climb_deg_per_m).and_then(|_| bounded(&[f.climb_deg_per_m], 90.0)),
             )?;
         }
         if let Some(b) = &self.bank_to_turn {
             param(
                 "bank_to_turn.max_bank_rad",
+                "guidance.max_bank_deg",
                 in_open_range(b.max_bank_rad, 0.0, 0.5 * pi),
             )?;
             param(
                 "bank_to_turn.heading_time_s",
+                "guidance.heading_time_s",
                 positive(b.heading_time_s).and_then(|_| bounded(&[b.heading_time_s], 1e3)),
             )?;
             param(
                 "bank_to_turn.gravity_m_s2",
+                "aircraft.model",
                 positive(b.gravity_m_s2).and_then(|_| bounded(&[b.gravity_m_s2], 1e3)),
             )?;
         }
         if let Some(c) = &self.protect {
             param(
                 "protect.radius_m",
+                "separation.nmac_horizontal_m",
                 positive(c.radius_m).and_then(|_| bounded(&[c.radius_m], 1e5)),
             )?;
             param(
                 "protect.half_height_m",
+                "separation.nmac_vertical_m",
                 positive(c.half_height_m).and_then(|_| bounded(&[c.half_height_m], 1e5)),
             )?;
         }
-        if self.safe_distance_m <= self.protected_radius_m {
-            return Err(GuidanceError::Inconsistent {
-                name: "safe_distance_m",
-                problem: "must be larger than the protected radius r_ps",
-            });
-        }
-        if self.safe_distance_m <= self.protected_radius_for_m(self.protected_radius_m) {
-            return Err(GuidanceError::Inconsistent {
-                name: "safe_distance_m",
-                problem: "must be larger than the protected cylinder's bounding sphere",
-            });
+        Ok(())
+    }
+}
+
+impl PlanePolicy {
+    /// The planes or the fixed plane: finite, and 1 to 32 planes.
+    pub fn validate(&self) -> Result<(), GuidanceError> {
+        use quatvo_math::require::bounded;
+        let pi = core::f64::consts::PI;
+        match self {
+            PlanePolicy::Updated { planes_rad } => {
+                if planes_rad.is_empty() {
+                    return Err(inconsistent(
+                        "planes_rad",
+                        "avoidance.planes_deg",
+                        "must list at least one plane",
+                    ));
+                }
+                const _: () = assert!(MAX_PLANES == 32, "the message below says 32");
+                if planes_rad.len() > MAX_PLANES {
+                    return Err(inconsistent(
+                        "planes_rad",
+                        "avoidance.planes_deg",
+                        "must list at most 32 planes (one decision's limit)",
+                    ));
+                }
+                param(
+                    "planes_rad",
+                    "avoidance.planes_deg",
+                    bounded(planes_rad, 2.0 * pi),
+                )?;
+            }
+            PlanePolicy::Fixed { delta_rad } => {
+                param(
+                    "delta_rad",
+                    "avoidance.fixed_plane_deg",
+                    bounded(&[*delta_rad], 2.0 * pi),
+                )?;
+            }
         }
         Ok(())
     }

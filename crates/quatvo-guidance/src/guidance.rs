@@ -141,6 +141,7 @@ impl Guidance {
     pub fn set_goal(&mut self, goal_n: glam::DVec3) -> Result<(), GuidanceError> {
         crate::error::param(
             "goal_n",
+            "goal.position_n_m",
             quatvo_math::require::bounded(&goal_n.to_array(), crate::MAX_POSITION_M),
         )?;
         self.core.config.goal_n = goal_n;

@@ -85,8 +85,8 @@ impl MvpSettings {
     /// Names `look_ahead_s` or `margin` when it is not.
     pub fn new(look_ahead_s: f64, margin: f64) -> Result<Self, GuidanceError> {
         Ok(Self {
-            look_ahead_s: param("look_ahead_s", positive(look_ahead_s))?,
-            margin: param("margin", positive(margin))?,
+            look_ahead_s: param("look_ahead_s", "look_ahead_s", positive(look_ahead_s))?,
+            margin: param("margin", "margin", positive(margin))?,
         })
     }
 }

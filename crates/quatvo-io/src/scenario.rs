@@ -1024,7 +1024,7 @@ impl ScenarioFile {
 
     /// [`ScenarioFile::to_builder`] with the paths taken from `at`.
     pub fn to_builder_in(&self, file: &str, at: InputDir) -> Result<SimConfigBuilder, SimError> {
-        let first = self.uav_spec(FIRST_UAV_NAME, &self.aircraft, &self.goal, at);
+        let first = self.uav_spec(file, FIRST_UAV_NAME, &self.aircraft, &self.goal, at);
         let mut uavs = vec![first.map_err(|e| match e {
             UavModelError::Aircraft(source) => SimError::Aircraft {
                 file: file.to_owned(),
@@ -1033,7 +1033,7 @@ impl ScenarioFile {
             UavModelError::Other(e) => e,
         })?];
         for (i, u) in self.uavs.iter().enumerate() {
-            let spec = self.uav_spec(&u.name, &u.aircraft, &u.goal, at);
+            let spec = self.uav_spec(file, &u.name, &u.aircraft, &u.goal, at);
             uavs.push(spec.map_err(|e| match e {
                 UavModelError::Aircraft(source) => SimError::Invalid {
                     file: file.to_owned(),
@@ -1071,6 +1071,7 @@ impl ScenarioFile {
     /// One UAV from its aircraft and goal, with the file's shared settings.
     fn uav_spec(
         &self,
+        file: &str,
         name: &str,
         a: &AircraftSection,
         goal: &GoalSection,
@@ -1080,7 +1081,8 @@ impl ScenarioFile {
         let c = &self.control;
         params.limits.max_thrust_n = c.max_thrust_n;
         params.limits.max_deflection_rad = c.max_deflection_deg.to_radians();
-        let mut guidance = self.guidance_config().map_err(UavModelError::Other)?;
+        control_limits_hold(&params, file).map_err(UavModelError::Other)?;
+        let mut guidance = self.guidance_config(file).map_err(UavModelError::Other)?;
         guidance.goal_n = DVec3::from_array(goal.position_n_m);
         Ok(UavSpec {
             name: name.to_owned(),
@@ -1107,23 +1109,34 @@ impl ScenarioFile {
         })
     }
 
-    fn guidance_config(&self) -> Result<GuidanceConfig, SimError> {
+    fn guidance_config(&self, file: &str) -> Result<GuidanceConfig, SimError> {
         let av = &self.avoidance;
         let g = &self.guidance;
         let plane_policy = match av.plane_mode {
             PlaneMode::Updated => PlanePolicy::Updated {
                 planes_rad: av.planes_deg.iter().map(|d| d.to_radians()).collect(),
             },
-            PlaneMode::Fixed => PlanePolicy::Fixed {
-                delta_rad: av
-                    .fixed_plane_deg
-                    .ok_or_else(|| SimError::Invalid {
-                        file: self.name.clone(),
-                        key: "avoidance.fixed_plane_deg".into(),
-                        problem: "is required when plane_mode = \"fixed\"".into(),
-                    })?
-                    .to_radians(),
-            },
+            PlaneMode::Fixed => {
+                // Unused with a fixed plane, but no number in a file is
+                // taken silently when it is not one.
+                quatvo_math::require::bounded(&av.planes_deg, 360.0).map_err(|v| {
+                    SimError::Invalid {
+                        file: file.to_owned(),
+                        key: "avoidance.planes_deg".into(),
+                        problem: v.to_string(),
+                    }
+                })?;
+                PlanePolicy::Fixed {
+                    delta_rad: av
+                        .fixed_plane_deg
+                        .ok_or_else(|| SimError::Invalid {
+                            file: file.to_owned(),
+                            key: "avoidance.fixed_plane_deg".into(),
+                            problem: "is required when plane_mode = \"fixed\"".into(),
+                        })?
+                        .to_radians(),
+                }
+            }
         };
         Ok(GuidanceConfig {
             goal_n: DVec3::from_array(self.goal.position_n_m),
@@ -1226,15 +1239,26 @@ impl LoadScenario for SimConfig {
     }
 
     fn from_file_in(raw: &ScenarioFile, file: &str, at: InputDir) -> Result<Self, SimError> {
-        let fix_file = |e: SimError| match e {
-            SimError::Invalid { key, problem, .. } => SimError::Invalid {
+        raw.to_builder_in(file, at)?.build()
+    }
+}
+
+/// The aircraft with `[control]`'s limits in place of its model's `[limits]`
+/// passes the model's own check, or the error names the `[control]` key
+/// that set the value: `limits.max_thrust_n` is `control.max_thrust_n`, and
+/// so for `max_deflection_deg`.
+fn control_limits_hold(params: &AircraftParams, file: &str) -> Result<(), SimError> {
+    match params.validate("the scenario") {
+        Err(quatvo_dynamics::DynamicsError::InvalidParameter { field, problem, .. })
+            if field == "limits.max_thrust_n" || field == "limits.max_deflection_deg" =>
+        {
+            Err(SimError::Invalid {
                 file: file.to_owned(),
-                key,
+                key: field.replacen("limits.", "control.", 1),
                 problem,
-            },
-            other => other,
-        };
-        raw.to_builder_in(file, at).map_err(fix_file)?.build()
+            })
+        }
+        _ => Ok(()),
     }
 }
 

@@ -1,6 +1,8 @@
 //! Range checks shared by every layer: each crate validates its own
 //! parameters with these predicates and wraps the [`Violation`] in its own
-//! error type, so "positive and finite" is written once.
+//! error type, so "positive and finite" is written once. A [`Param`] names
+//! the parameter checked: its field in the crate's config and its key in a
+//! scenario file, written together where the check is.
 
 use core::fmt;
 
@@ -70,6 +72,73 @@ impl fmt::Display for Violation {
     }
 }
 
+/// A validated parameter: its field in the config of the crate that checks
+/// it, and the scenario-file key a user writes it under (`{i}` stands for
+/// an index). The two are given together at the check, so an error reaches
+/// the file user already named; there is no table from one to the other.
+///
+/// A field in radians whose key ends in `_deg` is shown in degrees
+/// ([`Param::shown`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Param {
+    /// The config field (`lookahead_time_s`, `bank_to_turn.max_bank_rad`).
+    pub field: &'static str,
+    /// The scenario key (`avoidance.lookahead_time_s`).
+    pub key: &'static str,
+}
+
+impl Param {
+    /// A parameter named by its field and its scenario key.
+    #[must_use]
+    pub const fn new(field: &'static str, key: &'static str) -> Self {
+        Self { field, key }
+    }
+
+    /// Whether the field is held in radians and the key written in degrees.
+    #[must_use]
+    pub fn in_degrees(&self) -> bool {
+        self.field.ends_with("_rad") && self.key.ends_with("_deg")
+    }
+
+    /// The violation in the key's unit: degrees for a radian field with a
+    /// `_deg` key, else as found.
+    #[must_use]
+    pub fn shown(&self, v: Violation) -> Violation {
+        if self.in_degrees() {
+            v.map_values(f64::to_degrees)
+        } else {
+            v
+        }
+    }
+}
+
+impl Violation {
+    /// The same violation with every number passed through `f` (a change of
+    /// unit).
+    #[must_use]
+    pub fn map_values(self, f: impl Fn(f64) -> f64) -> Self {
+        match self {
+            Self::NotFinite => Self::NotFinite,
+            Self::NotPositive { value } => Self::NotPositive { value: f(value) },
+            Self::Negative { value } => Self::Negative { value: f(value) },
+            Self::OutOfRange { value, lo, hi } => Self::OutOfRange {
+                value: f(value),
+                lo: f(lo),
+                hi: f(hi),
+            },
+            Self::OutOfOpenRange { value, lo, hi } => Self::OutOfOpenRange {
+                value: f(value),
+                lo: f(lo),
+                hi: f(hi),
+            },
+            Self::TooLarge { value, max } => Self::TooLarge {
+                value: f(value),
+                max: f(max),
+            },
+        }
+    }
+}
+
 /// `v` if it is positive and finite.
 pub fn positive(v: f64) -> Result<f64, Violation> {
     if v > 0.0 && v.is_finite() {
@@ -122,6 +191,24 @@ pub fn bounded(v: &[f64], max: f64) -> Result<(), Violation> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// π rad is 180°: a radian field under a `_deg` key shows its range in
+    /// degrees; any other pairing shows it as found.
+    #[test]
+    fn a_radian_field_with_a_degree_key_shows_pi_as_180() {
+        let v = Violation::OutOfOpenRange {
+            value: core::f64::consts::PI,
+            lo: 0.0,
+            hi: core::f64::consts::FRAC_PI_2,
+        };
+        let deg = Param::new("max_bank_rad", "guidance.max_bank_deg").shown(v);
+        assert_eq!(
+            deg.to_string(),
+            "must lie strictly between 0 and 90, got 180"
+        );
+        let same = Param::new("heading_time_s", "guidance.heading_time_s").shown(v);
+        assert_eq!(same, v);
+    }
 
     #[test]
     fn nan_and_infinity_fail_every_check() {

@@ -73,21 +73,21 @@ impl TimeConfig {
 
     fn new(spec: TimeSpec) -> Result<Self, ConfigError> {
         let p = |name, v| ConfigError::sim(name, positive(v));
-        p("duration_s", spec.duration_s)?;
-        p("plant_step_s", spec.plant_step_s)?;
-        p("control_period_s", spec.control_period_s)?;
-        p("guidance_period_s", spec.guidance_period_s)?;
-        p("record_interval_s", spec.record_interval_s)?;
+        p("time.duration_s", spec.duration_s)?;
+        p("time.plant_step_s", spec.plant_step_s)?;
+        p("time.control_period_s", spec.control_period_s)?;
+        p("time.guidance_period_s", spec.guidance_period_s)?;
+        p("time.record_interval_s", spec.record_interval_s)?;
         let steps = spec.duration_s / spec.plant_step_s;
         if steps < 1.0 {
             return Err(ConfigError::relation(
-                "plant_step_s",
+                "time.plant_step_s",
                 "must not exceed the duration",
             ));
         }
         if steps.round() > MAX_PLANT_STEPS as f64 {
             return Err(ConfigError::relation_owned(
-                "duration_s",
+                "time.duration_s",
                 format!(
                     "needs {steps:.3e} plant steps; at most {MAX_PLANT_STEPS:.0e} are allowed \
                      (shorten the duration or lengthen the plant step)"
@@ -115,16 +115,16 @@ impl TimeConfig {
             spec.control_period_s,
             spec.guidance_period_s,
         );
-        let steps_per_control = ratio("control_period_s", c, pl, "plant steps")?;
-        let controls_per_guidance = ratio("guidance_period_s", g, c, "control periods")?;
+        let steps_per_control = ratio("time.control_period_s", c, pl, "plant steps")?;
+        let controls_per_guidance = ratio("time.guidance_period_s", g, c, "control periods")?;
         if steps_per_control.saturating_mul(controls_per_guidance) > max_steps {
             return Err(ConfigError::relation(
-                "guidance_period_s",
+                "time.guidance_period_s",
                 "must not be longer than the duration",
             ));
         }
         let steps_per_record = ratio(
-            "record_interval_s",
+            "time.record_interval_s",
             spec.record_interval_s,
             pl,
             "plant steps",
@@ -223,22 +223,28 @@ impl UavConfig {
     }
 
     pub(crate) fn new(mut spec: UavSpec) -> Result<Self, ConfigError> {
-        check_name(&spec.name).map_err(|_| ConfigError::relation("uav.name", NAME_RULE))?;
+        check_name(&spec.name).map_err(|_| ConfigError::relation("name", NAME_RULE))?;
         let s = &mut spec.initial;
-        ConfigError::sim("initial.p_n", bounded(&s.p_n.to_array(), MAX_POSITION_M))?;
-        ConfigError::sim("initial.v_b", bounded(&s.v_b.to_array(), MAX_SPEED_M_S))?;
-        ConfigError::sim("initial.w_b", bounded(&s.w_b.to_array(), 100.0))?;
+        ConfigError::sim(
+            "aircraft.position_n_m",
+            bounded(&s.p_n.to_array(), MAX_POSITION_M),
+        )?;
+        ConfigError::sim(
+            "aircraft.velocity_b_m_s",
+            bounded(&s.v_b.to_array(), MAX_SPEED_M_S),
+        )?;
+        ConfigError::sim("aircraft.rates_b_rad_s", bounded(&s.w_b.to_array(), 100.0))?;
         let q = s.q_nb;
-        ConfigError::sim("initial.q_nb", bounded(&q.to_array(), 1e6))?;
+        ConfigError::sim("aircraft.attitude", bounded(&q.to_array(), 1e6))?;
         let n = q.length();
         if !(n > 1e-9) {
             return Err(ConfigError::relation(
-                "initial.q_nb",
+                "aircraft.attitude",
                 "must be a non-zero quaternion [q0, q1, q2, q3]",
             ));
         }
         s.q_nb = q / n;
-        ConfigError::sim("arrival_radius_m", positive(spec.arrival_radius_m))?;
+        ConfigError::sim("goal.arrival_radius_m", positive(spec.arrival_radius_m))?;
         spec.params
             .validate("the scenario")
             .map_err(ConfigError::Aircraft)?;
@@ -260,7 +266,7 @@ impl UavConfig {
             if n_bank > n_max {
                 let most_deg = (1.0 / n_max).acos().to_degrees();
                 return Err(ConfigError::relation_owned(
-                    "max_bank_deg",
+                    "guidance.max_bank_deg",
                     format!(
                         "must be in (0, {most_deg:.2}] deg for this aircraft: {:.2} deg implies \
                          a load factor of {n_bank:.2} in a level turn, beyond its limit of \
@@ -273,7 +279,7 @@ impl UavConfig {
         if spec.kinodynamic {
             let limits = model.manoeuvre_limits(spec.speed_m_s).map_err(|e| {
                 ConfigError::relation_owned(
-                    "kinodynamic",
+                    "avoidance.kinodynamic",
                     format!("needs the aircraft to turn at `goal.speed_m_s`: {e}"),
                 )
             })?;
@@ -374,18 +380,21 @@ impl SimConfigBuilder {
         check_name(&self.name)?;
         let time = TimeConfig::new(self.time)?;
         if self.uavs.is_empty() {
-            return Err(ConfigError::relation("uavs", "must hold at least one UAV"));
+            return Err(ConfigError::relation(
+                "aircraft",
+                "must hold at least one UAV",
+            ));
         }
         let mut uavs = Vec::with_capacity(self.uavs.len());
         for (i, u) in self.uavs.iter().enumerate() {
             if u.guidance.period_s != self.time.guidance_period_s {
                 return Err(ConfigError::relation(
-                    "guidance_period_s",
+                    "time.guidance_period_s",
                     "must equal the guidance's own period",
                 ));
             }
             if self.uavs[..i].iter().any(|v| v.name == u.name) {
-                let e = ConfigError::relation("uav.name", "is already the name of another UAV");
+                let e = ConfigError::relation("name", "is already the name of another UAV");
                 return Err(e.for_uav(i));
             }
             uavs.push(UavConfig::new(u.clone()).map_err(|e| e.for_uav(i))?);
@@ -409,23 +418,31 @@ impl SimConfigBuilder {
             // A path's samples were checked when it was made.
             if let Motion::Constant { p0_n, v_n } = o.motion() {
                 let p = p0_n.to_array();
-                ConfigError::indexed("obstacles.p0_n", i, bounded(&p, MAX_POSITION_M))?;
+                ConfigError::indexed(
+                    "obstacles[{i}].position_n_m",
+                    i,
+                    bounded(&p, MAX_POSITION_M),
+                )?;
                 let v = v_n.to_array();
-                ConfigError::indexed("obstacles.v_n", i, bounded(&v, MAX_SPEED_M_S))?;
+                ConfigError::indexed(
+                    "obstacles[{i}].velocity_n_m_s",
+                    i,
+                    bounded(&v, MAX_SPEED_M_S),
+                )?;
             }
             if let Some(r) = o.protected_radius_m {
-                ConfigError::indexed("obstacles.protected_radius_m", i, positive(r))?;
-                ConfigError::indexed("obstacles.protected_radius_m", i, bounded(&[r], 1e6))?;
+                ConfigError::indexed("obstacles[{i}].protected_radius_m", i, positive(r))?;
+                ConfigError::indexed("obstacles[{i}].protected_radius_m", i, bounded(&[r], 1e6))?;
             }
         }
         ConfigError::sim(
-            "wind.steady_n",
+            "wind.steady_n_m_s",
             bounded(&self.wind.steady_n.to_array(), MAX_WIND_M_S),
         )?;
         self.volumes
             .validate()
-            .map_err(|(param, v)| ConfigError::Sim {
-                param,
+            .map_err(|(key, v)| ConfigError::Sim {
+                key,
                 index: None,
                 problem: v.to_string(),
             })?;
@@ -532,8 +549,8 @@ impl SimConfig {
 /// Validates the sensing; returns its period in plant steps (a whole
 /// number of them, at least one).
 fn check_sensing(s: &SensingSpec, time: &TimeConfig) -> Result<u64, ConfigError> {
-    s.validate().map_err(|(param, v)| ConfigError::Sim {
-        param,
+    s.validate().map_err(|(key, v)| ConfigError::Sim {
+        key,
         index: None,
         problem: v.to_string(),
     })?;

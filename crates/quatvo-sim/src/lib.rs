@@ -151,7 +151,7 @@ pub use config::{
     CommandHold, FIRST_UAV_NAME, Gains, MAX_PLANT_STEPS, SimConfig, SimConfigBuilder, TimeConfig,
     TimeSpec, UavConfig, UavSpec,
 };
-pub use error::{SimError, validated_file_keys};
+pub use error::SimError;
 pub use flight::{AirspaceObserver, FlightEnd, FlightRow, LosRow};
 pub use input_error::InputError;
 pub use metrics::{Metrics, Outcome, RECONVERGED_RAD, Summary, UavMetrics, UavSummary};

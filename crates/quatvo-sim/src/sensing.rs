@@ -60,8 +60,8 @@ pub struct SensingSpec {
 pub const MAX_LATENCY_S: f64 = 60.0;
 
 impl SensingSpec {
-    /// Checks each value: `(parameter, violation)` for the first bad one,
-    /// the parameter named in full (`sensing.latency_s`).
+    /// Checks each value: `(key, violation)` for the first bad one, the
+    /// parameter named by its scenario key (`sensing.latency_s`).
     pub fn validate(&self) -> Result<(), (&'static str, Violation)> {
         let at = |name: &'static str, r: Result<f64, Violation>| r.map_err(|v| (name, v));
         at(
@@ -94,9 +94,12 @@ impl SensingSpec {
             in_range(self.buffer_sigmas, 0.0, 10.0),
         )?;
         if let TrackFilter::Kalman { accel_sigma_m_s2 } = self.filter {
-            at("sensing.accel_sigma_m_s2", positive(accel_sigma_m_s2))?;
             at(
-                "sensing.accel_sigma_m_s2",
+                "sensing.filter_accel_sigma_m_s2",
+                positive(accel_sigma_m_s2),
+            )?;
+            at(
+                "sensing.filter_accel_sigma_m_s2",
                 bounded(&[accel_sigma_m_s2], 1e3).map(|_| 0.0),
             )?;
         }
