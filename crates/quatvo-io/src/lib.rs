@@ -18,8 +18,8 @@
 //! **Invariants:**
 //! - Every user file is read through [`input`]: size caps, regular files
 //!   only, and paths kept within the folder of the file that names them.
-//! - Every error names the file and the key path (serde's, or the
-//!   validating crate's parameter mapped to its key).
+//! - Every error names the file and the key path (serde's, or the one the
+//!   validating crate's check names).
 //! - An output folder is replaced as one set, never half-written; outputs
 //!   never hold NaN (an empty CSV field where a value does not apply).
 //!
@@ -28,6 +28,24 @@
 //! use quatvo_sim::{SimConfig, run};
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/examples/head-on.toml");
 //! let config = SimConfig::from_path(std::path::Path::new(path)).unwrap();
+//! let result = run(&config).unwrap();
+//! assert!(result.summary.min_separation_m.unwrap() > result.summary.protected_radius_m);
+//! ```
+//!
+//! The schema is the builder, with no file: the defaults are the head-on
+//! example without its intruder, and an intruder is one line.
+//!
+//! ```
+//! use quatvo_io::scenario::{AvoidanceSection, ObstacleSection};
+//! use quatvo_io::{LoadScenario as _, ScenarioFile};
+//! use quatvo_sim::{SimConfig, run};
+//! let scenario = ScenarioFile {
+//!     name: "in-code".into(),
+//!     obstacles: vec![ObstacleSection::constant([1800.0, 0.0, -100.0], [-20.0, 0.0, 0.0])],
+//!     avoidance: AvoidanceSection { lookahead_time_s: 30.0, ..Default::default() },
+//!     ..Default::default()
+//! };
+//! let config = SimConfig::from_file(&scenario, "in-code", None).unwrap();
 //! let result = run(&config).unwrap();
 //! assert!(result.summary.min_separation_m.unwrap() > result.summary.protected_radius_m);
 //! ```
