@@ -237,7 +237,7 @@ fn encounters_that_start_within_the_alerting_range_are_drawn_again() {
     for r in &rows {
         let first = c.draw(r.draw.index).unwrap();
         let intruder = place(&base, &r.draw).unwrap();
-        let p0 = glam::DVec3::from_array(intruder.position_n_m.unwrap());
+        let p0 = glam::DVec3::from_array(intruder[0].position_n_m.unwrap());
         let own = glam::DVec3::from_array(base.raw.aircraft.position_n_m);
         assert!(
             own.distance(p0) > 500.0,
@@ -248,7 +248,7 @@ fn encounters_that_start_within_the_alerting_range_are_drawn_again() {
             assert_eq!(r.draw, first);
         } else {
             let refused = place(&base, &first).unwrap();
-            let p = glam::DVec3::from_array(refused.position_n_m.unwrap());
+            let p = glam::DVec3::from_array(refused[0].position_n_m.unwrap());
             assert!(
                 own.distance(p) <= 500.0,
                 "the first draw was refused for a reason"
@@ -385,7 +385,7 @@ fn the_paper_arm_takes_the_papers_own_choices() {
     let c = example();
     let base = Base::from_path(&c.base_path).unwrap();
     let d = c.draw(0).unwrap();
-    let arm = base.scenario(Arm::parse("paper").unwrap(), &d, None);
+    let arm = base.scenario(Arm::parse("paper").unwrap(), &d, &[]);
     let paper = crate::common::load_raw("paper/sim1.toml");
     let (a, p) = (&arm.avoidance, &paper.avoidance);
     assert_eq!(a.lookahead_time_s, p.lookahead_time_s);

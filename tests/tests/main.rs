@@ -12,6 +12,7 @@ mod daa;
 mod field_volumes;
 mod fuzz_short;
 mod layering;
+mod manoeuvring;
 mod math_properties;
 mod observers;
 mod physical_limit;

@@ -52,19 +52,19 @@ pub(crate) fn fly_group(
     base: &Base,
     arms: &[(Arm, &str)],
     draw: &Draw,
-    intruder: &ObstacleSection,
+    intruders: &[ObstacleSection],
     external: Option<&ExternalArms>,
 ) -> Result<Vec<Outcome>, SimError> {
     let cfgs = arms
         .iter()
-        .map(|(a, _)| base.config(&base.scenario(*a, draw, Some(intruder.clone()))))
+        .map(|(a, _)| base.config(&base.scenario(*a, draw, intruders)))
         .collect::<Result<Vec<SimConfig>, _>>()?;
     let g = cfgs[0].ownship().guidance();
     let (goal, t_c) = (g.goal_n, draw.time_to_cpa_s);
     let Some(fork) = trunk(&cfgs[0], goal, t_c)? else {
         return arms
             .iter()
-            .map(|&a| fly_with(base, a, draw, intruder, true, external))
+            .map(|&a| fly_with(base, a, draw, intruders, true, external))
             .collect();
     };
     let at = match fork {

@@ -133,7 +133,7 @@ fn placed(
     c: &Campaign,
     base: &Base,
     i: u64,
-) -> Result<(Draw, ObstacleSection, Outcome), CampaignError> {
+) -> Result<(Draw, Vec<ObstacleSection>, Outcome), CampaignError> {
     let mut attempt = 0;
     while let Some(d) = c.encounter(i, attempt).filter(|_| attempt <= MAX_REDRAWS) {
         // The placement flight is the `none` arm's (it does not see the
@@ -182,7 +182,7 @@ pub fn encounter_config(
     let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
     let (d, intruder, _) = placed(c, &base, i)?;
     let cfg = base
-        .config(&base.scenario(arm, &d, Some(intruder)))
+        .config(&base.scenario(arm, &d, &intruder))
         .map_err(|e| sim_err(c, e))?;
     Ok((d, cfg))
 }
@@ -214,6 +214,9 @@ fn unplaced(index: u64) -> Draw {
         noise_seed: 0,
         redraws: 0,
         table_id: None,
+        manoeuvre: crate::draw::Manoeuvre::NONE,
+        intruders: 1,
+        others: Default::default(),
     }
 }
 
@@ -267,7 +270,7 @@ fn flown_rows(
 fn arm_outcomes(
     c: &Campaign,
     base: &Base,
-    (d, intruder): (&Draw, &ObstacleSection),
+    (d, intruder): (&Draw, &[ObstacleSection]),
     none_outcome: Outcome,
 ) -> Result<Vec<Outcome>, quatvo_sim::SimError> {
     let named: Vec<(Arm, &str)> = (c.arms.iter().copied())
@@ -327,6 +330,13 @@ fn table_draw(table: &crate::table::EncounterTable, seed: u64, index: u64) -> Op
         noise_seed: crate::draw::noise_seed(seed, index),
         redraws: 0,
         table_id: Some(r.id),
+        manoeuvre: crate::draw::Manoeuvre {
+            turn_rate_rad_s: r.manoeuvre[0].to_radians(),
+            climb_change_m_s: r.manoeuvre[1],
+            before_cpa_s: r.manoeuvre[2],
+        },
+        intruders: 1,
+        others: Default::default(),
     })
 }
 

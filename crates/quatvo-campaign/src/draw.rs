@@ -3,7 +3,7 @@
 //! encounter does not depend on the thread count, the order of the runs or
 //! the shard split.
 
-use crate::file::GeometrySection;
+use crate::file::{GeometrySection, MAX_INTRUDERS};
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -36,6 +36,81 @@ pub struct Draw {
     /// The table row's own id, for an encounter from a table
     /// ([`crate::table`]); `None` for a drawn one.
     pub table_id: Option<u64>,
+    /// The (first) intruder's manoeuvre; [`Manoeuvre::NONE`] without one.
+    pub manoeuvre: Manoeuvre,
+    /// How many intruders the encounter has: this one and the first
+    /// `intruders − 1` of [`Draw::others`].
+    pub intruders: u32,
+    /// The further intruders' draws, the same quantities as this one's.
+    pub others: [Intruder; MAX_INTRUDERS - 1],
+}
+
+/// An intruder's manoeuvre before its CPA: from `before_cpa_s` before the
+/// CPA time until it, a coordinated turn at `turn_rate_rad_s` while its
+/// climb rate changes by `climb_change_m_s` (one fly-by arc in the plane
+/// of its velocities before and after, [`crate::encounter`]); straight
+/// before and after. At the CPA its course, speed and climb are the
+/// drawn ones.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Manoeuvre {
+    /// Turn rate, rad/s (positive: to the right, clockwise seen from above).
+    pub turn_rate_rad_s: f64,
+    /// Climb rate at the CPA minus the climb rate before, m/s.
+    pub climb_change_m_s: f64,
+    /// When it starts, s before the CPA (0: no manoeuvre).
+    pub before_cpa_s: f64,
+}
+
+impl Manoeuvre {
+    /// No manoeuvre: straight flight.
+    pub const NONE: Self = Self {
+        turn_rate_rad_s: 0.0,
+        climb_change_m_s: 0.0,
+        before_cpa_s: 0.0,
+    };
+}
+
+/// One intruder's drawn geometry, as [`Draw`]'s own fields give the
+/// first's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Intruder {
+    /// Time of the closest approach, s.
+    pub time_to_cpa_s: f64,
+    /// Horizontal miss distance, m.
+    pub horizontal_miss_m: f64,
+    /// +1: on the ownship's right of the relative track; −1: its left.
+    pub side: f64,
+    /// Vertical miss distance, m (positive: above).
+    pub vertical_miss_m: f64,
+    /// Course relative to the ownship's at CPA, rad.
+    pub approach_angle_rad: f64,
+    /// Horizontal speed, m/s.
+    pub intruder_speed_m_s: f64,
+    /// Climb rate, m/s (positive up).
+    pub intruder_climb_m_s: f64,
+    /// Its manoeuvre.
+    pub manoeuvre: Manoeuvre,
+}
+
+impl Draw {
+    /// The encounter's intruders, the first (this draw's own fields) first.
+    #[must_use]
+    pub fn all_intruders(&self) -> Vec<Intruder> {
+        let first = Intruder {
+            time_to_cpa_s: self.time_to_cpa_s,
+            horizontal_miss_m: self.horizontal_miss_m,
+            side: self.side,
+            vertical_miss_m: self.vertical_miss_m,
+            approach_angle_rad: self.approach_angle_rad,
+            intruder_speed_m_s: self.intruder_speed_m_s,
+            intruder_climb_m_s: self.intruder_climb_m_s,
+            manoeuvre: self.manoeuvre,
+        };
+        let more = self.intruders.saturating_sub(1) as usize;
+        std::iter::once(first)
+            .chain(self.others.iter().take(more).copied())
+            .collect()
+    }
 }
 
 /// Encounter `index` of a campaign with `seed`: seven uniforms, one per
@@ -62,14 +137,56 @@ pub fn redraw(g: &GeometrySection, seed: u64, index: u64, attempt: u32) -> Draw 
     }
 }
 
-/// The next draw from `rng`.
+/// The next draw from `rng`: the first intruder's seven uniforms and the
+/// noise seed, as before manoeuvres and several intruders existed (so a
+/// file without their keys draws what it always drew); then, with
+/// manoeuvres, the first intruder's four; then, with `intruders`, the
+/// count and every further intruder's eleven (all [`MAX_INTRUDERS`] − 1
+/// of them, whatever the count, so one intruder's values do not depend on
+/// how many fly).
 fn one(g: &GeometrySection, index: u64, rng: &mut ChaCha8Rng) -> Draw {
+    let first = draw_intruder(g, rng);
+    let noise_seed = rng.next_u64();
+    let manoeuvre = draw_manoeuvre(g, rng);
+    let mut others = [Intruder::default(); MAX_INTRUDERS - 1];
+    let mut intruders = 1;
+    if let Some(n) = g.intruders {
+        let u = rng.random::<f64>();
+        // A whole number, uniform on [lo, hi]: [lo, hi + 1) floored.
+        intruders = match n {
+            crate::file::Span::Fixed(v) => v,
+            crate::file::Span::Uniform([lo, hi]) => (lo + (hi - lo + 1.0) * u).floor().min(hi),
+        } as u32;
+        for o in &mut others {
+            *o = draw_intruder(g, rng);
+            o.manoeuvre = draw_manoeuvre(g, rng);
+        }
+    }
+    Draw {
+        index,
+        time_to_cpa_s: first.time_to_cpa_s,
+        horizontal_miss_m: first.horizontal_miss_m,
+        side: first.side,
+        vertical_miss_m: first.vertical_miss_m,
+        approach_angle_rad: first.approach_angle_rad,
+        intruder_speed_m_s: first.intruder_speed_m_s,
+        intruder_climb_m_s: first.intruder_climb_m_s,
+        noise_seed,
+        redraws: 0,
+        table_id: None,
+        manoeuvre,
+        intruders,
+        others,
+    }
+}
+
+/// One intruder's seven uniforms (no manoeuvre).
+fn draw_intruder(g: &GeometrySection, rng: &mut ChaCha8Rng) -> Intruder {
     let mut u = [0.0; 7];
     for x in &mut u {
         *x = rng.random::<f64>();
     }
-    Draw {
-        index,
+    Intruder {
         time_to_cpa_s: g.time_to_cpa_s.at(u[0]),
         horizontal_miss_m: g.horizontal_miss_m.at(u[1]),
         side: if u[2] < 0.5 { 1.0 } else { -1.0 },
@@ -77,9 +194,26 @@ fn one(g: &GeometrySection, index: u64, rng: &mut ChaCha8Rng) -> Draw {
         approach_angle_rad: g.approach_angle_deg.at(u[4]).to_radians(),
         intruder_speed_m_s: g.intruder_speed_m_s.at(u[5]),
         intruder_climb_m_s: g.intruder_climb_m_s.at(u[6]),
-        noise_seed: rng.next_u64(),
-        redraws: 0,
-        table_id: None,
+        manoeuvre: Manoeuvre::NONE,
+    }
+}
+
+/// A manoeuvre's four uniforms (rate, sense, climb change, start), when
+/// the geometry has manoeuvres; none drawn otherwise.
+fn draw_manoeuvre(g: &GeometrySection, rng: &mut ChaCha8Rng) -> Manoeuvre {
+    let Some(before) = g.manoeuvre_before_cpa_s else {
+        return Manoeuvre::NONE;
+    };
+    let mut u = [0.0; 4];
+    for x in &mut u {
+        *x = rng.random::<f64>();
+    }
+    let rate = g.intruder_turn_rate_deg_s.map_or(0.0, |r| r.at(u[0]));
+    let sense = if u[1] < 0.5 { 1.0 } else { -1.0 };
+    Manoeuvre {
+        turn_rate_rad_s: sense * rate.to_radians(),
+        climb_change_m_s: g.intruder_climb_change_m_s.map_or(0.0, |c| c.at(u[2])),
+        before_cpa_s: before.at(u[3]),
     }
 }
 
@@ -108,6 +242,10 @@ mod tests {
             approach_angle_deg: Span::Uniform([0.0, 360.0]),
             intruder_speed_m_s: Span::Uniform([20.0, 80.0]),
             intruder_climb_m_s: Span::Uniform([-5.0, 5.0]),
+            intruders: None,
+            intruder_turn_rate_deg_s: None,
+            intruder_climb_change_m_s: None,
+            manoeuvre_before_cpa_s: None,
         }
     }
 

@@ -22,7 +22,7 @@
 //! there. `tests/tests/campaign.rs` holds it to flying each encounter to
 //! its end.
 
-use crate::draw::Draw;
+use crate::draw::{Draw, Intruder, Manoeuvre};
 use crate::file::Arm;
 use glam::DVec3;
 use quatvo_io::LoadScenario as _;
@@ -104,15 +104,10 @@ impl Base {
     /// The scenario of one arm of one encounter: its intruder, its arm's
     /// avoidance, and the encounter's noise seed for the wind and sensing.
     #[must_use]
-    pub fn scenario(
-        &self,
-        arm: Arm,
-        draw: &Draw,
-        intruder: Option<ObstacleSection>,
-    ) -> ScenarioFile {
+    pub fn scenario(&self, arm: Arm, draw: &Draw, intruders: &[ObstacleSection]) -> ScenarioFile {
         let mut raw = self.arm_scenario(arm);
         raw.name = format!("encounter-{}", draw.index);
-        raw.obstacles = intruder.into_iter().collect();
+        raw.obstacles = intruders.to_vec();
         if let Some(w) = raw.wind.as_mut() {
             w.seed = draw.noise_seed;
         }
@@ -165,17 +160,22 @@ fn as_printed(raw: &mut ScenarioFile) {
     raw.guidance.destination_frame = quatvo_io::scenario::FrameKey::ShortestArc;
 }
 
-/// The intruder of `draw`, placed against the unequipped ownship.
-pub fn place(base: &Base, draw: &Draw) -> Result<ObstacleSection, SimError> {
-    let cfg = base.config(&base.scenario(Arm::None, draw, None))?;
-    let t_c = draw.time_to_cpa_s;
+/// The intruders of `draw`, placed against the unequipped ownship.
+pub fn place(base: &Base, draw: &Draw) -> Result<Vec<ObstacleSection>, SimError> {
+    let cfg = base.config(&base.scenario(Arm::None, draw, &[]))?;
+    let t_c = last_cpa_time(draw);
     check_cpa_time(base, &cfg, t_c)?;
     let mut sim = Simulation::new(&cfg)?;
     let own = to_cpa_time(&mut sim, t_c)?;
-    Ok(intruder_at(&own, draw))
+    Ok(intruders_at(&own, draw))
 }
 
-/// The CPA time must fall within the base scenario's duration.
+/// The latest CPA time of the encounter's intruders, s.
+fn last_cpa_time(draw: &Draw) -> f64 {
+    (draw.all_intruders().iter()).fold(draw.time_to_cpa_s, |t, i| t.max(i.time_to_cpa_s))
+}
+
+/// Every CPA time must fall within the base scenario's duration.
 fn check_cpa_time(base: &Base, cfg: &SimConfig, t_c: f64) -> Result<(), SimError> {
     if t_c < cfg.time().spec.duration_s {
         return Ok(());
@@ -203,8 +203,18 @@ fn to_cpa_time(sim: &mut Simulation, t_c: f64) -> Result<Track, SimError> {
     Ok(own)
 }
 
-/// The intruder of `draw` against the unequipped track `own`.
-fn intruder_at(own: &Track, draw: &Draw) -> ObstacleSection {
+/// The intruders of `draw` against the unequipped track `own`.
+fn intruders_at(own: &Track, draw: &Draw) -> Vec<ObstacleSection> {
+    draw.all_intruders()
+        .iter()
+        .map(|i| intruder_at(own, i))
+        .collect()
+}
+
+/// One intruder against the unequipped track `own`: at its CPA time it is
+/// where the draw puts it, flying the drawn course, speed and climb; before
+/// that, straight, or with its manoeuvre ([`manoeuvring`]).
+fn intruder_at(own: &Track, draw: &Intruder) -> ObstacleSection {
     let t_c = draw.time_to_cpa_s;
     let (p, v) = own.at(t_c);
     let course = v.y.atan2(v.x) + draw.approach_angle_rad;
@@ -218,43 +228,102 @@ fn intruder_at(own: &Track, draw: &Draw) -> ObstacleSection {
         .unwrap_or(DVec3::X);
     let across = DVec3::new(-along.y, along.x, 0.0) * draw.side;
     let p_c = p + across * draw.horizontal_miss_m + DVec3::new(0.0, 0.0, -draw.vertical_miss_m);
-    let p0 = p_c - v_i * t_c;
-    ObstacleSection::constant(p0.to_array(), v_i.to_array())
+    manoeuvring(p_c, v_i, t_c, &draw.manoeuvre).unwrap_or_else(|| {
+        let p0 = p_c - v_i * t_c;
+        ObstacleSection::constant(p0.to_array(), v_i.to_array())
+    })
 }
 
-/// Whether the placed `intruder` starts within the ownship's alerting
+/// The intruder that is at `p_c` with velocity `v_c` at `t_c` after
+/// manoeuvre `m`: `m.before_cpa_s` of one fly-by arc ending there, from
+/// the velocity it had before (course `ψ − ω·D`, climb `c − Δc`), as three
+/// waypoints whose corner the arc cuts (`quatvo_sim::Motion::Waypoints`,
+/// arc rate θ/D for the angle θ between the two velocities). `None` when
+/// the manoeuvre turns through less than 10⁻⁹ rad.
+fn manoeuvring(p_c: DVec3, v_c: DVec3, t_c: f64, m: &Manoeuvre) -> Option<ObstacleSection> {
+    let d = m.before_cpa_s;
+    let course = v_c.y.atan2(v_c.x) - m.turn_rate_rad_s * d;
+    let speed_h = v_c.x.hypot(v_c.y);
+    let v_b = DVec3::new(
+        speed_h * course.cos(),
+        speed_h * course.sin(),
+        v_c.z + m.climb_change_m_s,
+    );
+    let (u1, u2) = (v_b.try_normalize()?, v_c.try_normalize()?);
+    let theta = u1.dot(u2).clamp(-1.0, 1.0).acos();
+    if !(d > 0.0 && theta > 1e-9) {
+        return None;
+    }
+    let rate = theta / d;
+    let lead = v_b.length() / rate * (0.5 * theta).tan();
+    let corner = p_c - u2 * lead;
+    let t_corner = t_c - d + lead / v_b.length();
+    // Legs at least twice the lead (the arc needs half of each), the first
+    // starting at or before t = 0.
+    let t0 = (t_corner - (2.0 * lead + 1.0) / v_b.length()).min(0.0);
+    let p0 = corner - v_b * (t_corner - t0);
+    let out_s = (2.0 * lead + 1.0) / v_c.length() + 1e4;
+    let p2 = corner + v_c * out_s;
+    let row = |t: f64, p: DVec3| [t, p.x, p.y, p.z];
+    Some(ObstacleSection {
+        waypoints_s_m: Some(vec![
+            row(t0, p0),
+            row(t_corner, corner),
+            row(t_corner + out_s, p2),
+        ]),
+        turn_rate_deg_s: Some(rate.to_degrees()),
+        ..ObstacleSection::default()
+    })
+}
+
+/// Whether any placed intruder starts within the ownship's alerting
 /// range: the base's d_safe, the paper's range gate (and so within r_ps
 /// too). The field starts an encounter outside the alerting volume; such a
 /// draw is drawn again (`crate::draw::redraw`, docs/campaigns.md).
 #[must_use]
-pub fn starts_inside(base: &Base, intruder: &ObstacleSection) -> bool {
+pub fn starts_inside(base: &Base, intruders: &[ObstacleSection]) -> bool {
     let own = DVec3::from_array(base.raw.aircraft.position_n_m);
-    let p0 = intruder.position_n_m.map_or(own, DVec3::from_array);
-    own.distance(p0) <= base.raw.avoidance.safe_distance_m
+    intruders
+        .iter()
+        .any(|o| own.distance(start_n(o)) <= base.raw.avoidance.safe_distance_m)
+}
+
+/// Where a placed intruder is at t = 0: its position, or its first
+/// waypoint extrapolated back along the first leg.
+fn start_n(o: &ObstacleSection) -> DVec3 {
+    if let Some(p) = o.position_n_m {
+        return DVec3::from_array(p);
+    }
+    let w = o.waypoints_s_m.as_deref().unwrap_or_default();
+    let (Some(a), Some(b)) = (w.first(), w.get(1)) else {
+        return DVec3::splat(f64::INFINITY);
+    };
+    let (pa, pb) = (DVec3::new(a[1], a[2], a[3]), DVec3::new(b[1], b[2], b[3]));
+    pa - (pb - pa) / (b[0] - a[0]) * a[0]
 }
 
 /// [`place`] and the `none` arm's [`fly`] (with the early end) in one
-/// simulation: the unequipped ownship does not see the intruder, so its
+/// simulation: the unequipped ownship does not see the intruders, so its
 /// flight to the CPA time is the `none` arm's; its steps are replayed to the
-/// same observers against the placed intruder, and the flight goes on
+/// same observers against the placed intruders, and the flight goes on
 /// from there. The outcome is the one [`fly`] gives, bit for bit
 /// (`tests/tests/campaign.rs`), for one simulation less per encounter.
-/// `None` when the intruder would start within the alerting range
+/// `None` when an intruder would start within the alerting range
 /// ([`starts_inside`]): the draw is refused before it is flown.
 pub fn place_and_fly_none(
     base: &Base,
     draw: &Draw,
-) -> Result<Option<(ObstacleSection, Outcome)>, SimError> {
-    let intruder_free = base.config(&base.scenario(Arm::None, draw, None))?;
+) -> Result<Option<(Vec<ObstacleSection>, Outcome)>, SimError> {
+    let intruder_free = base.config(&base.scenario(Arm::None, draw, &[]))?;
     let mut sim = Simulation::new(&intruder_free)?;
-    let t_c = draw.time_to_cpa_s;
+    let t_c = last_cpa_time(draw);
     check_cpa_time(base, &intruder_free, t_c)?;
     let mut own = to_cpa_time(&mut sim, t_c)?;
-    let intruder = intruder_at(&own, draw);
-    if starts_inside(base, &intruder) {
+    let intruders = intruders_at(&own, draw);
+    if starts_inside(base, &intruders) {
         return Ok(None);
     }
-    let cfg = base.config(&base.scenario(Arm::None, draw, Some(intruder.clone())))?;
+    let cfg = base.config(&base.scenario(Arm::None, draw, &intruders))?;
     let g = cfg.ownship().guidance();
     let mut metrics = Metrics::new(&cfg);
     let mut watch = Watch::new(g, *cfg.volumes());
@@ -284,10 +353,8 @@ pub fn place_and_fly_none(
             } else {
                 sim.state(0).map_or(seen.state.p_n, |x| x.p_n)
             };
-            return Ok(Some((
-                intruder,
-                outcome(&metrics, &watch, end, g.goal_n, t_c),
-            )));
+            let outcome = outcome(&metrics, &watch, end, g.goal_n, draw.time_to_cpa_s);
+            return Ok(Some((intruders, outcome)));
         }
     }
 }
@@ -467,10 +534,10 @@ pub fn fly(
     base: &Base,
     arm: Arm,
     draw: &Draw,
-    intruder: &ObstacleSection,
+    intruders: &[ObstacleSection],
     early_end: bool,
 ) -> Result<Outcome, SimError> {
-    fly_with(base, (arm, ""), draw, intruder, early_end, None)
+    fly_with(base, (arm, ""), draw, intruders, early_end, None)
 }
 
 /// [`fly`] of the arm `(arm, name)`, an external arm's source made by
@@ -479,11 +546,11 @@ pub fn fly_with(
     base: &Base,
     (arm, name): (Arm, &str),
     draw: &Draw,
-    intruder: &ObstacleSection,
+    intruders: &[ObstacleSection],
     early_end: bool,
     external: Option<&crate::external::ExternalArms>,
 ) -> Result<Outcome, SimError> {
-    let cfg = base.config(&base.scenario(arm, draw, Some(intruder.clone())))?;
+    let cfg = base.config(&base.scenario(arm, draw, intruders))?;
     let g = cfg.ownship().guidance();
     let mut sim = Simulation::new(&cfg)?;
     if let Some(source) = source_for(base, (arm, name), g, external)? {
@@ -701,7 +768,9 @@ impl Observer for Watch {
                 (v.state.v_n() - s.v_n).length(),
             );
             let w = s.v_n - v.state.v_n();
-            clear &= d > self.prev[i] && d > gate && self.volumes.clear_for_good(r, w);
+            // A manoeuvring intruder is clear only once it flies straight.
+            let straight = v.t_s >= v.obstacles[i].straight_from_s();
+            clear &= straight && d > self.prev[i] && d > gate && self.volumes.clear_for_good(r, w);
             self.prev[i] = d;
         }
         self.all_clear = clear && self.straight(v.state.v_n());

@@ -55,6 +55,35 @@ pub struct GeometrySection {
     pub intruder_speed_m_s: Span,
     /// The intruder's climb rate, m/s (positive up).
     pub intruder_climb_m_s: Span,
+    /// Intruders per encounter, a whole number from 1 to
+    /// [`MAX_INTRUDERS`] (default 1). Each is drawn from these same spans
+    /// and placed against the ownship's unequipped path on its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intruders: Option<Span>,
+    /// A manoeuvring intruder's turn rate, °/s, at most 10 (its sense,
+    /// left or right, is drawn); the turn ends at the CPA
+    /// ([`crate::draw::Manoeuvre`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intruder_turn_rate_deg_s: Option<Span>,
+    /// The intruder's climb rate before its manoeuvre differs from
+    /// `intruder_climb_m_s` (the one at the CPA) by minus this, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intruder_climb_change_m_s: Option<Span>,
+    /// How long before the CPA the manoeuvre starts, s (required with a
+    /// turn rate or a climb change).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub manoeuvre_before_cpa_s: Option<Span>,
+}
+
+/// The most intruders one drawn encounter may have.
+pub const MAX_INTRUDERS: usize = 4;
+
+impl GeometrySection {
+    /// Whether its intruders manoeuvre.
+    #[must_use]
+    pub fn manoeuvres(&self) -> bool {
+        self.manoeuvre_before_cpa_s.is_some()
+    }
 }
 
 /// A whole campaign file.
@@ -333,16 +362,76 @@ fn check_geometry(g: &GeometrySection) -> Result<(), (&'static str, String)> {
         g.intruder_climb_m_s,
     ];
     for ((key, lo, hi), span) in crate::table::GEOMETRY_BOUNDS.into_iter().zip(spans) {
-        let (a, b) = span.bounds();
-        if !(a.is_finite() && b.is_finite()) {
-            return Err((key, "must be finite".into()));
+        check_span(key, span, lo, hi)?;
+    }
+    check_manoeuvre(g)?;
+    if let Some(n) = g.intruders {
+        check_span("intruders", n, 1.0, MAX_INTRUDERS as f64)?;
+        let (a, b) = n.bounds();
+        if a.fract() != 0.0 || b.fract() != 0.0 {
+            return Err((
+                "intruders",
+                format!("must be whole numbers, got [{a}, {b}]"),
+            ));
         }
-        if a > b {
-            return Err((key, format!("[{a}, {b}]: min is above max")));
+    }
+    Ok(())
+}
+
+/// A span: finite, min ≤ max, within `[lo, hi]`.
+fn check_span(
+    key: &'static str,
+    span: Span,
+    lo: f64,
+    hi: f64,
+) -> Result<(), (&'static str, String)> {
+    let (a, b) = span.bounds();
+    if !(a.is_finite() && b.is_finite()) {
+        return Err((key, "must be finite".into()));
+    }
+    if a > b {
+        return Err((key, format!("[{a}, {b}]: min is above max")));
+    }
+    if a < lo || b > hi {
+        return Err((key, format!("must lie within [{lo}, {hi}], got [{a}, {b}]")));
+    }
+    Ok(())
+}
+
+/// The manoeuvre's spans: each within [`crate::table::MANOEUVRE_BOUNDS`],
+/// a start whenever there is a turn or a climb change, and a turn of at
+/// most 150° in all (so a fly-by arc exists: no reversal).
+fn check_manoeuvre(g: &GeometrySection) -> Result<(), (&'static str, String)> {
+    let spans = [
+        g.intruder_turn_rate_deg_s,
+        g.intruder_climb_change_m_s,
+        g.manoeuvre_before_cpa_s,
+    ];
+    for ((key, lo, hi), span) in crate::table::MANOEUVRE_BOUNDS.into_iter().zip(spans) {
+        if let Some(span) = span {
+            check_span(key, span, lo, hi)?;
         }
-        if a < lo || b > hi {
-            return Err((key, format!("must lie within [{lo}, {hi}], got [{a}, {b}]")));
-        }
+    }
+    let Some(before) = g.manoeuvre_before_cpa_s else {
+        return match (g.intruder_turn_rate_deg_s, g.intruder_climb_change_m_s) {
+            (None, None) => Ok(()),
+            _ => Err((
+                "manoeuvre_before_cpa_s",
+                "is required with a turn rate or a climb change: when the manoeuvre starts".into(),
+            )),
+        };
+    };
+    let rate = g.intruder_turn_rate_deg_s.map_or(0.0, |r| r.bounds().1);
+    let turn = rate * before.bounds().1;
+    if turn > crate::table::MAX_TURN_DEG {
+        return Err((
+            "intruder_turn_rate_deg_s",
+            format!(
+                "with `manoeuvre_before_cpa_s` turns up to {turn}°; at most {}° \
+                 (a longer turn would reverse the intruder)",
+                crate::table::MAX_TURN_DEG
+            ),
+        ));
     }
     Ok(())
 }

@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 35] = [
+pub const COLUMNS: [(&str, DataType); 39] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -23,6 +23,10 @@ pub const COLUMNS: [(&str, DataType); 35] = [
     ("drawn_approach_angle_rad", DataType::Float64),
     ("drawn_intruder_speed_m_s", DataType::Float64),
     ("drawn_intruder_climb_m_s", DataType::Float64),
+    ("drawn_turn_rate_rad_s", DataType::Float64),
+    ("drawn_climb_change_m_s", DataType::Float64),
+    ("drawn_manoeuvre_before_cpa_s", DataType::Float64),
+    ("drawn_intruders", DataType::UInt32),
     ("noise_seed", DataType::UInt64),
     ("min_separation_m", DataType::Float64),
     ("cpa_time_s", DataType::Float64),
@@ -53,7 +57,7 @@ pub const COLUMNS: [(&str, DataType); 35] = [
 /// The columns that are never null: the encounter's identity and draw.
 /// Every other column may be (a value that does not apply, or a failed
 /// encounter's outcome).
-const NEVER_NULL: [&str; 12] = [
+const NEVER_NULL: [&str; 16] = [
     "id",
     "seed",
     "arm",
@@ -64,6 +68,10 @@ const NEVER_NULL: [&str; 12] = [
     "drawn_approach_angle_rad",
     "drawn_intruder_speed_m_s",
     "drawn_intruder_climb_m_s",
+    "drawn_turn_rate_rad_s",
+    "drawn_climb_change_m_s",
+    "drawn_manoeuvre_before_cpa_s",
+    "drawn_intruders",
     "noise_seed",
     "redraws",
 ];
@@ -112,6 +120,12 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
         f(&|r| r.draw.approach_angle_rad),
         f(&|r| r.draw.intruder_speed_m_s),
         f(&|r| r.draw.intruder_climb_m_s),
+        f(&|r| r.draw.manoeuvre.turn_rate_rad_s),
+        f(&|r| r.draw.manoeuvre.climb_change_m_s),
+        f(&|r| r.draw.manoeuvre.before_cpa_s),
+        Arc::new(UInt32Array::from(
+            rows.iter().map(|r| r.draw.intruders).collect::<Vec<_>>(),
+        )),
         u(&|r| r.draw.noise_seed),
         f1(&|r| o(r).min_separation_m),
         f1(&|r| o(r).cpa_time_s),
@@ -229,7 +243,11 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
         f("drawn_approach_angle_rad")?,
         f("drawn_intruder_speed_m_s")?,
         f("drawn_intruder_climb_m_s")?,
+        f("drawn_turn_rate_rad_s")?,
+        f("drawn_climb_change_m_s")?,
+        f("drawn_manoeuvre_before_cpa_s")?,
     ];
+    let intruders = column::<UInt32Array>(b, "drawn_intruders")?;
     let o = [
         f("min_separation_m")?,
         f("cpa_time_s")?,
@@ -267,6 +285,15 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                 noise_seed: noise.value(i),
                 redraws: redraws.value(i),
                 table_id: table_id.is_valid(i).then(|| table_id.value(i)),
+                manoeuvre: crate::draw::Manoeuvre {
+                    turn_rate_rad_s: d[7].value(i),
+                    climb_change_m_s: d[8].value(i),
+                    before_cpa_s: d[9].value(i),
+                },
+                intruders: intruders.value(i),
+                // Only the first intruder's draw is a column; the others
+                // are the campaign's to draw again from (seed, id).
+                others: Default::default(),
             },
             arm: arm.value(i).to_owned(),
             outcome: Outcome {

@@ -9,7 +9,9 @@
 //! the intruder passes on the ownship's right of the relative track, −1 on
 //! its left; default +1) and `id` (optional: the row's own non-negative
 //! integer id, kept in runs.parquet's `table_id`; default the row number
-//! from 0). A row's noise seed is the one a drawn encounter with its index
+//! from 0), and the manoeuvre's optional columns `intruder_turn_rate_deg_s`
+//! (signed: positive to the right), `intruder_climb_change_m_s` and
+//! `manoeuvre_before_cpa_s` ([`MANOEUVRE_BOUNDS`]). A row's noise seed is the one a drawn encounter with its index
 //! would have, so wind and sensing are seeded the same way
 //! ([`crate::Campaign::encounter`]).
 
@@ -55,6 +57,18 @@ pub const GEOMETRY_BOUNDS: [(&str, f64, f64); 6] = [
     ("intruder_climb_m_s", -1000.0, 1000.0),
 ];
 
+/// The optional manoeuvre quantities' bounds (`[geometry]`'s keys and a
+/// table's optional columns): turn rate, °/s; climb change, m/s; start
+/// before the CPA, s.
+pub const MANOEUVRE_BOUNDS: [(&str, f64, f64); 3] = [
+    ("intruder_turn_rate_deg_s", 0.0, 10.0),
+    ("intruder_climb_change_m_s", -100.0, 100.0),
+    ("manoeuvre_before_cpa_s", 0.0, 1e4),
+];
+
+/// The largest heading change of a manoeuvre, degrees.
+pub const MAX_TURN_DEG: f64 = 150.0;
+
 /// One row as read: the six quantities (the angle in degrees), the side
 /// and the id.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,6 +79,10 @@ pub struct TableRow {
     pub side: f64,
     /// The row's id.
     pub id: u64,
+    /// Its intruder's manoeuvre, the optional columns of
+    /// [`MANOEUVRE_BOUNDS`] in their order (the turn rate signed, °/s;
+    /// zeros without them).
+    pub manoeuvre: [f64; 3],
 }
 
 /// A table of encounters, validated.
@@ -89,7 +107,10 @@ fn bad(file: &str, column: &str, row: usize, problem: impl std::fmt::Display) ->
 
 /// The columns a table may have.
 fn known(name: &str) -> bool {
-    GEOMETRY_COLUMNS.contains(&name) || name == "side" || name == "id"
+    GEOMETRY_COLUMNS.contains(&name)
+        || MANOEUVRE_BOUNDS.iter().any(|(n, _, _)| *n == name)
+        || name == "side"
+        || name == "id"
 }
 
 /// Checks the header: every required column once, nothing unknown.
@@ -102,7 +123,8 @@ fn check_header(file: &str, names: &[String]) -> Result<(), CampaignError> {
     for (i, n) in names.iter().enumerate() {
         if !known(n) {
             return Err(header(format!(
-                "the table's column `{n}` is not one of {}, side, id",
+                "the table's column `{n}` is not one of {}, side, id, intruder_turn_rate_deg_s, \
+                 intruder_climb_change_m_s, manoeuvre_before_cpa_s",
                 GEOMETRY_COLUMNS.join(", ")
             )));
         }
@@ -159,7 +181,58 @@ fn row(
             ));
         }
     };
-    Ok(TableRow { geometry, side, id })
+    let manoeuvre = manoeuvre(file, i, cell)?;
+    Ok(TableRow {
+        geometry,
+        side,
+        id,
+        manoeuvre,
+    })
+}
+
+/// A row's manoeuvre from its optional columns: the turn rate signed
+/// (positive: to the right), within ±[`MANOEUVRE_BOUNDS`]' rate; a turn or
+/// a climb change needs `manoeuvre_before_cpa_s`; a turn of at most
+/// [`MAX_TURN_DEG`].
+fn manoeuvre(
+    file: &str,
+    i: usize,
+    cell: &dyn Fn(&str) -> Option<Result<f64, String>>,
+) -> Result<[f64; 3], CampaignError> {
+    let mut v = [0.0; 3];
+    for (k, (name, lo, hi)) in MANOEUVRE_BOUNDS.iter().enumerate() {
+        let lo = if k == 0 { -hi } else { *lo };
+        let Some(x) = cell(name).transpose().map_err(|p| bad(file, name, i, p))? else {
+            continue;
+        };
+        if !(x >= lo && x <= *hi) {
+            return Err(bad(
+                file,
+                name,
+                i,
+                format!("must lie within [{lo}, {hi}], got {x}"),
+            ));
+        }
+        v[k] = x;
+    }
+    let [rate_deg_s, climb_change_m_s, before_cpa_s] = v;
+    if before_cpa_s == 0.0 && (rate_deg_s != 0.0 || climb_change_m_s != 0.0) {
+        return Err(bad(
+            file,
+            "manoeuvre_before_cpa_s",
+            i,
+            "is required with a turn rate or a climb change: when the manoeuvre starts",
+        ));
+    }
+    if (rate_deg_s * before_cpa_s).abs() > MAX_TURN_DEG {
+        return Err(bad(
+            file,
+            "intruder_turn_rate_deg_s",
+            i,
+            format!("turns more than {}°", MAX_TURN_DEG),
+        ));
+    }
+    Ok(v)
 }
 
 /// Reads and validates the table at `path` (`.csv`, or `.parquet` with

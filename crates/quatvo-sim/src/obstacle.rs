@@ -180,6 +180,16 @@ impl ObstacleTrack {
         matches!(self.motion, Motion::Constant { .. })
     }
 
+    /// From when on it flies straight for good, s: the start of its last
+    /// piece (−∞ at constant velocity).
+    #[must_use]
+    pub fn straight_from_s(&self) -> f64 {
+        match self.pieces.last() {
+            Some(p) if self.pieces.len() > 1 => p.t0(),
+            _ => f64::NEG_INFINITY,
+        }
+    }
+
     /// Position and velocity at `t_s` (s). Allocation-free, O(log n).
     #[inline]
     #[must_use]
