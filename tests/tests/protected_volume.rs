@@ -106,17 +106,21 @@ fn an_intruder_inside_the_nmac_cylinder_but_outside_the_sphere_is_avoided_only_w
 }
 
 /// The example campaign's base with noisy sensing (10 m, 2 m/s, 0.5 s,
-/// 0.2 s late, Kalman) and the sphere alone, the buffer at `sigmas`, in
+/// 0.2 s late, Kalman), the sphere alone and the straight-line VO (so the
+/// buffer is the one thing that differs), the buffer at `sigmas`, in
 /// `dir`; and the example's geometry with short warning (5–15 s to the
 /// CPA).
 fn noisy_short_warning(dir: &std::path::Path, sigmas: f64) -> quatvo_campaign::Campaign {
     let src = crate::common::scenario_path("campaigns");
     let base = std::fs::read_to_string(src.join("base-head-on.toml")).unwrap();
-    let base = base.replacen("[avoidance]\n", "[avoidance]\nprotect = \"sphere\"\n", 1)
-        + &format!(
-            "\n[sensing]\nposition_sigma_m = 10.0\nvelocity_sigma_m_s = 2.0\nrange_m = 3000.0\n\
+    let base = base.replacen(
+        "[avoidance]\n",
+        "[avoidance]\nprotect = \"sphere\"\nintent = \"straight\"\n",
+        1,
+    ) + &format!(
+        "\n[sensing]\nposition_sigma_m = 10.0\nvelocity_sigma_m_s = 2.0\nrange_m = 3000.0\n\
              period_s = 0.5\nlatency_s = 0.2\nseed = 3\nfilter = \"kalman\"\nbuffer_sigmas = {sigmas}\n"
-        );
+    );
     std::fs::write(dir.join("base-head-on.toml"), base).unwrap();
     let text = std::fs::read_to_string(src.join("example.toml"))
         .unwrap()

@@ -124,6 +124,9 @@ impl Base {
         match arm {
             Arm::None => raw.avoidance.enabled = false,
             Arm::Quatvo => {}
+            Arm::QuatvoStraight => {
+                raw.avoidance.intent = quatvo_io::scenario::IntentKey::Straight;
+            }
             // The baselines take every intruder in range at once.
             Arm::Orca | Arm::OrcaPlain | Arm::TcasLike | Arm::External => {
                 raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats;
@@ -156,6 +159,7 @@ fn as_printed(raw: &mut ScenarioFile) {
     a.plane_mode = PlaneMode::Updated;
     a.planes_deg = vec![0.0, 45.0, -45.0, 90.0];
     a.protect = quatvo_io::scenario::ProtectKey::Sphere;
+    a.intent = quatvo_io::scenario::IntentKey::Straight;
     raw.guidance.bank_to_turn = false;
     raw.guidance.destination_frame = quatvo_io::scenario::FrameKey::ShortestArc;
 }

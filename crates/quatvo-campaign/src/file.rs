@@ -127,6 +127,10 @@ pub enum Arm {
     None,
     /// The base scenario's avoidance (updated planes).
     Quatvo,
+    /// The base's avoidance with the straight-line VO
+    /// (`avoidance.intent = "straight"`): quatvo without intent from the
+    /// track, an ablation.
+    QuatvoStraight,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -152,13 +156,14 @@ pub enum Arm {
 }
 
 impl Arm {
-    /// Parses an arm's name (`none`, `quatvo`, `paper`, `fixed:<deg>`,
+    /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`, `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "none" => Ok(Arm::None),
             "quatvo" => Ok(Arm::Quatvo),
+            "quatvo-straight" => Ok(Arm::QuatvoStraight),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -176,8 +181,8 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, paper, orca, orca-plain, tcas-like, mvp, \
-                             fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, paper, orca, orca-plain, \
+                             tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;
                 Ok(Arm::Fixed(deg.to_radians()))

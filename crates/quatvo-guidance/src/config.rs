@@ -169,6 +169,9 @@ pub struct GuidanceConfig {
     /// A cylinder the avoidance keeps every intruder out of as well as the
     /// protected sphere (`None`: the sphere alone, as in the paper).
     pub protect: Option<ProtectedCylinder>,
+    /// How an intruder's path is predicted ([`crate::Intent`]; the paper:
+    /// a straight line).
+    pub intent: crate::Intent,
 }
 
 /// A vertical cylinder about the UAV (NED z its axis) that the avoidance

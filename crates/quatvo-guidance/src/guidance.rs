@@ -8,6 +8,7 @@ use crate::behaviours::{AvoidanceTask, DestinationTask};
 use crate::by_source::{BySource, VelocitySource};
 use crate::config::{Decision, GuidanceConfig};
 use crate::error::GuidanceError;
+use crate::intent::Intent;
 use crate::most_urgent::MostUrgent;
 use crate::mvp::{Mvp, MvpSettings};
 use crate::policy::DecisionPolicy;
@@ -20,6 +21,9 @@ use crate::task::{Subtask, TaskFrame, TaskOutput};
 pub struct Guidance {
     core: Core,
     policy: Box<dyn DecisionPolicy>,
+    /// The obstacles as the decision takes them under
+    /// [`crate::Intent::Turn`] (kept to reuse).
+    predicted: Vec<ObstacleState>,
 }
 
 impl core::fmt::Debug for Guidance {
@@ -53,6 +57,7 @@ impl Guidance {
                 config,
             },
             policy,
+            predicted: Vec::new(),
         })
     }
 
@@ -94,6 +99,7 @@ impl Guidance {
                 started_s: self.core.started_s,
                 config,
             },
+            predicted: Vec::new(),
         };
         for t in &self.core.extra {
             g.core.extra.push(t.boxed_clone()?);
@@ -186,7 +192,16 @@ impl Guidance {
         state: &KinematicState,
         obstacles: &[ObstacleState],
     ) -> GuidanceCommand {
-        self.policy.step(&mut self.core, t_s, state, obstacles)
+        if self.core.config.intent == Intent::Straight {
+            return self.policy.step(&mut self.core, t_s, state, obstacles);
+        }
+        let horizon_s = self.core.config.lookahead_time_s.max(10.0);
+        let mut taken = core::mem::take(&mut self.predicted);
+        let own = (state.p_n, state.v_n);
+        crate::intent::predicted(own, obstacles, horizon_s, &mut taken);
+        let command = self.policy.step(&mut self.core, t_s, state, &taken);
+        self.predicted = taken;
+        command
     }
 }
 

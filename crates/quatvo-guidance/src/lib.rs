@@ -28,6 +28,7 @@ mod by_source;
 mod config;
 mod error;
 mod guidance;
+mod intent;
 pub mod mode;
 mod most_urgent;
 pub mod mvp;
@@ -46,6 +47,7 @@ pub use config::{
 };
 pub use error::GuidanceError;
 pub use guidance::Guidance;
+pub use intent::{Intent, MIN_TURN_RATE_RAD_S, chord_velocity};
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
 pub use mvp::{Mvp, MvpSettings};
 pub use shared::{RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD, decision_frame};

@@ -43,6 +43,10 @@ pub struct ObstacleState {
     /// stated confidence (0 for an exact state): the protected volume
     /// grows by this much against it (`[sensing] buffer_sigmas`).
     pub uncertainty_m: f64,
+    /// Its track's turn rate, rad/s, positive to the right (clockwise seen
+    /// from above); 0 for a straight or unknown one. Used under
+    /// [`crate::Intent::Turn`].
+    pub turn_rate_rad_s: f64,
 }
 
 /// The plane the avoidance velocity came from.

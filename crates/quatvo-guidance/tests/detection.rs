@@ -38,6 +38,7 @@ fn entry_range_m(lookahead_s: f64, closing: f64) -> f64 {
             cooperative: false,
             protected_radius_m: None,
             uncertainty_m: 0.0,
+            turn_rate_rad_s: 0.0,
         };
         let c = g.step(t, &own(v * t, v), &[o]);
         if c.reason == ModeReason::Entered {
@@ -83,6 +84,7 @@ fn cpa_the_kinodynamic_choice_clears_the_delay_then_switch_path() {
         cooperative: false,
         protected_radius_m: None,
         uncertainty_m: 0.0,
+        turn_rate_rad_s: 0.0,
     };
     let flown_miss = |resp: Response| {
         let mut g = Guidance::new(config(0.0, resp)).unwrap();

@@ -140,6 +140,26 @@ pub struct AvoidanceSection {
     /// (r_ps alone, as in the paper).
     #[serde(default)]
     pub protect: ProtectKey,
+    /// How an intruder's path is predicted: `"turn"` (the default: a
+    /// non-cooperative intruder whose track turns is taken at the chord
+    /// velocity to where the turn brings it at the closest approach,
+    /// `quatvo_guidance::Intent`) or `"straight"` (its present velocity, as
+    /// in the paper).
+    #[serde(default)]
+    pub intent: IntentKey,
+}
+
+/// `avoidance.intent`.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntentKey {
+    /// A turning track's turn goes on (the default).
+    #[default]
+    Turn,
+    /// A straight line at the present velocity, as in the paper.
+    Straight,
 }
 
 /// `avoidance.protect`.
@@ -752,6 +772,7 @@ impl Default for AvoidanceSection {
             lookahead_time_s: DEFAULT_LOOKAHEAD_TIME_S,
             kinodynamic: true,
             protect: ProtectKey::default(),
+            intent: IntentKey::default(),
         }
     }
 }
@@ -1186,6 +1207,10 @@ impl ScenarioFile {
                     radius_m: self.separation.nmac_horizontal_m,
                     half_height_m: self.separation.nmac_vertical_m,
                 }),
+            },
+            intent: match av.intent {
+                IntentKey::Turn => quatvo_guidance::Intent::Turn,
+                IntentKey::Straight => quatvo_guidance::Intent::Straight,
             },
         })
     }

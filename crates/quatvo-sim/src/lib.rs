@@ -64,6 +64,7 @@
 //!     altitude_floor: None,
 //!     bank_to_turn: None,
 //!     protect: None,
+//!     intent: quatvo_guidance::Intent::Straight,
 //! };
 //! let uav = UavSpec {
 //!     name: "uav1".into(),
@@ -133,6 +134,7 @@ pub mod stepper;
 mod summary;
 mod threat_limit;
 pub mod traffic;
+pub mod turn_rate;
 pub mod volumes;
 pub mod wind;
 

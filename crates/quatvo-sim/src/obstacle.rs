@@ -202,6 +202,7 @@ impl ObstacleTrack {
             cooperative: false,
             protected_radius_m: self.protected_radius_m,
             uncertainty_m: 0.0,
+            turn_rate_rad_s: 0.0,
         }
     }
 }

@@ -308,6 +308,7 @@ mod tests {
             cooperative: false,
             protected_radius_m: None,
             uncertainty_m: 0.0,
+            turn_rate_rad_s: 0.0,
         }
     }
 

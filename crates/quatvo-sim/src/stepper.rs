@@ -85,6 +85,8 @@ pub(crate) struct UavLoop {
     pub(crate) wind_n: DVec3,
     /// Its sensor (`None`: it sees the true states).
     sensor: Option<Sensor>,
+    /// The intruders' turn rates from what it sees.
+    turns: crate::turn_rate::TurnRates,
 }
 
 impl UavLoop {
@@ -106,6 +108,7 @@ impl UavLoop {
             dryden: self.dryden.clone(),
             wind_n: self.wind_n,
             sensor: self.sensor.clone(),
+            turns: self.turns.clone(),
         }
     }
 
@@ -151,6 +154,7 @@ impl UavLoop {
             dryden: Dryden::new(wind.turbulence, wind.seed, stream),
             wind_n: wind.steady_n,
             sensor,
+            turns: crate::turn_rate::TurnRates::default(),
         })
     }
 
@@ -633,6 +637,9 @@ impl Simulation {
             if let Some(sensor) = u.sensor.as_mut() {
                 seen_only(sensor, t, &mut self.obstacle_buf, &mut self.index_buf);
             }
+            if u.guidance.config().intent == quatvo_guidance::Intent::Turn {
+                u.turns.update(t, &mut self.obstacle_buf, &self.index_buf);
+            }
             let mut g = u.guidance.step(t, &u.kinematics(), &self.obstacle_buf);
             g.obstacle = g.obstacle.and_then(|k| self.index_buf.get(k).copied());
             for o in observers.iter_mut() {
@@ -668,6 +675,7 @@ pub(crate) fn uav_as_intruder(k: &KinematicState) -> ObstacleState {
         cooperative: true,
         protected_radius_m: None,
         uncertainty_m: 0.0,
+        turn_rate_rad_s: 0.0,
     }
 }
 

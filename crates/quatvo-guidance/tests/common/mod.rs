@@ -38,5 +38,6 @@ pub fn config(
         altitude_floor: None,
         bank_to_turn: None,
         protect: None,
+        intent: quatvo_guidance::Intent::Straight,
     }
 }
