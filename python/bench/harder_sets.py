@@ -20,7 +20,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 from scipy.stats import beta
 
-BASELINES = ["paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp"]
+BASELINES = ["quatvo-straight", "paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp"]
 
 
 def ratio_ci(x: int, y: int) -> tuple[float, float, float]:

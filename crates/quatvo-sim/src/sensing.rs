@@ -205,6 +205,25 @@ impl Sensor {
         Some((e.p_n + e.v_n * age, e.v_n, self.buffer_m(&e, age)))
     }
 
+    /// The 1σ of track `i`'s velocity error on its largest axis, m/s, from
+    /// the filter's covariance; 0 for exact sensing or no track.
+    #[must_use]
+    pub fn velocity_sigma_m_s(&self, i: usize) -> f64 {
+        let s = &self.spec;
+        if s.position_sigma_m == 0.0 && s.velocity_sigma_m_s == 0.0 {
+            return 0.0;
+        }
+        let Some(e) = self.tracks.get(i).and_then(|t| t.estimate) else {
+            return 0.0;
+        };
+        e.cov
+            .iter()
+            .map(|c| c[2])
+            .fold(0.0, f64::max)
+            .max(0.0)
+            .sqrt()
+    }
+
     /// The buffer of estimate `e` extrapolated by `age`: `buffer_sigmas`
     /// times the 1σ of the largest axis, P_pp + 2·age·P_pv + age²·P_vv
     /// (no process noise over the extrapolation: the filter's own

@@ -638,7 +638,10 @@ impl Simulation {
                 seen_only(sensor, t, &mut self.obstacle_buf, &mut self.index_buf);
             }
             if u.guidance.config().intent == quatvo_guidance::Intent::Turn {
-                u.turns.update(t, &mut self.obstacle_buf, &self.index_buf);
+                let sensor = u.sensor.as_ref();
+                let sigma = |k: usize| sensor.map_or(0.0, |s| s.velocity_sigma_m_s(k));
+                u.turns
+                    .update(t, &mut self.obstacle_buf, &self.index_buf, sigma);
             }
             let mut g = u.guidance.step(t, &u.kinematics(), &self.obstacle_buf);
             g.obstacle = g.obstacle.and_then(|k| self.index_buf.get(k).copied());

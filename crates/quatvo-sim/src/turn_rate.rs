@@ -2,7 +2,10 @@
 //! velocity the guidance sees, over the oldest of the velocities kept that
 //! is at least [`TURN_BASELINE_S`] old, divided by the time between them.
 //! With exact sensing a constant-rate turn gives its rate exactly; a
-//! straight track gives 0. Under `avoidance.intent = "turn"` the guidance
+//! straight track gives 0. A noisy track's rate counts only when it stands
+//! out of its own noise: above [`TURN_GATE_SIGMAS`] times the 1σ a
+//! straight track's rate would have, √2·σ_v/(V_h·Δt) for the filter's
+//! velocity error σ_v (each velocity's course is off by about σ_v/V_h). Under `avoidance.intent = "turn"` the guidance
 //! takes a turning track's chord velocity (`quatvo_guidance::Intent`).
 //!
 //! Tracks are keyed by the intruder's place in the traffic (obstacles,
@@ -16,6 +19,10 @@ use quatvo_guidance::ObstacleState;
 /// The span over which the turn rate is measured, s.
 pub const TURN_BASELINE_S: f64 = 1.0;
 
+/// How many of its own noise's 1σ a noisy track's turn rate must exceed
+/// to count.
+pub const TURN_GATE_SIGMAS: f64 = 3.0;
+
 /// How many past velocities are kept per intruder.
 const KEPT: usize = 8;
 
@@ -28,8 +35,15 @@ pub struct TurnRates {
 
 impl TurnRates {
     /// Records the intruders `states` (traffic indices `index`) seen at
-    /// `t_s`, and sets each one's `turn_rate_rad_s`.
-    pub fn update(&mut self, t_s: f64, states: &mut [ObstacleState], index: &[usize]) {
+    /// `t_s`, and sets each one's `turn_rate_rad_s`; `sigma_v(k)` is the 1σ
+    /// of intruder `k`'s velocity error, m/s (0 when exact).
+    pub fn update(
+        &mut self,
+        t_s: f64,
+        states: &mut [ObstacleState],
+        index: &[usize],
+        sigma_v: impl Fn(usize) -> f64,
+    ) {
         for (o, &k) in states.iter_mut().zip(index) {
             if self.seen.len() <= k {
                 self.seen.resize_with(k + 1, Vec::new);
@@ -39,14 +53,15 @@ impl TurnRates {
                 h.remove(0);
             }
             h.push((t_s, o.v_n));
-            o.turn_rate_rad_s = rate_rad_s(h);
+            o.turn_rate_rad_s = rate_rad_s(h, sigma_v(k));
         }
     }
 }
 
 /// The turn rate of the velocities `h` (newest last), rad/s; 0 without two
-/// of them or below 1 m/s horizontally.
-fn rate_rad_s(h: &[(f64, DVec3)]) -> f64 {
+/// of them, below 1 m/s horizontally, or within [`TURN_GATE_SIGMAS`] of
+/// the noise of velocities `sigma_v` (m/s) off.
+fn rate_rad_s(h: &[(f64, DVec3)], sigma_v: f64) -> f64 {
     let Some(&(t1, v1)) = h.last() else {
         return 0.0;
     };
@@ -63,7 +78,13 @@ fn rate_rad_s(h: &[(f64, DVec3)]) -> f64 {
     }
     let turned = (v0.x * v1.y - v0.y * v1.x).atan2(v0.x * v1.x + v0.y * v1.y);
     let rate = turned / dt;
-    if rate.is_finite() { rate } else { 0.0 }
+    let speed = v0.x.hypot(v0.y).min(v1.x.hypot(v1.y));
+    let noise = core::f64::consts::SQRT_2 * sigma_v / (speed * dt);
+    if rate.is_finite() && rate.abs() > TURN_GATE_SIGMAS * noise {
+        rate
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -96,10 +117,41 @@ mod tests {
                     seen(DVec3::new(30.0 * cs, 30.0 * sn, 0.0)),
                     seen(DVec3::new(0.0, 25.0, 1.0)),
                 ];
-                t.update(s, &mut last, &[3, 0]);
+                t.update(s, &mut last, &[3, 0], |_| 0.0);
             }
             assert!((last[0].turn_rate_rad_s - rate).abs() < 1e-12, "{rate}");
             assert_eq!(last[1].turn_rate_rad_s, 0.0);
+        }
+    }
+
+    /// Under velocity noise of σ = 0.3 m/s at 40 m/s, sampled every 0.5 s
+    /// (seeded Gaussian noise, independent per sample: harsher than a
+    /// filter's, whose errors are correlated), a straight track's rate
+    /// stays 0 in at least 99 % of 2,000 steps (a 3σ gate passes 0.27 % of
+    /// Gaussian noise), and a 6°/s turn is still seen in at least 95 %.
+    #[test]
+    fn noise_is_gated_and_a_real_turn_still_seen() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let noise = Normal::new(0.0, 0.3).unwrap();
+        for (rate, want) in [(0.0_f64, 0.99), (6.0_f64.to_radians(), 0.95)] {
+            let mut t = TurnRates::default();
+            let mut hits = 0;
+            for k in 0..2000 {
+                let s = 0.5 * f64::from(k);
+                let (sn, cs) = (rate * s).sin_cos();
+                let mut v = DVec3::new(40.0 * cs, 40.0 * sn, 0.0);
+                v.x += noise.sample(&mut rng);
+                v.y += noise.sample(&mut rng);
+                let mut one = [seen(v)];
+                t.update(s, &mut one, &[0], |_| 0.3);
+                let got = one[0].turn_rate_rad_s;
+                let right = if rate == 0.0 { got == 0.0 } else { got != 0.0 };
+                hits += usize::from(k >= 2 && right);
+            }
+            let share = hits as f64 / 1998.0;
+            assert!(share >= want, "rate {rate}: {share}");
         }
     }
 }
