@@ -269,8 +269,11 @@ def draws(file: PathLike, n: Optional[int] = None) -> dict[str, Any]:
     dict of numpy.ndarray
         ``id``, ``time_to_cpa_s``, ``horizontal_miss_m``, ``side``,
         ``vertical_miss_m``, ``approach_angle_deg``, ``intruder_speed_m_s``,
-        ``intruder_climb_m_s`` and ``noise_seed``;
-        ``pandas.DataFrame(draws(f, 100))`` is a dataframe.
+        ``intruder_climb_m_s``, the first intruder's manoeuvre
+        (``intruder_turn_rate_deg_s``, signed, positive to the right;
+        ``intruder_climb_change_m_s``; ``manoeuvre_before_cpa_s``, 0 for
+        none) and ``noise_seed``; ``pandas.DataFrame(draws(f, 100))`` is a
+        dataframe. A campaign of several intruders gives the first one's.
 
     Raises
     ------

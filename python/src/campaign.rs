@@ -246,6 +246,16 @@ pub fn draws<'py>(
         "intruder_climb_m_s",
         PyArray1::from_vec(py, f(|x| x.intruder_climb_m_s)),
     )?;
+    let rate = f(|x| x.manoeuvre.turn_rate_rad_s.to_degrees());
+    out.set_item("intruder_turn_rate_deg_s", PyArray1::from_vec(py, rate))?;
+    out.set_item(
+        "intruder_climb_change_m_s",
+        PyArray1::from_vec(py, f(|x| x.manoeuvre.climb_change_m_s)),
+    )?;
+    out.set_item(
+        "manoeuvre_before_cpa_s",
+        PyArray1::from_vec(py, f(|x| x.manoeuvre.before_cpa_s)),
+    )?;
     let seeds: Vec<u64> = d.iter().map(|x| x.noise_seed).collect();
     out.set_item("noise_seed", PyArray1::from_vec(py, seeds))?;
     Ok(out)

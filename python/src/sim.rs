@@ -124,6 +124,11 @@ impl PySimulation {
         d.set_item("approach_angle_deg", draw.approach_angle_rad.to_degrees())?;
         d.set_item("intruder_speed_m_s", draw.intruder_speed_m_s)?;
         d.set_item("intruder_climb_m_s", draw.intruder_climb_m_s)?;
+        let m = draw.manoeuvre;
+        d.set_item("intruder_turn_rate_deg_s", m.turn_rate_rad_s.to_degrees())?;
+        d.set_item("intruder_climb_change_m_s", m.climb_change_m_s)?;
+        d.set_item("manoeuvre_before_cpa_s", m.before_cpa_s)?;
+        d.set_item("intruders", draw.intruders)?;
         d.set_item("redraws", draw.redraws)?;
         let metrics = Metrics::new(&config);
         let me = Self {

@@ -197,3 +197,33 @@ def test_progress_counts_every_encounter_and_its_exception_stops_the_flight(whol
         quatvo.campaign.run_shard(CAMPAIGN, 1, 1, encounters=400, progress=stop)
     with pytest.raises(TypeError, match="progress"):
         quatvo.campaign.run_shard(CAMPAIGN, 1, 1, encounters=N, progress=5)
+
+
+def test_draws_give_the_manoeuvre_within_the_files_spans_and_fly_as_a_table(tmp_path):
+    """The oracle is the campaign file's own spans: manoeuvring.toml's
+    turns are 1.5-6 deg/s either way, its climb changes within +-4 m/s,
+    its starts 5-20 s before the CPA; both senses occur. The draws,
+    written as CSV, are a table a campaign can fly (its manoeuvre columns
+    are table columns), and its rows carry the same manoeuvre."""
+    import shutil
+
+    import numpy as np
+
+    src = SCENARIOS / "campaigns"
+    d = quatvo.campaign.draws(src / "manoeuvring.toml", 40)
+    rate = np.asarray(d["intruder_turn_rate_deg_s"])
+    assert np.all((np.abs(rate) >= 1.5) & (np.abs(rate) <= 6.0))
+    assert (rate > 0).any() and (rate < 0).any()
+    assert np.all(np.abs(d["intruder_climb_change_m_s"]) <= 4.0)
+    assert np.all((np.asarray(d["manoeuvre_before_cpa_s"]) >= 5.0) & (np.asarray(d["manoeuvre_before_cpa_s"]) <= 20.0))
+    for f in src.glob("*.toml"):
+        shutil.copy(f, tmp_path / f.name)
+    cols = [k for k in d if k not in ("noise_seed",)]
+    lines = [",".join(cols)] + [",".join(repr(float(d[c][i])) for c in cols) for i in range(5)]
+    (tmp_path / "t.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "t.toml").write_text(
+        'name = "t"\nbase = "base-head-on.toml"\nencounters = "t.csv"\nseed = 1\narms = ["none", "quatvo"]\n'
+    )
+    t = quatvo.campaign.draws(tmp_path / "t.toml")
+    for c in ("intruder_turn_rate_deg_s", "intruder_climb_change_m_s", "manoeuvre_before_cpa_s"):
+        assert np.allclose(t[c], np.asarray(d[c][:5]), rtol=0, atol=1e-9), c
