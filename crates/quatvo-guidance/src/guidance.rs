@@ -192,7 +192,10 @@ impl Guidance {
         state: &KinematicState,
         obstacles: &[ObstacleState],
     ) -> GuidanceCommand {
-        if self.core.config.intent == Intent::Straight {
+        // With no turning intruder the prediction is the obstacles
+        // themselves: no copy (an airspace's flights are all cooperative).
+        let straight = self.core.config.intent == Intent::Straight;
+        if straight || !obstacles.iter().any(crate::intent::turning) {
             return self.policy.step(&mut self.core, t_s, state, obstacles);
         }
         let horizon_s = self.core.config.lookahead_time_s.max(10.0);

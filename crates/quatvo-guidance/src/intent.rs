@@ -92,15 +92,22 @@ pub(crate) fn predicted(
 ) {
     out.clear();
     out.extend(obstacles.iter().map(|o| {
-        let rate = o.turn_rate_rad_s;
-        if o.cooperative || rate.abs() < MIN_TURN_RATE_RAD_S || !rate.is_finite() {
+        if !turning(o) {
             return *o;
         }
         ObstacleState {
-            v_n: chord_velocity(p, v, o, rate, horizon_s),
+            v_n: chord_velocity(p, v, o, o.turn_rate_rad_s, horizon_s),
             ..*o
         }
     }));
+}
+
+/// Whether [`Intent::Turn`] takes `o` off its straight line: a
+/// non-cooperative intruder whose track turns at least
+/// [`MIN_TURN_RATE_RAD_S`].
+pub(crate) fn turning(o: &ObstacleState) -> bool {
+    let rate = o.turn_rate_rad_s;
+    !o.cooperative && rate.is_finite() && rate.abs() >= MIN_TURN_RATE_RAD_S
 }
 
 #[cfg(test)]
