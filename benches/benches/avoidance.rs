@@ -103,6 +103,7 @@ fn intruders(e: &Encounter, n: usize) -> Vec<Intruder> {
                 a.velocity.z.into(),
             ),
             protected_radius_m: e.r_ps,
+            volume: None,
         })
         .collect()
 }

@@ -63,6 +63,7 @@ fn intruders(
             p_n: DVec3::new(p[[i, 0]], p[[i, 1]], p[[i, 2]]),
             v_n: DVec3::new(v[[i, 0]], v[[i, 1]], v[[i, 2]]),
             protected_radius_m: r[i],
+            volume: None,
         })
         .collect())
 }

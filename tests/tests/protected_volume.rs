@@ -4,6 +4,12 @@
 //! against its `Cylinder` (1,000 seeded cases); and, flown end to end, an
 //! intruder passing outside the sphere but inside the NMAC cylinder is
 //! avoided with the cylinder protected and is an NMAC without it.
+//!
+//! The exact VO of a cylinder (`quatvo_geometry::VolumeVo`): its membership
+//! and first-contact time against parry3d's ray casts, and its blocked arcs
+//! against parry3d along the whole candidate circle (1,000 seeded cases
+//! each); with a τ_mod term, against DAIDALUS's `WCV_TAUMOD` definition of
+//! DO-365 well clear sampled along the relative path in time.
 
 use crate::common::load_raw;
 use glam::DVec3;
@@ -11,7 +17,7 @@ use parry3d_f64::math::Pose;
 use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::Cylinder;
 use proptest::prelude::*;
-use quatvo_geometry::VoCone;
+use quatvo_geometry::{AvoidancePlane, SFrame, VoCone, VolumeVo};
 use quatvo_guidance::ProtectedCylinder;
 use quatvo_io::LoadScenario as _;
 use quatvo_io::scenario::ProtectKey;
@@ -48,7 +54,7 @@ proptest! {
         v_obs in prop::array::uniform3(-80.0f64..80.0),
         aim in prop::array::uniform3(-1.0f64..1.0),
     ) {
-        let c = ProtectedCylinder { radius_m: radius, half_height_m: half_height };
+        let c = ProtectedCylinder::new(radius, half_height);
         let r = c.bounding_radius_m();
         let u = DVec3::from_array(dir).try_normalize().unwrap_or(DVec3::X);
         let p = u * r * range_factor;
@@ -67,16 +73,169 @@ proptest! {
     }
 }
 
+/// Whether the cylinder grown or shrunk by `f` (relative) disagrees with
+/// parry3d at `w`: the ray then grazes the boundary, where rounding may
+/// decide either way.
+fn grazes(c: &ProtectedCylinder, p: DVec3, w: DVec3, f: f64) -> bool {
+    let scaled = |k: f64| ProtectedCylinder::new(c.radius_m * k, c.half_height_m * k);
+    meets(&scaled(1.0 + f), p, w) != meets(&scaled(1.0 - f), p, w)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// The exact VO holds a velocity if and only if parry3d's ray cast
+    /// meets the cylinder, and its first violation is parry3d's time of
+    /// impact (the ray's direction is the relative velocity, so parry's
+    /// time is seconds).
+    #[test]
+    fn the_exact_cylinder_vo_is_parrys_ray_cast_and_its_time_of_impact(
+        radius in 20.0f64..1300.0,
+        half_height in 5.0f64..300.0,
+        dir in prop::array::uniform3(-1.0f64..1.0),
+        range_factor in 1.05f64..30.0,
+        v_own in prop::array::uniform3(-80.0f64..80.0),
+        v_obs in prop::array::uniform3(-80.0f64..80.0),
+        aim in prop::array::uniform3(-1.0f64..1.0),
+    ) {
+        let c = ProtectedCylinder::new(radius, half_height);
+        let u = DVec3::from_array(dir).try_normalize().unwrap_or(DVec3::X);
+        let p = u * c.bounding_radius_m() * range_factor;
+        let v_obs = DVec3::from_array(v_obs);
+        let mut v = DVec3::from_array(v_own);
+        if aim[0] > 0.0 {
+            let target = p + DVec3::new(aim[1] * radius, aim[2] * radius, aim[0] * half_height);
+            v = v_obs + target.normalize() * 60.0;
+        }
+        let w = v - v_obs;
+        prop_assume!(!grazes(&c, p, w, 1e-9));
+        let vo = VolumeVo::new(DVec3::ZERO, p, v_obs, c).unwrap();
+        let ours = vo.first_violation_s(v);
+        let shape = Cylinder::new(c.half_height_m, c.radius_m);
+        let ray = Ray::new(to_parry(-p), to_parry(w));
+        let parry = shape.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true);
+        prop_assert_eq!(ours.is_some(), parry.is_some(), "p {} v {} v_obs {}", p, v, v_obs);
+        if let (Some(t), Some(toi)) = (ours, parry) {
+            prop_assert!((t - toi).abs() <= 1e-6 * (1.0 + toi), "{} vs parry {}", t, toi);
+        }
+    }
+
+    /// Along the candidate circle of a random plane, 720 α from −α_max to
+    /// α_max: an α lies in the blocked arcs if and only if parry3d's ray
+    /// cast of its relative velocity meets the cylinder (away from the
+    /// arcs' ends and grazing rays).
+    #[test]
+    fn the_cylinder_vos_blocked_arcs_are_parrys_ray_casts_along_the_circle(
+        radius in 20.0f64..1300.0,
+        half_height in 5.0f64..300.0,
+        dir in prop::array::uniform3(-1.0f64..1.0),
+        range_factor in 1.05f64..10.0,
+        heading in -std::f64::consts::PI..std::f64::consts::PI,
+        climb in -0.4f64..0.4,
+        speed in 15.0f64..60.0,
+        v_obs in prop::array::uniform3(-60.0f64..60.0),
+        delta in -std::f64::consts::PI..std::f64::consts::PI,
+    ) {
+        let c = ProtectedCylinder::new(radius, half_height);
+        let u = DVec3::from_array(dir).try_normalize().unwrap_or(DVec3::X);
+        let p = u * c.bounding_radius_m() * range_factor;
+        let v_obs = DVec3::from_array(v_obs);
+        let v_uav = DVec3::new(
+            heading.cos() * climb.cos(),
+            heading.sin() * climb.cos(),
+            -climb.sin(),
+        ) * speed;
+        let plane = AvoidancePlane::new(&SFrame::from_velocity(v_uav).unwrap(), delta);
+        let alpha_max = 3.0;
+        let vo = VolumeVo::new(DVec3::ZERO, p, v_obs, c).unwrap();
+        let arcs = vo.blocked_arcs(&plane, speed, alpha_max);
+        for k in 0..720 {
+            let a = -alpha_max + (k as f64 + 0.5) * 2.0 * alpha_max / 720.0;
+            let w = plane.velocity(a, speed) - v_obs;
+            let at_end = arcs.as_slice().iter().any(|&(lo, hi)| {
+                (a - lo).abs() < 1e-6 || (a - hi).abs() < 1e-6
+            });
+            if at_end || grazes(&c, p, w, 1e-7) {
+                continue;
+            }
+            prop_assert_eq!(arcs.containing(a).is_some(), meets(&c, p, w), "α {} arcs {:?}", a, arcs);
+        }
+    }
+}
+
+/// DAIDALUS's `WCV_TAUMOD` loss of well clear for one state, s and v the
+/// ownship's position and velocity relative to the intruder (its
+/// convention): horizontal |s_h| ≤ DTHR, or a closing pair (s_h·v_h < 0)
+/// with the horizontal miss at the CPA at most DTHR and
+/// τ_mod = (DTHR² − |s_h|²)/(s_h·v_h) in [0, TTHR]; vertical |s_z| ≤ ZTHR
+/// (TCOA = 0). DMOD = DTHR, as DO-365 Phase I.
+fn daidalus_wcv(s: DVec3, v: DVec3, dthr: f64, zthr: f64, tthr: f64) -> bool {
+    let (sh, vh) = (s.truncate(), v.truncate());
+    let horizontal = sh.length() <= dthr || {
+        let sv = sh.dot(vh);
+        sv < 0.0 && {
+            let tcpa = -sv / vh.length_squared();
+            let hmd = (sh + vh * tcpa).length();
+            let tau = (dthr * dthr - sh.length_squared()) / sv;
+            hmd <= dthr && (0.0..=tthr).contains(&tau)
+        }
+    };
+    horizontal && s.z.abs() <= zthr
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// The well-clear VO (DO-365 Phase I: 1,219.2 m, 137.16 m, 35 s) holds a
+    /// velocity if and only if DAIDALUS's definition, sampled every 0.05 s
+    /// along the straight relative path for 600 s, finds a loss; and its
+    /// first violation is the first sampled loss to within a sample.
+    /// Cases where the volume 0.1 % larger or smaller disagrees are grazes
+    /// and are skipped.
+    #[test]
+    fn the_well_clear_vo_is_daidalus_wcv_taumod_sampled_in_time(
+        dir in prop::array::uniform3(-1.0f64..1.0),
+        range in 1300.0f64..6000.0,
+        v_own in prop::array::uniform3(-60.0f64..60.0),
+        v_obs in prop::array::uniform3(-60.0f64..60.0),
+        aim in prop::array::uniform3(-1.0f64..1.0),
+    ) {
+        let (dthr, zthr, tthr) = (1219.2, 137.16, 35.0);
+        let u = DVec3::from_array(dir).try_normalize().unwrap_or(DVec3::X);
+        let p = DVec3::new(u.x, u.y, 0.1 * u.z) * range;
+        prop_assume!(p.truncate().length() > dthr || p.z.abs() > zthr);
+        let v_obs = DVec3::from_array(v_obs);
+        let mut v = DVec3::from_array(v_own);
+        if aim[0] > 0.0 {
+            let target = p + DVec3::new(aim[1] * dthr, aim[2] * dthr, aim[0] * zthr);
+            v = v_obs + target.normalize() * 60.0;
+        }
+        let w = v - v_obs;
+        let sampled = |k: f64| {
+            (0..12_000).map(|i| i as f64 * 0.05).find(|&t| {
+                daidalus_wcv(w * t - p, w, dthr * k, zthr * k, tthr * k)
+            })
+        };
+        let (small, big) = (sampled(0.999), sampled(1.001));
+        prop_assume!(small.is_some() == big.is_some());
+        let wc = ProtectedCylinder { radius_m: dthr, half_height_m: zthr, tau_mod_s: tthr };
+        let vo = VolumeVo::new(DVec3::ZERO, p, v_obs, wc).unwrap();
+        let ours = vo.first_violation_s(v);
+        let oracle = sampled(1.0);
+        prop_assert_eq!(ours.is_some(), oracle.is_some(), "p {} v {} v_obs {}", p, v, v_obs);
+        if let (Some(t), Some(t_s)) = (ours, oracle) {
+            prop_assert!(t <= t_s + 1e-9 && t_s - t <= 0.05 + 1e-9, "{} vs sampled {}", t, t_s);
+        }
+    }
+}
+
 /// The cone is tight where it must be: a relative velocity along the
 /// horizontal tangent of the cylinder's rim misses it by the bounding
 /// sphere's excess alone, which the doc gives: 3.0 m across the axis for the
 /// NMAC cylinder (155.42 − 152.4).
 #[test]
 fn the_nmac_cylinders_bounding_sphere_exceeds_it_by_3_0_m_horizontally_by_hand() {
-    let c = ProtectedCylinder {
-        radius_m: 152.4,
-        half_height_m: 30.48,
-    };
+    let c = ProtectedCylinder::new(152.4, 30.48);
     assert!((c.bounding_radius_m() - 155.42).abs() < 0.005);
     assert!((c.bounding_radius_m() - c.radius_m - 3.02).abs() < 0.005);
 }
@@ -103,6 +262,32 @@ fn an_intruder_inside_the_nmac_cylinder_but_outside_the_sphere_is_avoided_only_w
     assert!(!without.conflict);
     assert!(!with.nmac, "nmac: {:?}", with.min_separation_m);
     assert!(with.min_separation_m.unwrap() > 155.4);
+}
+
+/// The head-on example with the intruder 5,000 m out and the goal past it:
+/// DO-365 well clear (DAIDALUS's definition, as the summary scores it) is
+/// lost with `protect = "nmac"`, which keeps only the NMAC volume, and kept
+/// with `"well-clear"`, which also avoids no NMAC less.
+#[test]
+fn well_clear_is_kept_with_protect_well_clear_and_lost_with_nmac_on_a_head_on() {
+    let mut raw = load_raw("examples/head-on.toml");
+    raw.obstacles[0].position_n_m = Some([5000.0, 0.0, -100.0]);
+    raw.goal.position_n_m = [9000.0, 0.0, -100.0];
+    raw.time.duration_s = 160.0;
+    let fly = |raw: &quatvo_io::ScenarioFile| {
+        let cfg = SimConfig::from_file(raw, "<test>", None).unwrap();
+        run(&cfg).unwrap().summary
+    };
+    let nmac = fly(&raw);
+    raw.avoidance.protect = ProtectKey::WellClear;
+    let wc = fly(&raw);
+    assert!(!nmac.nmac && nmac.lowc, "nmac: {:?}", nmac.min_separation_m);
+    assert!(
+        !wc.nmac && !wc.lowc,
+        "well-clear: {:?} {:?}",
+        wc.min_separation_m,
+        wc.first_lowc_time_s
+    );
 }
 
 /// The example campaign's base with noisy sensing (10 m, 2 m/s, 0.5 s,

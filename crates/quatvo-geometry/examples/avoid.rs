@@ -13,11 +13,13 @@ fn main() -> Result<(), quatvo_geometry::GeometryError> {
             p_n: DVec3::new(1200.0, 0.0, -100.0),
             v_n: DVec3::new(-40.0, 0.0, 0.0),
             protected_radius_m: 100.0,
+            volume: None,
         },
         Intruder {
             p_n: DVec3::new(600.0, 600.0, -100.0),
             v_n: DVec3::new(0.0, -40.0, 0.0),
             protected_radius_m: 100.0,
+            volume: None,
         },
     ];
     let a = avoid(&own, &intruders, &AvoidConfig::default())?;

@@ -8,12 +8,16 @@
 //! up to [`MAX_INTRUDERS`] intruders, beyond that a typed error. The result
 //! does not depend on the order of the intruders.
 
+use crate::cones::MAX_INTRUDERS;
 use crate::cones::{Cones, Intruder, Ownship};
 use crate::error::{GeometryError, check_vec};
 use crate::plane::{AvoidancePlane, PAPER_PLANES_RAD, REFINED_PLANES_RAD};
 use crate::search::{MAX_PLANES, best_free};
 use crate::select::PlaneSource;
+use crate::union::{Obstacles, best_free_union};
 use crate::velocity::check_alpha_max;
+use crate::volume::VolumeVo;
+use arrayvec::ArrayVec;
 use glam::DVec3;
 
 /// Step of the least-bad sweep over α, rad (0.01°).
@@ -75,19 +79,24 @@ pub struct Avoidance {
     pub outcome: AvoidOutcome,
 }
 
-/// The candidate with the largest time to the first conflict, swept at
-/// [`LEAST_BAD_STEP_RAD`] over `planes` (ties to smaller |α|, then the
-/// earlier plane): `(δ, α, time)`.
-fn least_bad(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> (f64, f64, f64) {
+/// The candidate with the largest time to the first conflict
+/// (`time_to_conflict`), swept at [`LEAST_BAD_STEP_RAD`] over `planes`
+/// (ties to smaller |α|, then the earlier plane): `(δ, α, time)`.
+fn least_bad(
+    time_to_conflict: impl Fn(DVec3) -> f64,
+    own: &Ownship,
+    planes: &[f64],
+    alpha_max: f64,
+) -> (f64, f64, f64) {
     let speed = own.v_n.length();
     let steps = (alpha_max / LEAST_BAD_STEP_RAD).floor() as i64;
-    let mut best = (0.0, 0.0, cones.time_to_conflict(own.v_n));
+    let mut best = (0.0, 0.0, time_to_conflict(own.v_n));
     for &d in planes {
         let plane = AvoidancePlane::new(&own.frame, d);
         for k in 0..=steps + 1 {
             let mag = (k as f64 * LEAST_BAD_STEP_RAD).min(alpha_max);
             for a in [mag, -mag] {
-                let t = cones.time_to_conflict(plane.velocity(a, speed));
+                let t = time_to_conflict(plane.velocity(a, speed));
                 if t > best.2 {
                     best = (d, a, t);
                 }
@@ -97,18 +106,8 @@ fn least_bad(cones: &Cones, own: &Ownship, planes: &[f64], alpha_max: f64) -> (f
     best
 }
 
-/// One avoidance decision for `own` against every intruder (eqs. 22–23 over
-/// the union of the VOs, Algorithm 1's plane rule).
-///
-/// Errors: non-finite or out-of-domain input, α_max outside (0, π), zero
-/// speed, more than [`MAX_INTRUDERS`](crate::MAX_INTRUDERS) intruders, and
-/// [`GeometryError::InConflict`] when the UAV is already inside an
-/// intruder's protected sphere.
-pub fn avoid(
-    own: &Ownship,
-    intruders: &[Intruder],
-    cfg: &AvoidConfig<'_>,
-) -> Result<Avoidance, GeometryError> {
+/// Checks the decision's inputs (see [`avoid`]'s errors).
+fn check_inputs(own: &Ownship, cfg: &AvoidConfig<'_>) -> Result<(), GeometryError> {
     check_vec("v_uav_n", own.v_n)?;
     check_alpha_max(cfg.alpha_max_rad)?;
     if own.v_n.length() == 0.0 {
@@ -138,48 +137,132 @@ pub fn avoid(
             problem: "must be finite, its x axis along the velocity",
         });
     }
+    Ok(())
+}
+
+/// The volume VOs of the intruders that keep a [`crate::ProtectedCylinder`];
+/// [`GeometryError::InConflict`] when the UAV is inside one now.
+fn volume_vos(
+    own: &Ownship,
+    intruders: &[Intruder],
+) -> Result<ArrayVec<VolumeVo, MAX_INTRUDERS>, GeometryError> {
+    let mut out = ArrayVec::new();
+    for i in intruders.iter().take(MAX_INTRUDERS) {
+        if let Some(vol) = i.volume {
+            let vo = VolumeVo::new(own.p_n, i.p_n, i.v_n, vol)?;
+            if vo.inside_now() {
+                return Err(GeometryError::InConflict {
+                    distance_m: vo.relative_position_m.length(),
+                    radius_m: vol.radius_m,
+                });
+            }
+            out.push(vo);
+        }
+    }
+    Ok(out)
+}
+
+/// One avoidance decision for `own` against every intruder (eqs. 22–23 over
+/// the union of the VOs, Algorithm 1's plane rule).
+///
+/// Errors: non-finite or out-of-domain input, α_max outside (0, π), zero
+/// speed, more than [`MAX_INTRUDERS`](crate::MAX_INTRUDERS) intruders, and
+/// [`GeometryError::InConflict`] when the UAV is already inside an
+/// intruder's protected sphere or cylinder.
+pub fn avoid(
+    own: &Ownship,
+    intruders: &[Intruder],
+    cfg: &AvoidConfig<'_>,
+) -> Result<Avoidance, GeometryError> {
+    decide(
+        own,
+        intruders,
+        cfg,
+        |a| a,
+        |obstacles| {
+            let planes = if cfg.planes_rad.is_empty() {
+                &PAPER_PLANES_RAD[..]
+            } else {
+                cfg.planes_rad
+            };
+            let ttc = |v| obstacles.time_to_conflict(v);
+            let (delta, alpha, t) = least_bad(ttc, own, planes, cfg.alpha_max_rad);
+            Avoidance {
+                velocity_n: AvoidancePlane::new(&own.frame, delta)
+                    .velocity(alpha, own.v_n.length()),
+                delta_rad: delta,
+                alpha_rad: alpha,
+                outcome: AvoidOutcome::LeastBad {
+                    time_to_conflict_s: t,
+                },
+            }
+        },
+    )
+}
+
+/// [`avoid`], but `None` where it would fall back to the least-bad sweep:
+/// for a caller with a smaller volume to try next (well clear, then NMAC).
+pub fn avoid_if_free(
+    own: &Ownship,
+    intruders: &[Intruder],
+    cfg: &AvoidConfig<'_>,
+) -> Result<Option<Avoidance>, GeometryError> {
+    decide(own, intruders, cfg, Some, |_| None)
+}
+
+/// The decision up to the least-bad sweep: a clear or free choice goes
+/// through `found`, and when no plane has a free α, `blocked` answers.
+fn decide<T>(
+    own: &Ownship,
+    intruders: &[Intruder],
+    cfg: &AvoidConfig<'_>,
+    found: impl Fn(Avoidance) -> T,
+    blocked: impl FnOnce(&Obstacles<'_>) -> T,
+) -> Result<T, GeometryError> {
+    check_inputs(own, cfg)?;
     let mut cones = Cones::default();
     cones.fill(own, intruders)?;
-    // Clear when no cone blocks x̂_s·speed (v_UAV to the last digit).
-    if cones.leads().is_empty() {
-        return Ok(Avoidance {
+    let volumes = volume_vos(own, intruders)?;
+    let obstacles = Obstacles {
+        cones: &cones,
+        volumes: &volumes,
+    };
+    let speed = own.v_n.length();
+    // Clear when no VO blocks x̂_s·speed (v_UAV to the last digit).
+    let clear = if volumes.is_empty() {
+        cones.leads().is_empty()
+    } else {
+        !obstacles.blocks(own.frame.x * speed)
+    };
+    if clear {
+        return Ok(found(Avoidance {
             velocity_n: own.v_n,
             delta_rad: cfg.planes_rad.first().copied().unwrap_or(0.0),
             alpha_rad: 0.0,
             outcome: AvoidOutcome::Clear,
-        });
+        }));
     }
-    let speed = own.v_n.length();
     let refined: &[f64] = if cfg.refine { &REFINED_PLANES_RAD } else { &[] };
-    let found = [
+    let free = [
         (cfg.planes_rad, PlaneSource::Configured),
         (refined, PlaneSource::Refined),
     ]
     .into_iter()
     .find_map(|(planes, source)| {
-        best_free(&cones, &own.frame, speed, planes, cfg.alpha_max_rad)
-            .map(|(d, a, v)| (d, a, v, source))
+        let free = if volumes.is_empty() {
+            best_free(&cones, &own.frame, speed, planes, cfg.alpha_max_rad)
+        } else {
+            best_free_union(&obstacles, &own.frame, speed, planes, cfg.alpha_max_rad)
+        };
+        free.map(|(d, a, v)| (d, a, v, source))
     });
-    if let Some((delta, alpha, velocity_n, source)) = found {
-        return Ok(Avoidance {
+    if let Some((delta, alpha, velocity_n, source)) = free {
+        return Ok(found(Avoidance {
             velocity_n,
             delta_rad: delta,
             alpha_rad: alpha,
             outcome: AvoidOutcome::Free { source },
-        });
+        }));
     }
-    let planes = if cfg.planes_rad.is_empty() {
-        &PAPER_PLANES_RAD[..]
-    } else {
-        cfg.planes_rad
-    };
-    let (delta, alpha, t) = least_bad(&cones, own, planes, cfg.alpha_max_rad);
-    Ok(Avoidance {
-        velocity_n: AvoidancePlane::new(&own.frame, delta).velocity(alpha, speed),
-        delta_rad: delta,
-        alpha_rad: alpha,
-        outcome: AvoidOutcome::LeastBad {
-            time_to_conflict_s: t,
-        },
-    })
+    Ok(blocked(&obstacles))
 }

@@ -58,6 +58,23 @@ pub struct Intruder {
     pub v_n: DVec3,
     /// Protected radius r_ps, m.
     pub protected_radius_m: f64,
+    /// A cylinder kept as well as the sphere (`None`: the sphere alone, as
+    /// in the paper). [`crate::avoid()`] then decides over the union of
+    /// both VOs ([`crate::VolumeVo`]).
+    pub volume: Option<crate::ProtectedCylinder>,
+}
+
+impl Intruder {
+    /// An intruder that keeps the sphere `protected_radius_m` alone.
+    #[must_use]
+    pub const fn sphere(p_n: DVec3, v_n: DVec3, protected_radius_m: f64) -> Self {
+        Self {
+            p_n,
+            v_n,
+            protected_radius_m,
+            volume: None,
+        }
+    }
 }
 
 /// The cones of the intruders, and a canonical order of them (not the

@@ -5,8 +5,9 @@
 //! s-frame and avoidance planes (eq. 16), conic sections and their shape
 //! (eqs. 12, 17–19), avoidance velocities in a plane (eqs. 22–23, Fig. 5),
 //! plane selection (Algorithm 1, lines 7–15), one decision against several
-//! intruders over the union of their VOs ([`avoid`]) and the safe-distance
-//! bound (eq. 24).
+//! intruders over the union of their VOs ([`avoid`]), the exact VO of a
+//! vertical cylinder or of DO-365 well clear ([`VolumeVo`]) and the
+//! safe-distance bound (eq. 24).
 //!
 //! **Knows nothing about:** aircraft, attitude dynamics, time stepping,
 //! files.
@@ -34,6 +35,7 @@
 //!     p_n: DVec3::new(1000.0, 0.0, 0.0),
 //!     v_n: DVec3::new(-40.0, 0.0, 0.0),
 //!     protected_radius_m: 100.0,
+//!     volume: None,
 //! };
 //! let a = avoid(&own, &[head_on], &AvoidConfig::default())?;
 //! // The relative velocity v(α) − v_OBS turns by α/2, so it leaves the VO
@@ -55,10 +57,12 @@ mod poly;
 mod search;
 mod section;
 mod select;
+mod union;
 mod velocity;
+mod volume;
 
 pub use arcs::{ARC_CAPACITY, ArcSet};
-pub use avoid::{AvoidConfig, AvoidOutcome, Avoidance, LEAST_BAD_STEP_RAD, avoid};
+pub use avoid::{AvoidConfig, AvoidOutcome, Avoidance, LEAST_BAD_STEP_RAD, avoid, avoid_if_free};
 pub use bound::{SafeDistanceBound, safe_distance_bound};
 pub use cone::VoCone;
 pub use cones::{Intruder, MAX_INTRUDERS, Ownship, TIE_RAD};
@@ -68,3 +72,4 @@ pub use search::MAX_PLANES;
 pub use section::{ConicSection, ConicShape, classify, section_point};
 pub use select::{PlaneSource, Selection, select_avoidance};
 pub use velocity::{AvoidanceCase, PlaneSolution, blocked_arcs, solve_plane};
+pub use volume::{ProtectedCylinder, VolumeVo};

@@ -93,6 +93,51 @@ pub(crate) fn real_roots(p: &[f64], lo: f64, hi: f64) -> Roots {
     out
 }
 
+/// Real roots of `p` (coefficients lowest degree first, at most seven:
+/// degree ≤ 6) in `[lo, hi]`, ascending, written into `out`; returns how
+/// many. Degree ≤ 4 goes to [`real_roots`]; above, the roots of the
+/// derivative (found the same way, one degree lower) split the interval
+/// into monotone pieces, each sign change solved as in [`real_roots`].
+pub(crate) fn real_roots_upto6(p: &[f64], lo: f64, hi: f64, out: &mut [f64; 6]) -> usize {
+    let mut n = p.len().min(7);
+    while n > 0 && p[n - 1] == 0.0 {
+        n -= 1;
+    }
+    let p = &p[..n];
+    if n <= 5 {
+        let r = real_roots(p, lo, hi);
+        out[..r.as_slice().len()].copy_from_slice(r.as_slice());
+        return r.as_slice().len();
+    }
+    let mut dp = [0.0; 6];
+    for i in 1..n {
+        dp[i - 1] = p[i] * i as f64;
+    }
+    let mut crit = [0.0; 6];
+    let nc = real_roots_upto6(&dp[..n - 1], lo, hi, &mut crit);
+    let mut len = 0;
+    let mut push = |t: f64| {
+        if len < 6 && (len == 0 || t > out[len - 1]) {
+            out[len] = t;
+            len += 1;
+        }
+    };
+    let (mut a, mut fa) = (lo, eval(p, lo).0);
+    for &b in crit[..nc].iter().chain(core::iter::once(&hi)) {
+        let fb = eval(p, b).0;
+        if fa == 0.0 {
+            push(a);
+        } else if fa * fb < 0.0 {
+            push(safeguarded_newton(p, a, b, fa, fb, FULL_PRECISION));
+        }
+        (a, fa) = (b, fb);
+    }
+    if fa == 0.0 {
+        push(a);
+    }
+    len
+}
+
 /// The sign-changing roots of `p` (degree ≤ 4, lowest coefficient first)
 /// nearest to `t0` on either side within `[lo, hi]`: `(below, above)`.
 /// `p(t0)` must not be zero. Only the two pieces next to `t0` are solved, so
@@ -472,6 +517,30 @@ mod tests {
             }
             assert!(exceeds_on(&p, t0, t1, 0.5 * min, 6), "[{t0}, {t1}]");
         }
+    }
+
+    #[test]
+    fn sextic_roots_match_its_factors() {
+        // (t+2)(t+1)(t−0.5)(t−1)(t−1.5)(t−3): the roots by construction.
+        let roots = [-2.0, -1.0, 0.5, 1.0, 1.5, 3.0];
+        let mut p = vec![1.0];
+        for r in roots {
+            let mut q = vec![0.0; p.len() + 1];
+            for (i, c) in p.iter().enumerate() {
+                q[i] -= r * c;
+                q[i + 1] += c;
+            }
+            p = q;
+        }
+        let mut out = [0.0; 6];
+        let n = real_roots_upto6(&p, -5.0, 5.0, &mut out);
+        assert_eq!(n, 6);
+        for (a, b) in out.iter().zip(roots) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+        let n = real_roots_upto6(&p, 0.0, 1.2, &mut out);
+        assert_eq!(n, 2);
+        assert!((out[0] - 0.5).abs() < 1e-12 && (out[1] - 1.0).abs() < 1e-12);
     }
 
     #[test]

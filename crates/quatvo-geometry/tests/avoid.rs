@@ -26,6 +26,7 @@ fn intruder() -> impl Strategy<Value = Intruder> {
             p_n: d * (k * r),
             v_n: u * s,
             protected_radius_m: r,
+            volume: None,
         }
     })
 }
@@ -61,6 +62,7 @@ fn scene() -> impl Strategy<Value = (DVec3, Vec<Intruder>)> {
                             p_n: p,
                             v_n: v_obs,
                             protected_radius_m: r,
+                            volume: None,
                         },
                     );
                     (v, others)
@@ -178,7 +180,7 @@ proptest! {
         (v, mut intruders) in scene(), k in 1.3..2.5f64, r in 80.0..150.0f64, alpha_max in 0.05..0.25f64,
     ) {
         intruders.truncate(3);
-        intruders.push(Intruder { p_n: v.normalize() * (k * r), v_n: DVec3::ZERO, protected_radius_m: r });
+        intruders.push(Intruder { p_n: v.normalize() * (k * r), v_n: DVec3::ZERO, protected_radius_m: r , volume: None});
         let own = Ownship::new(DVec3::ZERO, v).unwrap();
         let cfg = AvoidConfig { planes_rad: &PAPER_PLANES_RAD, alpha_max_rad: alpha_max, refine: true };
         let a = avoid(&own, &intruders, &cfg).unwrap();
@@ -207,6 +209,7 @@ fn more_than_64_intruders_is_a_typed_error() {
         p_n: DVec3::new(5000.0, 0.0, 0.0),
         v_n: DVec3::ZERO,
         protected_radius_m: 100.0,
+        volume: None,
     };
     assert!(avoid(&own, &[far; 64], &AvoidConfig::default()).is_ok());
     assert!(matches!(
@@ -222,6 +225,7 @@ fn non_finite_input_is_a_typed_error_not_nan() {
         p_n: DVec3::new(500.0, 0.0, 0.0),
         v_n: DVec3::ZERO,
         protected_radius_m: 100.0,
+        volume: None,
     };
     let bad = Intruder {
         v_n: DVec3::new(f64::NAN, 0.0, 0.0),

@@ -11,7 +11,7 @@ use crate::shared::{Assessment, Core, response_fixed_point};
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
 use quatvo_geometry::{
     AvoidConfig, AvoidOutcome, Avoidance, AvoidanceCase, GeometryError, Intruder, Ownship,
-    PlaneSource, avoid,
+    PlaneSource, avoid, avoid_if_free,
 };
 
 /// What an avoidance step gives: the plane used (if any) and whether the
@@ -98,12 +98,13 @@ impl Core {
 
     /// The intruders within range for a turn by α: each at its position
     /// relative to the UAV after δ(α) (only the relative position shapes a
-    /// cone).
+    /// cone), with the well-clear volume if `well_clear`.
     fn intruders_at(
         &self,
         state: &KinematicState,
         obstacles: &[ObstacleState],
         alpha: f64,
+        well_clear: bool,
     ) -> Vec<Intruder> {
         let (p, v) = (state.p_n, state.v_n);
         let d = self.config.response.delay_for_s(alpha);
@@ -116,6 +117,10 @@ impl Core {
                     p_n: p + (o2 - p2),
                     v_n: self.apex_n(v, o),
                     protected_radius_m: self.radius_m(o),
+                    volume: well_clear
+                        .then_some(self.config.well_clear)
+                        .flatten()
+                        .map(|c| c.grown(o.uncertainty_m)),
                 }
             })
             .collect()
@@ -148,7 +153,8 @@ impl Core {
             alpha_max_rad: cfg.alpha_max_rad,
             refine,
         };
-        let first = avoid(&own, &self.intruders_at(state, obstacles, 0.0), &ac)?;
+        let decide = |alpha: f64| self.decide_at(&own, state, obstacles, alpha, &ac);
+        let first = decide(0.0)?;
         if cfg.response.turn_rate_rad_s == 0.0 {
             return Ok(first);
         }
@@ -156,8 +162,30 @@ impl Core {
             first,
             |a| a.alpha_rad,
             |a| matches!(a.outcome, AvoidOutcome::LeastBad { .. }),
-            |alpha| avoid(&own, &self.intruders_at(state, obstacles, alpha), &ac).ok(),
+            |alpha| decide(alpha).ok(),
         ))
+    }
+
+    /// One decision for a turn by α: with [`GuidanceConfig::well_clear`]
+    /// (crate::GuidanceConfig), first on the well-clear volumes; where no
+    /// velocity keeps them, or the UAV is inside one, on the spheres and
+    /// the protected cylinder alone.
+    fn decide_at(
+        &self,
+        own: &Ownship,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        alpha: f64,
+        ac: &AvoidConfig<'_>,
+    ) -> Result<Avoidance, GeometryError> {
+        if self.config.well_clear.is_some() {
+            match avoid_if_free(own, &self.intruders_at(state, obstacles, alpha, true), ac) {
+                Ok(Some(a)) => return Ok(a),
+                Ok(None) | Err(GeometryError::InConflict { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        avoid(own, &self.intruders_at(state, obstacles, alpha, false), ac)
     }
 
     /// v_avo from every obstacle within range; the last one is kept while

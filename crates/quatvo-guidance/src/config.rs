@@ -169,40 +169,31 @@ pub struct GuidanceConfig {
     /// A cylinder the avoidance keeps every intruder out of as well as the
     /// protected sphere (`None`: the sphere alone, as in the paper).
     pub protect: Option<ProtectedCylinder>,
+    /// DO-365 well clear (a cylinder with its τ_mod term), kept first on its
+    /// exact VO in [`Decision::AllThreats`]: where no velocity keeps it, or
+    /// the UAV is already inside its cylinder, the decision falls back to
+    /// the sphere and [`Self::protect`] alone (`None`: never tried).
+    pub well_clear: Option<ProtectedCylinder>,
     /// How an intruder's path is predicted ([`crate::Intent`]; the paper:
     /// a straight line).
     pub intent: crate::Intent,
 }
 
-/// A vertical cylinder about the UAV (NED z its axis) that the avoidance
-/// keeps every intruder out of, such as the NMAC volume: a horizontal
-/// separation below `radius_m` with a vertical one below `half_height_m`.
+/// A vertical cylinder about the intruder that the avoidance keeps the UAV
+/// out of ([`quatvo_geometry::ProtectedCylinder`]).
 ///
-/// The VO of a cylinder is not a circular cone. The guidance takes the
+/// As [`GuidanceConfig::protect`] (the NMAC volume), the guidance takes the
 /// cone of the smallest sphere about the cylinder, of radius
-/// `√(radius² + half_height²)` ([`Self::bounding_radius_m`]): every
-/// relative velocity whose straight line meets the cylinder meets that
-/// sphere, so the cone holds the cylinder's VO (conservative). It is too
-/// large by at most √(radius² + half_height²) − radius across the axis
+/// `√(radius² + half_height²)` ([`ProtectedCylinder::bounding_radius_m`]):
+/// every relative velocity whose straight line meets the cylinder meets
+/// that sphere, so the cone holds the cylinder's VO (conservative). It is
+/// too large by at most √(radius² + half_height²) − radius across the axis
 /// and √(radius² + half_height²) − half_height along it: for the NMAC
-/// cylinder (152.4 m, 30.48 m), 3.0 m horizontally and 124.9 m
-/// vertically. `tests/tests/protected_volume.rs` holds it to parry3d's
-/// cylinder casts. docs/deviations.md D45.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ProtectedCylinder {
-    /// The horizontal radius, m.
-    pub radius_m: f64,
-    /// The half-height, m.
-    pub half_height_m: f64,
-}
-
-impl ProtectedCylinder {
-    /// The radius of the smallest sphere about the cylinder, m.
-    #[must_use]
-    pub fn bounding_radius_m(&self) -> f64 {
-        self.radius_m.hypot(self.half_height_m)
-    }
-}
+/// cylinder (152.4 m, 30.48 m), 3.0 m horizontally and 124.9 m vertically.
+/// As [`GuidanceConfig::well_clear`] it decides on the volume's exact VO
+/// ([`quatvo_geometry::VolumeVo`]). `tests/tests/protected_volume.rs` holds
+/// both to parry3d's cylinder casts. docs/deviations.md D45 and D51.
+pub use quatvo_geometry::ProtectedCylinder;
 
 impl GuidanceConfig {
     /// The radius the VO protects against an intruder whose own protected
@@ -327,6 +318,23 @@ impl GuidanceConfig {
                 "protect.half_height_m",
                 "separation.nmac_vertical_m",
                 positive(c.half_height_m).and_then(|_| bounded(&[c.half_height_m], 1e5)),
+            )?;
+        }
+        if let Some(c) = &self.well_clear {
+            param(
+                "well_clear.radius_m",
+                "separation.dthr_m",
+                positive(c.radius_m).and_then(|_| bounded(&[c.radius_m], 1e5)),
+            )?;
+            param(
+                "well_clear.half_height_m",
+                "separation.zthr_m",
+                positive(c.half_height_m).and_then(|_| bounded(&[c.half_height_m], 1e5)),
+            )?;
+            param(
+                "well_clear.tau_mod_s",
+                "separation.tau_mod_s",
+                non_negative(c.tau_mod_s).and_then(|_| bounded(&[c.tau_mod_s], 1e4)),
             )?;
         }
         Ok(())

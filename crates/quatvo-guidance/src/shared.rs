@@ -9,7 +9,7 @@ use crate::mode::{ModeInputs, ModeReason, lambda_rad};
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
 use crate::task::{Subtask, TaskContext, TaskFrame, TaskOutput, compose};
 use glam::DVec3;
-use quatvo_geometry::{GeometryError, SFrame, VoCone};
+use quatvo_geometry::{GeometryError, SFrame, VoCone, VolumeVo};
 use quatvo_math::shortest_arc_from_x;
 
 /// The most times a kinodynamic decision is solved again for the delay of
@@ -165,12 +165,30 @@ impl Core {
     /// The range within which `o` is a threat, m ([`threat_range_m`]).
     pub(crate) fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
         let c = &self.config;
-        threat_range_m(
+        let v_rel = (v - o.v_n).length();
+        let gate = threat_range_m(
             c.safe_distance_m,
             self.radius_m(o),
             c.lookahead_time_s,
-            (v - o.v_n).length(),
-        )
+            v_rel,
+        );
+        // Well clear reaches out by its τ_mod as well as the look-ahead.
+        c.well_clear.map_or(gate, |wc| {
+            let r = wc.bounding_radius_m() + o.uncertainty_m;
+            gate.max(threat_range_m(
+                0.0,
+                r,
+                c.lookahead_time_s.max(wc.tau_mod_s),
+                v_rel,
+            ))
+        })
+    }
+
+    /// `o`'s well-clear VO for a UAV at `p`, if well clear is kept (and
+    /// the inputs are in the geometry's domain).
+    pub(crate) fn well_clear_vo(&self, p: DVec3, o: &ObstacleState) -> Option<VolumeVo> {
+        let wc = self.config.well_clear?.grown(o.uncertainty_m);
+        VolumeVo::new(p, o.p_n, o.v_n, wc).ok()
     }
 
     /// `o`'s protected radius, m: its own, else r_ps.
@@ -217,15 +235,20 @@ impl Core {
     pub(crate) fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {
         let distance_m = (o.p_n - p).length();
         let cone = self.cone(p, v, o, 0.0).ok();
+        // Well clear, when kept, alerts as its own VO does.
+        let wc_hit = self
+            .well_clear_vo(p, o)
+            .and_then(|vo| vo.first_violation_s(v));
+        let hit_time_s = cone
+            .and_then(|c| c.hit_time_s(v, f64::MAX))
+            .unwrap_or(if cone.is_none() { 0.0 } else { f64::INFINITY });
         Assessment {
             index: i,
             distance_m,
             gate_m: self.gate_m(v, o),
-            in_vo: cone.is_none_or(|c| c.contains(v)),
+            in_vo: cone.is_none_or(|c| c.contains(v)) || wc_hit.is_some(),
             lambda_rad: lambda_rad(p, v, o.p_n, o.v_n),
-            hit_time_s: cone
-                .and_then(|c| c.hit_time_s(v, f64::MAX))
-                .unwrap_or(if cone.is_none() { 0.0 } else { f64::INFINITY }),
+            hit_time_s: wc_hit.map_or(hit_time_s, |t| t.min(hit_time_s)),
         }
     }
 

@@ -136,8 +136,10 @@ pub struct AvoidanceSection {
     pub kinodynamic: bool,
     /// The volume the avoidance keeps intruders out of, beside the
     /// protected sphere: `"nmac"` (the default: also `[separation]`'s NMAC
-    /// cylinder, through the cone of its bounding sphere) or `"sphere"`
-    /// (r_ps alone, as in the paper).
+    /// cylinder, through the cone of its bounding sphere), `"sphere"`
+    /// (r_ps alone, as in the paper) or `"well-clear"` (also DO-365 well
+    /// clear from `[separation]`'s DTHR, ZTHR and τ_mod, on its exact VO,
+    /// wherever a velocity keeps it; `"nmac"`'s volumes otherwise).
     #[serde(default)]
     pub protect: ProtectKey,
     /// How an intruder's path is predicted: `"turn"` (the default: a
@@ -174,6 +176,10 @@ pub enum ProtectKey {
     Nmac,
     /// The protected sphere r_ps alone, as in the paper.
     Sphere,
+    /// DO-365 well clear first (`[separation]`'s DTHR, ZTHR and τ_mod, on
+    /// its exact VO), and where no velocity keeps it or it is already
+    /// lost, `"nmac"`'s volumes (docs/deviations.md D51).
+    WellClear,
 }
 
 /// The look-ahead time when a file gives none, s: the warning alerting time
@@ -1159,6 +1165,15 @@ impl ScenarioFile {
                 }
             }
         };
+        if av.protect == ProtectKey::WellClear && self.separation.tcoa_s != 0.0 {
+            return Err(SimError::Invalid {
+                file: file.to_owned(),
+                key: "separation.tcoa_s".into(),
+                problem: "must be 0 (DO-365 Phase I) with avoidance.protect = \"well-clear\": \
+                          the avoidance keeps well clear without the time-to-co-altitude term"
+                    .into(),
+            });
+        }
         Ok(GuidanceConfig {
             goal_n: DVec3::from_array(self.goal.position_n_m),
             avoidance_enabled: av.enabled,
@@ -1203,11 +1218,16 @@ impl ScenarioFile {
             }),
             protect: match av.protect {
                 ProtectKey::Sphere => None,
-                ProtectKey::Nmac => Some(ProtectedCylinder {
-                    radius_m: self.separation.nmac_horizontal_m,
-                    half_height_m: self.separation.nmac_vertical_m,
-                }),
+                ProtectKey::Nmac | ProtectKey::WellClear => Some(ProtectedCylinder::new(
+                    self.separation.nmac_horizontal_m,
+                    self.separation.nmac_vertical_m,
+                )),
             },
+            well_clear: (av.protect == ProtectKey::WellClear).then_some(ProtectedCylinder {
+                radius_m: self.separation.dthr_m,
+                half_height_m: self.separation.zthr_m,
+                tau_mod_s: self.separation.tau_mod_s,
+            }),
             intent: match av.intent {
                 IntentKey::Turn => quatvo_guidance::Intent::Turn,
                 IntentKey::Straight => quatvo_guidance::Intent::Straight,

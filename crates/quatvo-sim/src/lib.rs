@@ -64,6 +64,7 @@
 //!     altitude_floor: None,
 //!     bank_to_turn: None,
 //!     protect: None,
+//!     well_clear: None,
 //!     intent: quatvo_guidance::Intent::Straight,
 //! };
 //! let uav = UavSpec {

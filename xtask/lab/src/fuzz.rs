@@ -139,6 +139,7 @@ fn avoid_case(
             p_n,
             v_n,
             protected_radius_m: r,
+            volume: None,
         })
         .collect();
     let cfg = AvoidConfig {

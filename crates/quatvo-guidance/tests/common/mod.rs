@@ -38,6 +38,7 @@ pub fn config(
         altitude_floor: None,
         bank_to_turn: None,
         protect: None,
+        well_clear: None,
         intent: quatvo_guidance::Intent::Straight,
     }
 }
