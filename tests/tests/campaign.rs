@@ -520,3 +520,35 @@ fn arms_branched_at_the_first_alert_are_the_arms_flown_alone_bit_for_bit() {
         "{alerted} alerted, {quiet} quiet"
     );
 }
+
+/// An arm that changes what the base can fly is checked before any
+/// encounter: `quatvo-well-clear` over a base with a `separation.tcoa_s`
+/// (which its VO has no term for) is refused with that key named, while
+/// the same base flies the other arms.
+#[test]
+fn an_arm_the_base_cannot_fly_is_refused_before_any_encounter() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = scenario_path("campaigns");
+    let base = std::fs::read_to_string(src.join("base-head-on.toml")).unwrap();
+    std::fs::write(
+        dir.path().join("base-head-on.toml"),
+        base + "\n[separation]\ntcoa_s = 10.0\n",
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(src.join("example.toml")).unwrap();
+    let with_arms = |arms: &str| {
+        let t = text.replacen(
+            "arms = [\"none\", \"quatvo\", \"paper\", \"fixed:45\", \"orca\", \"orca-plain\", \"tcas-like\", \"mvp\"]",
+            arms,
+            1,
+        );
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, t).unwrap();
+        quatvo_campaign::shard::load(&path, Some(2))
+    };
+    let e = with_arms("arms = [\"none\", \"quatvo-well-clear\"]")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("separation.tcoa_s"), "{e}");
+    assert!(with_arms("arms = [\"none\", \"quatvo\"]").is_ok());
+}

@@ -60,7 +60,9 @@ pub fn fly_range_until(
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<Row>, CampaignError> {
     external_given(c)?;
-    let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
+    let base = Base::from_path(&c.base_path)
+        .and_then(|b| b.check_arms(&c.arms).map(|()| b))
+        .map_err(|e| sim_err(c, e))?;
     if let Some(p) = &c.provenance {
         unchanged(c, &base, p)?;
     }

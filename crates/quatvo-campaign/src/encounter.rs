@@ -96,6 +96,17 @@ impl Base {
         Ok(base)
     }
 
+    /// Checks that every arm's scenario validates (an arm's avoidance can
+    /// be refused where the base's is not: `quatvo-well-clear` with a
+    /// `separation.tcoa_s`), before any encounter is flown.
+    pub fn check_arms(&self, arms: &[Arm]) -> Result<(), SimError> {
+        for &arm in arms {
+            let raw = self.arm_scenario(arm);
+            SimConfig::from_file_in(&raw, &raw.name, self.input_dir())?;
+        }
+        Ok(())
+    }
+
     /// Where the base's files come from: its folder, read once.
     fn input_dir(&self) -> quatvo_io::scenario::InputDir<'_> {
         quatvo_io::scenario::InputDir::frozen(Some(&self.dir), &self.frozen)
@@ -126,6 +137,9 @@ impl Base {
             Arm::Quatvo => {}
             Arm::QuatvoStraight => {
                 raw.avoidance.intent = quatvo_io::scenario::IntentKey::Straight;
+            }
+            Arm::QuatvoWellClear => {
+                raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
             }
             // The baselines take every intruder in range at once.
             Arm::Orca | Arm::OrcaPlain | Arm::TcasLike | Arm::External => {

@@ -131,6 +131,9 @@ pub enum Arm {
     /// (`avoidance.intent = "straight"`): quatvo without intent from the
     /// track, an ablation.
     QuatvoStraight,
+    /// The base's avoidance keeping DO-365 well clear
+    /// (`avoidance.protect = "well-clear"`, D51).
+    QuatvoWellClear,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -156,7 +159,7 @@ pub enum Arm {
 }
 
 impl Arm {
-    /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`, `paper`, `fixed:<deg>`,
+    /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`, `quatvo-well-clear`, `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -164,6 +167,7 @@ impl Arm {
             "none" => Ok(Arm::None),
             "quatvo" => Ok(Arm::Quatvo),
             "quatvo-straight" => Ok(Arm::QuatvoStraight),
+            "quatvo-well-clear" => Ok(Arm::QuatvoWellClear),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -181,7 +185,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;
