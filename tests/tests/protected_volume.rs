@@ -342,3 +342,40 @@ fn the_track_buffer_keeps_the_sphere_where_the_unbuffered_vo_grazes() {
         assert!(min[1] > 100.0, "encounter {i} buffered: {}", min[1]);
     }
 }
+
+/// How many of the first `n` encounters of `text` (a campaign in
+/// `scenarios/campaigns/`) start in loss of well clear by DAIDALUS's
+/// `WCV_TAUMOD` (DO-365 Phase I) at t = 0, from the states the `none` arm
+/// starts with.
+fn starting_in_wcv(text: &str, n: u64) -> usize {
+    use quatvo_campaign::{Arm, encounter_config};
+    let dir = crate::common::scenario_path("campaigns");
+    let c = quatvo_campaign::Campaign::from_toml_str(text, "wc.toml", Some(&dir)).unwrap();
+    (0..n)
+        .filter(|&i| {
+            let (_, cfg) = encounter_config(&c, i, Arm::None).unwrap();
+            let sim = quatvo_sim::Simulation::new(&cfg).unwrap();
+            let own = sim.state(0).unwrap();
+            cfg.obstacles().iter().any(|o| {
+                let s = o.at(0.0);
+                daidalus_wcv(own.p_n - s.p_n, own.v_n() - s.v_n, 1219.2, 137.16, 35.0)
+            })
+        })
+        .count()
+}
+
+/// `[geometry] start_well_clear = true` (scenarios/campaigns/well-clear.toml)
+/// redraws every encounter that would start in loss of well clear: none of
+/// its first 40 does by DAIDALUS's definition, where the same campaign
+/// without the key starts some inside (low closing speeds put the intruder
+/// within DTHR 60–90 s before the CPA).
+#[test]
+fn well_clear_campaigns_start_outside_daidalus_wcv_taumod_and_without_the_key_some_do_not() {
+    let src = crate::common::scenario_path("campaigns").join("well-clear.toml");
+    let text = std::fs::read_to_string(src).unwrap();
+    let key = "start_well_clear = true";
+    assert!(text.contains(key));
+    assert_eq!(starting_in_wcv(&text, 40), 0);
+    let without = text.replacen(key, "", 1);
+    assert!(starting_in_wcv(&without, 40) > 0);
+}

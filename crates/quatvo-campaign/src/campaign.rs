@@ -3,7 +3,7 @@
 //! the per-arm summary.
 
 use crate::draw::Draw;
-use crate::encounter::{Base, Outcome, fly_with, place_and_fly_none};
+use crate::encounter::{Base, Outcome, fly_with, place_and_fly_none, starts_in_lowc};
 use crate::file::{Arm, Campaign, CampaignError};
 use crate::provenance::Provenance;
 use crate::stats::{RiskRatio, Z95, risk_ratio, wilson};
@@ -125,6 +125,12 @@ fn unchanged(c: &Campaign, base: &Base, p: &Provenance) -> Result<(), CampaignEr
     Ok(())
 }
 
+/// Whether the campaign's draws must start outside well clear
+/// (`[geometry] start_well_clear`).
+fn start_well_clear(c: &Campaign) -> bool {
+    c.file.geometry.as_ref().is_some_and(|g| g.start_well_clear)
+}
+
 /// The most draws of one encounter refused for starting within the
 /// alerting range before the campaign is refused.
 pub const MAX_REDRAWS: u32 = 100;
@@ -141,7 +147,11 @@ fn placed(
         // The placement flight is the `none` arm's (it does not see the
         // intruder): one simulation for both.
         if let Some((intruder, none)) = place_and_fly_none(base, &d).map_err(|e| sim_err(c, e))? {
-            return Ok((d, intruder, none));
+            if !(start_well_clear(c)
+                && starts_in_lowc(base, &d, &intruder).map_err(|e| sim_err(c, e))?)
+            {
+                return Ok((d, intruder, none));
+            }
         }
         attempt += 1;
     }
@@ -163,9 +173,14 @@ fn placed(
                 file: c.origin.clone(),
                 key: "geometry".into(),
                 problem: format!(
-                    "encounter {i}: {} draws in a row start within d_safe ({d_safe} m) of the ownship; \
+                    "encounter {i}: {} draws in a row start within d_safe ({d_safe} m) of the ownship{}; \
                  draw longer times to the CPA or faster closing",
-                    MAX_REDRAWS + 1
+                    MAX_REDRAWS + 1,
+                    if start_well_clear(c) {
+                        " or in loss of well clear (`geometry.start_well_clear`)"
+                    } else {
+                        ""
+                    }
                 ),
             },
         },

@@ -246,6 +246,7 @@ mod tests {
             intruder_turn_rate_deg_s: None,
             intruder_climb_change_m_s: None,
             manoeuvre_before_cpa_s: None,
+            start_well_clear: false,
         }
     }
 

@@ -306,6 +306,26 @@ pub fn starts_inside(base: &Base, intruders: &[ObstacleSection]) -> bool {
         .any(|o| own.distance(start_n(o)) <= base.raw.avoidance.safe_distance_m)
 }
 
+/// Whether any intruder placed for `draw` starts in loss of DO-365 well
+/// clear with the ownship: [`quatvo_sim::FieldVolumes::lowc`] of the
+/// base's `[separation]` at t = 0, as the summary scores it.
+pub fn starts_in_lowc(
+    base: &Base,
+    draw: &Draw,
+    intruders: &[ObstacleSection],
+) -> Result<bool, SimError> {
+    let cfg = base.config(&base.scenario(Arm::None, draw, intruders))?;
+    let sim = Simulation::new(&cfg)?;
+    let Some(own) = sim.state(0) else {
+        return Ok(false);
+    };
+    let (p, v) = (own.p_n, own.v_n());
+    Ok(cfg.obstacles().iter().any(|o| {
+        let s = o.at(0.0);
+        cfg.volumes().lowc(s.p_n - p, s.v_n - v)
+    }))
+}
+
 /// Where a placed intruder is at t = 0: its position, or its first
 /// waypoint extrapolated back along the first leg.
 fn start_n(o: &ObstacleSection) -> DVec3 {

@@ -73,6 +73,13 @@ pub struct GeometrySection {
     /// turn rate or a climb change).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub manoeuvre_before_cpa_s: Option<Span>,
+    /// Whether a draw must also start outside DO-365 well clear (the
+    /// base's `[separation]`, as the summary scores it, at t = 0), so that
+    /// a loss of well clear is one the flight could avoid; a draw that
+    /// starts in one is drawn again, as one within d_safe is. Default
+    /// false: d_safe alone.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub start_well_clear: bool,
 }
 
 /// The most intruders one drawn encounter may have.
