@@ -5,11 +5,16 @@
 //! with 1 and with 10 neighbours (f32, its own glam, converted at the edge).
 //! Goal (issue 3): quatvo ≤ 1 µs per call. Beside them (issue 9), `avoid`
 //! against 1, 10 and 50 intruders and ORCA with as many neighbours.
+//! Issue 22: `avoid` against 1 intruder whose protected volume is a
+//! cylinder (the exact VO, `VolumeVo`): the NMAC cylinder, and DO-365 well
+//! clear with its τ_mod for the same encounter 40 s out. Goal: within 12×
+//! ORCA at 1 intruder.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use quatvo_geometry::{
-    AvoidConfig, Intruder, Ownship, PAPER_PLANES_RAD, SFrame, VoCone, avoid, select_avoidance,
+    AvoidConfig, Intruder, Ownship, PAPER_PLANES_RAD, ProtectedCylinder, SFrame, VoCone, VolumeVo,
+    avoid, select_avoidance,
 };
 use std::borrow::Cow;
 use std::hint::black_box;
@@ -108,6 +113,33 @@ fn intruders(e: &Encounter, n: usize) -> Vec<Intruder> {
         .collect()
 }
 
+/// The NMAC cylinder (500 ft and 100 ft of separation: its radius and half-height).
+const NMAC: ProtectedCylinder = ProtectedCylinder {
+    radius_m: 152.4,
+    half_height_m: 30.48,
+    tau_mod_s: 0.0,
+};
+
+/// DO-365 Phase I well clear (4,000 ft, 450 ft, τ_mod 35 s).
+const WELL_CLEAR: ProtectedCylinder = ProtectedCylinder {
+    radius_m: 1219.2,
+    half_height_m: 137.16,
+    tau_mod_s: 35.0,
+};
+
+/// [`encounter`] with its intruder `t_s` before the CPA, keeping `volume`
+/// as well as the sphere; the UAV's velocity is in the volume's VO.
+fn with_volume(e: &Encounter, volume: ProtectedCylinder, t_s: f64) -> (Ownship, Vec<Intruder>) {
+    let p_obs = e.p_uav + (e.v_uav - e.v_obs) * t_s + DVec3::new(0.0, 0.0, 20.0);
+    let vo = VolumeVo::new(e.p_uav, p_obs, e.v_obs, volume).unwrap();
+    assert!(vo.first_violation_s(e.v_uav).is_some());
+    let intruder = Intruder {
+        volume: Some(volume),
+        ..Intruder::sphere(p_obs, e.v_obs, e.r_ps)
+    };
+    (Ownship::new(e.p_uav, e.v_uav).unwrap(), vec![intruder])
+}
+
 fn avoidance(c: &mut Criterion) {
     let e = encounter();
     assert!(
@@ -143,6 +175,15 @@ fn avoidance(c: &mut Criterion) {
     for n in [1usize, 10, 50] {
         let list = intruders(&e, n);
         group.bench_function(format!("quatvo_avoid_{n}_intruders"), |b| {
+            b.iter(|| avoid(black_box(&own), black_box(&list), &AvoidConfig::default()).unwrap())
+        });
+    }
+    for (name, volume, t_s) in [
+        ("nmac_cylinder", NMAC, 10.0),
+        ("well_clear_cylinder", WELL_CLEAR, 40.0),
+    ] {
+        let (own, list) = with_volume(&e, volume, t_s);
+        group.bench_function(format!("quatvo_avoid_1_intruder_{name}"), |b| {
             b.iter(|| avoid(black_box(&own), black_box(&list), &AvoidConfig::default()).unwrap())
         });
     }
