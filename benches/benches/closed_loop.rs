@@ -2,7 +2,10 @@
 //! by the whole closed loop (guidance every 0.5 s, laws every 10 ms, RK4
 //! every 1 ms, recording every 50 ms), beside the bare plant integrated over
 //! the same number of steps with the inputs held. Goal (issue 4): the closed
-//! loop costs at most 1.5× the bare plant.
+//! loop costs at most 1.5× the bare plant. Issue 22: the same with
+//! `protect = "well-clear"` (the exact well-clear cylinder VO in every
+//! decision), beside the bare plant over that flight's own step count.
+//! Each also prints the ratio of medians over 31 alternated pairs.
 //!
 //! `several_uavs`: the eight UAVs of `scenarios/examples/eight-uavs-antipodal.toml`
 //! for 40 s of simulated time (all of them avoiding each other from t = 0)
@@ -22,29 +25,66 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn closed_loop(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper/sim1.toml");
-    let s = SimConfig::from_path(&path).unwrap();
-    let steps = (run(&s).unwrap().summary.sim_time_s / s.time().spec.plant_step_s).round() as usize;
-    eprintln!("closed_loop: {steps} plant steps per run");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper");
+    let text = std::fs::read_to_string(dir.join("sim1.toml")).unwrap();
+    let s = SimConfig::from_toml_str(&text, "sim1.toml", Some(&dir)).unwrap();
+    let wc_text = text.replacen("protect = \"sphere\"", "protect = \"well-clear\"", 1);
+    assert_ne!(wc_text, text);
+    let wc = SimConfig::from_toml_str(&wc_text, "sim1.toml", Some(&dir)).unwrap();
     let mut group = c.benchmark_group("closed_loop");
     group.sample_size(20);
-    group.bench_function("paper_sim1_closed_loop", |b| {
-        b.iter(|| black_box(run(black_box(&s)).unwrap().summary.sim_time_s))
-    });
+    for (name, config) in [("", &s), ("_well_clear", &wc)] {
+        let steps = (run(config).unwrap().summary.sim_time_s / config.time().spec.plant_step_s)
+            .round() as usize;
+        eprintln!("closed_loop{name}: {steps} plant steps per run");
+        alternated_loop_ratio(name, config, steps);
+        group.bench_function(format!("paper_sim1_closed_loop{name}"), |b| {
+            b.iter(|| black_box(run(black_box(config)).unwrap().summary.sim_time_s))
+        });
+        group.bench_function(format!("bare_plant_same_steps{name}"), |b| {
+            b.iter(|| bare_plant(config, steps))
+        });
+    }
+    group.finish();
+}
+
+/// Prints the medians of 31 alternated pairs (the closed loop of `s`,
+/// then the bare plant over `steps`) and their ratio, which a drift of
+/// the machine between criterion's two measurements cannot bias.
+fn alternated_loop_ratio(name: &str, s: &SimConfig, steps: usize) {
+    let (mut looped, mut bare) = (Vec::new(), Vec::new());
+    for _ in 0..31 {
+        let t = std::time::Instant::now();
+        black_box(run(black_box(s)).unwrap().summary.sim_time_s);
+        looped.push(t.elapsed().as_secs_f64());
+        let t = std::time::Instant::now();
+        bare_plant(s, steps);
+        bare.push(t.elapsed().as_secs_f64());
+    }
+    for v in [&mut looped, &mut bare] {
+        v.sort_by(f64::total_cmp);
+    }
+    let (l, b) = (looped[15], bare[15]);
+    eprintln!(
+        "closed_loop{name} alternated: {:.2} ms / bare plant {:.2} ms, ratio {:.2} (goal <= 1.5)",
+        l * 1e3,
+        b * 1e3,
+        l / b
+    );
+}
+
+/// The plant of `s`'s ownship integrated `steps` times at 1 ms with its
+/// inputs held.
+fn bare_plant(s: &SimConfig, steps: usize) -> glam::DVec3 {
     let held = Controls {
         thrust_n: 40.0,
         surfaces_rad: glam::DVec3::new(0.0, -0.02, 0.0),
     };
-    group.bench_function("bare_plant_same_steps", |b| {
-        b.iter(|| {
-            let mut p = Plant::new(s.ownship().model().clone(), s.ownship().spec().initial);
-            for _ in 0..steps {
-                p.step(black_box(held), 1e-3).unwrap();
-            }
-            black_box(p.state.p_n)
-        })
-    });
-    group.finish();
+    let mut p = Plant::new(s.ownship().model().clone(), s.ownship().spec().initial);
+    for _ in 0..steps {
+        p.step(black_box(held), 1e-3).unwrap();
+    }
+    black_box(p.state.p_n)
 }
 
 fn several_uavs(c: &mut Criterion) {
