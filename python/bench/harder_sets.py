@@ -35,12 +35,17 @@ def ratio_ci(x: int, y: int) -> tuple[float, float, float]:
     return (x / y if y else float("inf")), r(lo), r(hi)
 
 
-def one(folder: Path) -> None:
+def load(folder: Path) -> tuple[dict, dict[str, list[dict]]]:
+    """A campaign folder's summary.json and its runs.parquet rows by arm."""
     s = json.loads((folder / "summary.json").read_text())
-    rows = pq.read_table(folder / "runs.parquet").to_pylist()
     by_arm: dict[str, list[dict]] = {}
-    for r in rows:
+    for r in pq.read_table(folder / "runs.parquet").to_pylist():
         by_arm.setdefault(r["arm"], []).append(r)
+    return s, by_arm
+
+
+def one(folder: Path) -> None:
+    s, by_arm = load(folder)
     q = by_arm["quatvo"]
     print(f"\n### {s['name']}: {s['encounters']} encounters ({s['redrawn']} draws redrawn), digest {s['digest'][:12]}")
     print("| arm | NMAC | NMAC risk ratio [95 %] | sphere LoS | avoidable NMAC | > 2 mode switches | quatvo / arm NMAC [95 %] |")

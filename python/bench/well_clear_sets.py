@@ -12,14 +12,11 @@ share of encounters with more than 2 mode switches; and, for
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
 
-import pyarrow.parquet as pq
-
-from harder_sets import ratio_ci
+from harder_sets import load, ratio_ci
 
 MINE = "quatvo-well-clear"
 
@@ -42,11 +39,7 @@ def closing_m_s(r: dict) -> float:
 
 
 def one(folder: Path) -> None:
-    s = json.loads((folder / "summary.json").read_text())
-    rows = pq.read_table(folder / "runs.parquet").to_pylist()
-    by_arm: dict[str, list[dict]] = {}
-    for r in rows:
-        by_arm.setdefault(r["arm"], []).append(r)
+    s, by_arm = load(folder)
     mine = by_arm[MINE]
     print(
         f"\n### {s['name']}: {s['encounters']} encounters "
