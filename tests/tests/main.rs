@@ -4,6 +4,7 @@
 //! cold build's link time: docs/performance.md).
 
 mod airspace;
+mod avoiding_intruders;
 mod bad_input;
 mod campaign;
 mod closed_loop;

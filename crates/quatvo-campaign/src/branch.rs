@@ -13,7 +13,7 @@
 //! arm the trunk's outcome. Each arm's outcome is the one it gives flown
 //! alone, bit for bit (`tests/tests/campaign.rs`).
 
-use crate::encounter::{Base, Flight, Outcome, Watch, fly_with, source_for};
+use crate::encounter::{Base, Flight, Outcome, Watch, fly_with, with_sources};
 use crate::file::Arm;
 use crate::{draw::Draw, external::ExternalArms};
 use quatvo_io::scenario::{ObstacleSection, ScenarioFile};
@@ -74,11 +74,8 @@ pub(crate) fn fly_group(
     arms.iter()
         .zip(&cfgs)
         .map(|(&arm, cfg)| {
-            let g = cfg.ownship().guidance();
-            let mut sim = at.sim.branch(cfg)?.ok_or_else(|| not_branched(cfg))?;
-            if let Some(source) = source_for(base, arm, g, external)? {
-                sim = sim.with_velocity_source(0, source);
-            }
+            let sim = at.sim.branch(cfg)?.ok_or_else(|| not_branched(cfg))?;
+            let sim = with_sources(base, arm, sim, cfg, external)?;
             let (metrics, watch) = (at.metrics.clone(), at.watch.clone());
             Flight {
                 sim,
@@ -122,7 +119,8 @@ fn trunk(cfg: &SimConfig, goal: glam::DVec3, t_c: f64) -> Result<Option<Fork>, S
             });
         }
         let end = flight.step(true)?;
-        if flight.sim.avoiding(0) {
+        // Any UAV's alert: intruders that avoid too branch the arms as well.
+        if (0..cfg.uavs().len()).any(|u| flight.sim.avoiding(u)) {
             return Ok(before.map(|f| Fork::At(Box::new(f))));
         }
         if end {

@@ -39,6 +39,42 @@ fn sim_err(c: &Campaign, e: quatvo_sim::SimError) -> CampaignError {
     }
 }
 
+/// The base scenario of `c`, read once, with the campaign's
+/// `geometry.intruders_avoid`, every arm's scenario validated
+/// ([`Base::check_arms`]), and, when the intruders avoid too, an intruder
+/// UAV at each end of `geometry.intruder_speed_m_s` validated with every
+/// arm (the base's airframe must fly it).
+pub fn base_of(c: &Campaign) -> Result<Base, quatvo_sim::SimError> {
+    let mut base = Base::from_path(&c.base_path)?;
+    base.check_arms(&c.arms)?;
+    let Some(g) = c
+        .file
+        .geometry
+        .as_ref()
+        .filter(|g| !g.intruders_avoid.is_none())
+    else {
+        return Ok(base);
+    };
+    base.intruders_avoid = g.intruders_avoid;
+    let speeds = [g.intruder_speed_m_s.at(0.0), g.intruder_speed_m_s.at(1.0)];
+    for (&arm, s) in c.arms.iter().zip(&c.file.arms) {
+        for v in speeds {
+            let o =
+                quatvo_io::scenario::ObstacleSection::constant([1e4, 0.0, -100.0], [v, 0.0, 0.0]);
+            let raw = base.scenario(arm, &unplaced(0), &[o]);
+            base.config(&raw).map_err(|e| quatvo_sim::SimError::Invalid {
+                file: c.origin.clone(),
+                key: "geometry.intruder_speed_m_s".into(),
+                problem: format!(
+                    "{v} m/s: an intruder that avoids too flies the base's airframe at its drawn \
+                     speed, and arm `{s}` cannot: {e}"
+                ),
+            })?;
+        }
+    }
+    Ok(base)
+}
+
 /// Flies encounters `range` of `c` (on the current rayon pool); `done` is
 /// called once per encounter finished (for a progress bar). Rows come in
 /// encounter order, then arm order.
@@ -60,9 +96,7 @@ pub fn fly_range_until(
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<Row>, CampaignError> {
     external_given(c)?;
-    let base = Base::from_path(&c.base_path)
-        .and_then(|b| b.check_arms(&c.arms).map(|()| b))
-        .map_err(|e| sim_err(c, e))?;
+    let base = base_of(c).map_err(|e| sim_err(c, e))?;
     if let Some(p) = &c.provenance {
         unchanged(c, &base, p)?;
     }
@@ -196,7 +230,7 @@ pub fn encounter_config(
     i: u64,
     arm: Arm,
 ) -> Result<(Draw, quatvo_sim::SimConfig), CampaignError> {
-    let base = Base::from_path(&c.base_path).map_err(|e| sim_err(c, e))?;
+    let base = base_of(c).map_err(|e| sim_err(c, e))?;
     let (d, intruder, _) = placed(c, &base, i)?;
     let cfg = base
         .config(&base.scenario(arm, &d, &intruder))

@@ -247,6 +247,7 @@ mod tests {
             intruder_climb_change_m_s: None,
             manoeuvre_before_cpa_s: None,
             start_well_clear: false,
+            intruders_avoid: crate::file::IntrudersAvoid::None,
         }
     }
 

@@ -23,7 +23,7 @@
 //! its end.
 
 use crate::draw::{Draw, Intruder, Manoeuvre};
-use crate::file::Arm;
+use crate::file::{Arm, IntrudersAvoid};
 use glam::DVec3;
 use quatvo_io::LoadScenario as _;
 use quatvo_io::ScenarioFile;
@@ -50,6 +50,9 @@ pub struct Base {
     pub named: Vec<(&'static str, String, String, String)>,
     /// Those files' bytes, by resolved path.
     frozen: quatvo_io::scenario::FrozenFiles,
+    /// Whether the intruders avoid too (`geometry.intruders_avoid`): then
+    /// each placed intruder flies as a further UAV ([`Base::intruder_uav`]).
+    pub intruders_avoid: IntrudersAvoid,
 }
 
 impl Base {
@@ -90,6 +93,7 @@ impl Base {
             sha256,
             named,
             frozen,
+            intruders_avoid: IntrudersAvoid::None,
         };
         // Validated once here, with no intruder.
         SimConfig::from_file_in(&base.raw, &file, base.input_dir())?;
@@ -118,7 +122,7 @@ impl Base {
     pub fn scenario(&self, arm: Arm, draw: &Draw, intruders: &[ObstacleSection]) -> ScenarioFile {
         let mut raw = self.arm_scenario(arm);
         raw.name = format!("encounter-{}", draw.index);
-        raw.obstacles = intruders.to_vec();
+        self.add_intruders(&mut raw, intruders);
         if let Some(w) = raw.wind.as_mut() {
             w.seed = draw.noise_seed;
         }
@@ -126,6 +130,51 @@ impl Base {
             s.seed = draw.noise_seed ^ 0x5e15_0000;
         }
         raw
+    }
+
+    /// `intruders` into `raw`: as obstacles, or, when they avoid too, as
+    /// further UAVs with `raw`'s avoidance and the key's responsibility.
+    fn add_intruders(&self, raw: &mut ScenarioFile, intruders: &[ObstacleSection]) {
+        use quatvo_io::scenario::ResponsibilityKey;
+        raw.avoidance.responsibility = match self.intruders_avoid {
+            IntrudersAvoid::None => {
+                raw.obstacles = intruders.to_vec();
+                return;
+            }
+            IntrudersAvoid::Full => ResponsibilityKey::Full,
+            IntrudersAvoid::Reciprocal => ResponsibilityKey::Reciprocal,
+        };
+        let uavs = intruders.iter().enumerate();
+        raw.uavs = uavs.map(|(k, o)| self.intruder_uav(k, o)).collect();
+    }
+
+    /// Placed intruder `k` (a constant-velocity `o`) as a UAV of the base's
+    /// airframe: at `o`'s start, its body x along `o`'s velocity (no
+    /// angle of attack or sideslip: the base's ownship starts so too), at
+    /// `o`'s speed, to a goal along that line farther than the run can fly.
+    #[must_use]
+    pub fn intruder_uav(&self, k: usize, o: &ObstacleSection) -> quatvo_io::scenario::UavSection {
+        let p0 = start_n(o);
+        let v = DVec3::from_array(o.velocity_n_m_s.unwrap_or_default());
+        let speed = v.length();
+        let u = v.try_normalize().unwrap_or(DVec3::X);
+        let (course, climb) = (u.y.atan2(u.x), (-u.z).asin());
+        let q_nb = glam::DQuat::from_euler(glam::EulerRot::ZYX, course, climb, 0.0);
+        let far_m = 2.0 * speed * self.raw.time.duration_s + 10_000.0;
+        let mut aircraft = self.raw.aircraft.clone();
+        aircraft.position_n_m = p0.to_array();
+        aircraft.velocity_b_m_s = [speed, 0.0, 0.0];
+        aircraft.attitude = [q_nb.w, q_nb.x, q_nb.y, q_nb.z];
+        aircraft.rates_b_rad_s = [0.0; 3];
+        quatvo_io::scenario::UavSection {
+            name: format!("intruder{}", k + 1),
+            aircraft,
+            goal: quatvo_io::scenario::GoalSection {
+                position_n_m: (p0 + u * far_m).to_array(),
+                arrival_radius_m: self.raw.goal.arrival_radius_m,
+                speed_m_s: speed,
+            },
+        }
     }
 
     /// The base with `arm`'s avoidance (and nothing else changed).
@@ -185,7 +234,39 @@ pub fn place(base: &Base, draw: &Draw) -> Result<Vec<ObstacleSection>, SimError>
     check_cpa_time(base, &cfg, t_c)?;
     let mut sim = Simulation::new(&cfg)?;
     let own = to_cpa_time(&mut sim, t_c)?;
-    Ok(intruders_at(&own, draw))
+    settled(base, draw, intruders_at(&own, draw))
+}
+
+/// `intruders` as placed, or, when they avoid too, each one's start moved
+/// so that its plant flown alone and unequipped (as the `none` arm flies
+/// it) is at the drawn CPA point at its CPA time: the start is trimmed
+/// flight by no more than the base's ownship's is, and in still or steady
+/// air a flight moved is the same flight.
+fn settled(
+    base: &Base,
+    draw: &Draw,
+    intruders: Vec<ObstacleSection>,
+) -> Result<Vec<ObstacleSection>, SimError> {
+    if base.intruders_avoid.is_none() {
+        return Ok(intruders);
+    }
+    let drawn = draw.all_intruders();
+    let mut out = Vec::with_capacity(intruders.len());
+    for (k, (o, d)) in intruders.iter().zip(&drawn).enumerate() {
+        let mut raw = base.scenario(Arm::None, draw, &[]);
+        let uav = base.intruder_uav(k, o);
+        (raw.aircraft, raw.goal) = (uav.aircraft, uav.goal);
+        let mut sim = Simulation::new(&base.config(&raw)?)?;
+        let flown = to_cpa_time(&mut sim, d.time_to_cpa_s)?;
+        let v = DVec3::from_array(o.velocity_n_m_s.unwrap_or_default());
+        let p_c = start_n(o) + v * d.time_to_cpa_s;
+        let shift = p_c - flown.at(d.time_to_cpa_s).0;
+        out.push(ObstacleSection::constant(
+            (start_n(o) + shift).to_array(),
+            v.to_array(),
+        ));
+    }
+    Ok(out)
 }
 
 /// The latest CPA time of the encounter's intruders, s.
@@ -320,10 +401,15 @@ pub fn starts_in_lowc(
         return Ok(false);
     };
     let (p, v) = (own.p_n, own.v_n());
-    Ok(cfg.obstacles().iter().any(|o| {
-        let s = o.at(0.0);
-        cfg.volumes().lowc(s.p_n - p, s.v_n - v)
-    }))
+    let obstacles = cfg
+        .obstacles()
+        .iter()
+        .map(|o| o.at(0.0))
+        .map(|s| (s.p_n, s.v_n));
+    let uavs = (1..cfg.uavs().len()).filter_map(|j| sim.state(j).map(|s| (s.p_n, s.v_n())));
+    Ok(obstacles
+        .chain(uavs)
+        .any(|(q, w)| cfg.volumes().lowc(q - p, w - v)))
 }
 
 /// Where a placed intruder is at t = 0: its position, or its first
@@ -357,9 +443,14 @@ pub fn place_and_fly_none(
     let t_c = last_cpa_time(draw);
     check_cpa_time(base, &intruder_free, t_c)?;
     let mut own = to_cpa_time(&mut sim, t_c)?;
-    let intruders = intruders_at(&own, draw);
+    let intruders = settled(base, draw, intruders_at(&own, draw))?;
     if starts_inside(base, &intruders) {
         return Ok(None);
+    }
+    if !base.intruders_avoid.is_none() {
+        // Intruders that are UAVs fly with the ownship: no replay.
+        let none = fly(base, Arm::None, draw, &intruders, true)?;
+        return Ok(Some((intruders, none)));
     }
     let cfg = base.config(&base.scenario(Arm::None, draw, &intruders))?;
     let g = cfg.ownship().guidance();
@@ -590,10 +681,7 @@ pub fn fly_with(
 ) -> Result<Outcome, SimError> {
     let cfg = base.config(&base.scenario(arm, draw, intruders))?;
     let g = cfg.ownship().guidance();
-    let mut sim = Simulation::new(&cfg)?;
-    if let Some(source) = source_for(base, (arm, name), g, external)? {
-        sim = sim.with_velocity_source(0, source);
-    }
+    let sim = with_sources(base, (arm, name), Simulation::new(&cfg)?, &cfg, external)?;
     let flight = Flight {
         metrics: Metrics::new(&cfg),
         watch: Watch::new(g, *cfg.volumes()),
@@ -634,6 +722,23 @@ impl Flight {
         let end_p = self.sim.state(0).map_or(DVec3::ZERO, |x| x.p_n);
         outcome(&self.metrics, &self.watch, end_p, goal, t_c)
     }
+}
+
+/// `sim` with the velocity source of `arm` (named `name`), if it has one,
+/// given to every UAV of `cfg` (the ownship, and intruders that avoid too).
+pub(crate) fn with_sources(
+    base: &Base,
+    arm: (Arm, &str),
+    mut sim: Simulation,
+    cfg: &SimConfig,
+    external: Option<&crate::external::ExternalArms>,
+) -> Result<Simulation, SimError> {
+    for (u, uav) in cfg.uavs().iter().enumerate() {
+        if let Some(source) = source_for(base, arm, uav.guidance(), external)? {
+            sim = sim.with_velocity_source(u, source);
+        }
+    }
+    Ok(sim)
 }
 
 /// The velocity source `arm` (named `name`) installs, if any.
@@ -731,6 +836,12 @@ pub(crate) struct Watch {
     min_h: f64,
     min_v: f64,
     v_at_min_h: f64,
+    /// Every obstacle and other UAV past and clear, at the ownship's last
+    /// step, and the ownship flying straight.
+    own_clear: bool,
+    /// Whether each other UAV (an intruder that avoids too; index 0 is the
+    /// ownship's, unused) was flying straight at its last step.
+    others_straight: Vec<bool>,
     all_clear: bool,
 }
 
@@ -755,6 +866,8 @@ impl Watch {
             min_h: f64::INFINITY,
             min_v: f64::INFINITY,
             v_at_min_h: f64::NAN,
+            own_clear: false,
+            others_straight: Vec::new(),
             all_clear: false,
         }
     }
@@ -771,9 +884,52 @@ impl Watch {
     }
 }
 
+impl Watch {
+    /// Another UAV's step: whether it flies straight (not avoiding, along
+    /// where its guidance points).
+    fn on_other(&mut self, v: &StepView<'_>) {
+        if self.others_straight.len() <= v.uav {
+            self.others_straight.resize(v.uav + 1, false);
+        }
+        let along = guided(v).is_none_or(|(avoiding, d)| {
+            !avoiding && v.state.v_n().angle_between(d * DVec3::X) <= STRAIGHT_RAD
+        });
+        self.others_straight[v.uav] = along || v.last;
+    }
+
+    /// The ownship against one intruder `i` (an obstacle, or another
+    /// UAV): the horizontal CPA, and whether it is past and clear.
+    fn against(&mut self, v: &StepView<'_>, i: usize, (q, w_n): (DVec3, DVec3), r: f64) -> bool {
+        let p = v.state.p_n;
+        let r_n = q - p;
+        let h = r_n.x.hypot(r_n.y);
+        self.min_v = self.min_v.min(r_n.z.abs());
+        if h < self.min_h {
+            self.min_h = h;
+            // Positive: the intruder above.
+            self.v_at_min_h = -r_n.z;
+        }
+        let d = r_n.length();
+        // Beyond the guidance's threat gate, and opening.
+        let radius = quatvo_guidance::protected_radius_m(r, self.protect);
+        let gate = quatvo_guidance::threat_range_m(
+            self.safe_distance_m,
+            radius,
+            self.lookahead_s,
+            (v.state.v_n() - w_n).length(),
+        );
+        let w = w_n - v.state.v_n();
+        let clear = d > self.prev[i] && d > gate && self.volumes.clear_for_good(r_n, w);
+        self.prev[i] = d;
+        clear
+    }
+}
+
 impl Observer for Watch {
     fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
         if v.uav != 0 {
+            self.on_other(v);
+            self.all_clear = self.own_clear && self.others_straight.iter().skip(1).all(|s| *s);
             return Ok(());
         }
         if let Some((avoiding, d)) = guided(v) {
@@ -784,34 +940,24 @@ impl Observer for Watch {
             self.path_m += (p - q).length();
         }
         self.last_p = Some(p);
-        self.prev.resize(v.obstacles.len(), f64::INFINITY);
+        let n_o = v.obstacles.len();
+        self.prev
+            .resize(n_o + v.uav_positions_n.len(), f64::INFINITY);
         let mut clear = true;
         for (i, s) in v.obstacle_states.iter().enumerate() {
-            let r = s.p_n - p;
-            let h = r.x.hypot(r.y);
-            self.min_v = self.min_v.min(r.z.abs());
-            if h < self.min_h {
-                self.min_h = h;
-                // Positive: the intruder above.
-                self.v_at_min_h = -r.z;
-            }
-            let d = r.length();
-            // Beyond the guidance's threat gate, and opening.
             let sphere = s.protected_radius_m.unwrap_or(self.protected_radius_m);
-            let radius = quatvo_guidance::protected_radius_m(sphere, self.protect);
-            let gate = quatvo_guidance::threat_range_m(
-                self.safe_distance_m,
-                radius,
-                self.lookahead_s,
-                (v.state.v_n() - s.v_n).length(),
-            );
-            let w = s.v_n - v.state.v_n();
             // A manoeuvring intruder is clear only once it flies straight.
             let straight = v.t_s >= v.obstacles[i].straight_from_s();
-            clear &= straight && d > self.prev[i] && d > gate && self.volumes.clear_for_good(r, w);
-            self.prev[i] = d;
+            clear &= self.against(v, i, (s.p_n, s.v_n), sphere) && straight;
         }
-        self.all_clear = clear && self.straight(v.state.v_n());
+        let others = v.uav_positions_n.iter().zip(v.uav_velocities_n).enumerate();
+        for (j, (q, w)) in others.skip(1) {
+            if let Some(qw) = q.zip(*w) {
+                clear &= self.against(v, n_o + j, qw, self.protected_radius_m);
+            }
+        }
+        self.own_clear = clear && self.straight(v.state.v_n());
+        self.all_clear = self.own_clear && self.others_straight.iter().skip(1).all(|s| *s);
         Ok(())
     }
 }

@@ -80,6 +80,43 @@ pub struct GeometrySection {
     /// false: d_safe alone.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub start_well_clear: bool,
+    /// Whether the intruders avoid too (set (e)): `"none"` (the default:
+    /// they fly their drawn straight line, whatever the ownship does),
+    /// `"full"` (each intruder is a UAV of the base's airframe flying the
+    /// arm's avoidance, every aircraft taking the whole of it) or
+    /// `"reciprocal"` (the same, each taking half: RVO's split, ORCA's
+    /// responsibility 1:1). See [`IntrudersAvoid`].
+    #[serde(default, skip_serializing_if = "IntrudersAvoid::is_none")]
+    pub intruders_avoid: IntrudersAvoid,
+}
+
+/// `geometry.intruders_avoid`: who else avoids.
+///
+/// With `"full"` or `"reciprocal"` each drawn intruder is placed as it is
+/// otherwise (its straight line through the drawn CPA, against the
+/// ownship's unequipped path) and flown as a further UAV (`[[uavs]]`) of
+/// the base's airframe, at the drawn speed, to a goal far along that line.
+/// Every UAV flies the arm's avoidance (`none`: no one avoids), with
+/// `avoidance.responsibility` set to this key's choice; a velocity source
+/// (`orca`) is given to every UAV.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntrudersAvoid {
+    /// The intruders do not avoid (the default; the safest assumption).
+    #[default]
+    None,
+    /// Every aircraft avoids as if the others did not.
+    Full,
+    /// Every aircraft takes half of each pair's avoidance.
+    Reciprocal,
+}
+
+impl IntrudersAvoid {
+    /// Whether the intruders do not avoid.
+    #[must_use]
+    pub fn is_none(&self) -> bool {
+        *self == IntrudersAvoid::None
+    }
 }
 
 /// The most intruders one drawn encounter may have.
@@ -381,6 +418,14 @@ fn check_geometry(g: &GeometrySection) -> Result<(), (&'static str, String)> {
         check_span(key, span, lo, hi)?;
     }
     check_manoeuvre(g)?;
+    if !g.intruders_avoid.is_none() && g.manoeuvres() {
+        return Err((
+            "intruders_avoid",
+            "an intruder that avoids flies its own guidance, not a drawn manoeuvre: give no \
+             `manoeuvre_before_cpa_s` with it"
+                .into(),
+        ));
+    }
     if let Some(n) = g.intruders {
         check_span("intruders", n, 1.0, MAX_INTRUDERS as f64)?;
         let (a, b) = n.bounds();

@@ -67,8 +67,8 @@ pub mod vertical;
 pub use airspace_file::{AirspaceFile, AirspaceRun};
 pub use airspace_run::{AirspaceInfo, AirspaceSummary, fly_arm};
 pub use campaign::{
-    ArmSummary, Row, Summary, encounter_config, fly_range, fly_range_until, summarise,
+    ArmSummary, Row, Summary, base_of, encounter_config, fly_range, fly_range_until, summarise,
 };
 pub use draw::{Draw, draw};
-pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, Span};
+pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, IntrudersAvoid, Span};
 pub use provenance::{InputFile, Provenance};

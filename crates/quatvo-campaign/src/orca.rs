@@ -10,8 +10,9 @@
 //! delay has passed (the kinodynamic VO's δ, half the roll-in). The plain
 //! one ([`Orca::plain`], `orca-plain`) is how ORCA was first fed here:
 //! spheres of r_ps/2 each, the current velocity preferred, no delay. In
-//! both the intruders take no responsibility (they do not avoid) and the
-//! time horizon is the guidance's look-ahead (at least 10 s). ORCA may slow
+//! both the intruders take no responsibility (they do not avoid; with
+//! reciprocal responsibility an intruder that is another UAV avoiding too
+//! takes half, 1:1) and the time horizon is the guidance's look-ahead (at least 10 s). ORCA may slow
 //! down; a fixed-wing aircraft may not, so the direction of ORCA's velocity
 //! is flown at the UAV's speed.
 //!
@@ -45,6 +46,11 @@ pub struct Orca {
     /// Solve on the horizontal projection and fly level (see the module's
     /// doc).
     pub horizontal: bool,
+    /// A cooperative intruder (another UAV, avoiding too) takes half:
+    /// ORCA's responsibility 1:1, as the guidance's
+    /// `Responsibility::Reciprocal` asks. Otherwise the UAV takes all of
+    /// it (the intruder's responsibility 0).
+    pub reciprocal: bool,
 }
 
 /// Whether `g` resolves by heading alone: level planes, the one plane
@@ -68,6 +74,7 @@ impl Orca {
             full_radius: true,
             response: g.response,
             horizontal: heading_only(g),
+            reciprocal: g.responsibility == quatvo_guidance::Responsibility::Reciprocal,
         }
     }
 
@@ -81,6 +88,7 @@ impl Orca {
             full_radius: false,
             response: quatvo_guidance::Response::INSTANT,
             horizontal: false,
+            reciprocal: false,
         }
     }
 }
@@ -152,7 +160,11 @@ impl Orca {
                     position: f32v(flat(o.p_n - state.p_n + ahead)),
                     velocity: f32v(flat(o.v_n)),
                     radius: (r - own_r).max(0.0) as f32,
-                    avoidance_responsibility: 0.0,
+                    avoidance_responsibility: if o.cooperative && self.reciprocal {
+                        1.0
+                    } else {
+                        0.0
+                    },
                 })
             })
             .collect();
@@ -281,5 +293,44 @@ mod tests {
         let t = (r.dot(w) / w.length_squared()).max(0.0);
         let miss = (r - w * t).length();
         assert!(miss >= 99.0, "miss {miss} m with v = {v}");
+    }
+
+    /// The straight-line closest approach of two points at `p_a`, `p_b`
+    /// with velocities `v_a`, `v_b` (the oracle), m.
+    fn miss(p_a: DVec3, v_a: DVec3, p_b: DVec3, v_b: DVec3) -> f64 {
+        let (r, w) = (p_b - p_a, v_b - v_a);
+        let t = (-r.dot(w) / w.length_squared()).max(0.0);
+        (r + w * t).length()
+    }
+
+    /// Two UAVs head-on, 20 m off the line, each with ORCA and the other
+    /// cooperative. Reciprocal (1:1, van den Berg et al.'s split): the
+    /// pair's closest approach clears r_ps when both take their velocity,
+    /// and not when only one does. Full: one alone clears it.
+    #[test]
+    fn reciprocal_orca_clears_together_and_not_alone_and_full_clears_alone() {
+        let (a, mut b, _) = head_on(20.0);
+        b.cooperative = true;
+        let b_state = KinematicState {
+            p_n: b.p_n,
+            v_n: b.v_n,
+            q_nb: DQuat::from_rotation_z(std::f64::consts::PI),
+        };
+        let a_seen = ObstacleState {
+            p_n: a.p_n,
+            v_n: a.v_n,
+            cooperative: true,
+            ..b
+        };
+        let with = |reciprocal: bool| Orca {
+            reciprocal,
+            ..Orca::plain(25.0, 0.5)
+        };
+        let v_a = with(true).velocity(&a, &[(b, 100.0)]).unwrap();
+        let v_b = with(true).velocity(&b_state, &[(a_seen, 100.0)]).unwrap();
+        assert!(miss(a.p_n, v_a, b.p_n, v_b) >= 99.0);
+        assert!(miss(a.p_n, v_a, b.p_n, b.v_n) < 90.0);
+        let v_full = with(false).velocity(&a, &[(b, 100.0)]).unwrap();
+        assert!(miss(a.p_n, v_full, b.p_n, b.v_n) >= 99.0);
     }
 }

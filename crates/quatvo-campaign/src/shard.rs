@@ -90,12 +90,10 @@ pub fn load(
     let dir = path.parent().unwrap_or(Path::new(".")).to_owned();
     let mut c = Campaign::from_toml_str(&text, &path.display().to_string(), Some(&dir))?;
     // The base is checked here, before any output or checkpoint exists.
-    let base = Base::from_path(&c.base_path)
-        .and_then(|b| b.check_arms(&c.arms).map(|()| b))
-        .map_err(|e| CampaignError::Base {
-            file: path.display().to_string(),
-            source: Box::new(e),
-        })?;
+    let base = crate::campaign::base_of(&c).map_err(|e| CampaignError::Base {
+        file: path.display().to_string(),
+        source: Box::new(e),
+    })?;
     c.base_renamed = base.renamed.clone();
     if let Some(n) = encounters {
         if !(1..=MAX_ENCOUNTERS).contains(&n) {
