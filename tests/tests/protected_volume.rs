@@ -379,3 +379,42 @@ fn well_clear_campaigns_start_outside_daidalus_wcv_taumod_and_without_the_key_so
     let without = text.replacen(key, "", 1);
     assert!(starting_in_wcv(&without, 40) > 0);
 }
+
+/// Whether UAV 0 and obstacle 0 ever share the NMAC cylinder (152.4 m
+/// across, 30.48 m up or down), checked by hand on every plant step.
+#[derive(Default)]
+struct NmacByHand(bool);
+
+impl quatvo_sim::Observer for NmacByHand {
+    fn on_step(&mut self, v: &quatvo_sim::StepView<'_>) -> Result<(), quatvo_sim::SimError> {
+        if let (0, Some(o)) = (v.uav, v.obstacle_states.first()) {
+            let r = o.p_n - v.state.p_n;
+            self.0 |= r.x.hypot(r.y) < 152.4 && r.z.abs() < 30.48;
+        }
+        Ok(())
+    }
+}
+
+/// The turn buffer (`avoidance.turn_buffer`, D53): where the kinodynamic
+/// VO's model of the turn lets the flown turn graze the NMAC cylinder, the
+/// buffer keeps it out. Encounter 335 of the short-warning set (found among
+/// its first 1,000: the unbuffered quatvo had 2 NMACs, the buffered 1; in
+/// 335 the limit's best miss is 157 m past the protected radius). The
+/// oracle is the NMAC cylinder checked by hand on the flown states.
+#[test]
+fn the_turn_buffer_keeps_out_of_the_nmac_cylinder_where_the_unbuffered_vo_grazes_it() {
+    use quatvo_campaign::{Arm, encounter_config};
+    let c = quatvo_campaign::Campaign::from_path(&crate::common::scenario_path(
+        "campaigns/short-warning.toml",
+    ))
+    .unwrap();
+    let nmac = |arm| {
+        let (_, cfg) = encounter_config(&c, 335, arm).unwrap();
+        let mut sim = quatvo_sim::Simulation::new(&cfg).unwrap();
+        let mut by_hand = NmacByHand::default();
+        while !sim.step(&mut [&mut by_hand]).unwrap() && sim.time_s() < 40.0 {}
+        by_hand.0
+    };
+    assert!(nmac(Arm::Quatvo), "unbuffered");
+    assert!(!nmac(Arm::QuatvoTurnBuffer), "buffered");
+}

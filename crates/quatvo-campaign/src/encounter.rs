@@ -190,6 +190,7 @@ impl Base {
             Arm::QuatvoWellClear => {
                 raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
             }
+            Arm::QuatvoTurnBuffer => raw.avoidance.turn_buffer = true,
             // The baselines take every intruder in range at once.
             Arm::Orca | Arm::OrcaPlain | Arm::TcasLike | Arm::External => {
                 raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats;

@@ -178,6 +178,10 @@ pub enum Arm {
     /// The base's avoidance keeping DO-365 well clear
     /// (`avoidance.protect = "well-clear"`, D51).
     QuatvoWellClear,
+    /// The base's avoidance with its protected radii grown by the turn's
+    /// gap from the kinodynamic model (`avoidance.turn_buffer = true`,
+    /// D53).
+    QuatvoTurnBuffer,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -203,7 +207,8 @@ pub enum Arm {
 }
 
 impl Arm {
-    /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`, `quatvo-well-clear`, `paper`, `fixed:<deg>`,
+    /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`,
+    /// `quatvo-well-clear`, `quatvo-turn-buffer`, `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -212,6 +217,7 @@ impl Arm {
             "quatvo" => Ok(Arm::Quatvo),
             "quatvo-straight" => Ok(Arm::QuatvoStraight),
             "quatvo-well-clear" => Ok(Arm::QuatvoWellClear),
+            "quatvo-turn-buffer" => Ok(Arm::QuatvoTurnBuffer),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -229,7 +235,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;

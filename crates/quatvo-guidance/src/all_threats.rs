@@ -108,6 +108,7 @@ impl Core {
     ) -> Vec<Intruder> {
         let (p, v) = (state.p_n, state.v_n);
         let d = self.config.response.delay_for_s(alpha);
+        let b = self.turn_buffer_m(alpha, v);
         obstacles
             .iter()
             .filter(|o| (o.p_n - p).length() <= self.gate_m(v, o))
@@ -116,11 +117,11 @@ impl Core {
                 Intruder {
                     p_n: p + (o2 - p2),
                     v_n: self.apex_n(v, o),
-                    protected_radius_m: self.radius_m(o),
+                    protected_radius_m: self.radius_m(o) + b,
                     volume: well_clear
                         .then_some(self.config.well_clear)
                         .flatten()
-                        .map(|c| c.grown(o.uncertainty_m)),
+                        .map(|c| c.grown(o.uncertainty_m + b)),
                 }
             })
             .collect()

@@ -89,6 +89,10 @@ pub struct Response {
     pub turn_rate_rad_s: f64,
 }
 
+/// The samples of the turn [`Response::turn_gap_m`] takes its largest gap
+/// over.
+pub const TURN_GAP_SAMPLES: usize = 256;
+
 impl Response {
     /// The paper's: the new velocity at once.
     pub const INSTANT: Self = Self {
@@ -110,6 +114,52 @@ impl Response {
             non_negative(self.turn_rate_rad_s).and_then(|_| bounded(&[self.turn_rate_rad_s], 1e3)),
         )?;
         Ok(())
+    }
+
+    /// How far a turn by α (rad) flown at speed `speed_m_s` and at the
+    /// constant rate ω = `turn_rate_rad_s` strays, at the same time, from
+    /// the kinodynamic model of it that [`Self::delay_for_s`] gives (straight
+    /// on for tan(α/2)/ω, then the new velocity at once), m; 0 with no turn
+    /// rate. Both start after `delay_s`. In units of R = V/ω, at turn
+    /// angle φ = ω·t the turn is at (sin φ, 1 − cos φ) until φ = α and
+    /// straight on after; the model at (φ, 0) until φ = tan(α/2) and along
+    /// the new heading after; once both fly straight their gap is constant
+    /// (R·|2 tan(α/2) − α|). The largest gap is taken over
+    /// [`TURN_GAP_SAMPLES`] values of φ across the turn and its two kinks,
+    /// the model's corner and the turn's end (docs/deviations.md D53).
+    #[must_use]
+    pub fn turn_gap_m(&self, alpha_rad: f64, speed_m_s: f64) -> f64 {
+        if !(self.turn_rate_rad_s > 0.0 && speed_m_s > 0.0) {
+            return 0.0;
+        }
+        let a = alpha_rad.abs().min(3.1);
+        let tau = (0.5 * a).tan();
+        let (c, s) = (a.cos(), a.sin());
+        let arc = |f: f64| {
+            if f <= a {
+                (f.sin(), 1.0 - f.cos())
+            } else {
+                (s + (f - a) * c, 1.0 - c + (f - a) * s)
+            }
+        };
+        let model = |f: f64| {
+            if f <= tau {
+                (f, 0.0)
+            } else {
+                (tau + (f - tau) * c, (f - tau) * s)
+            }
+        };
+        let end = a.max(tau);
+        // The gap has its kinks at the model's corner and the turn's end.
+        let gap = (0..=TURN_GAP_SAMPLES)
+            .map(|k| end * k as f64 / TURN_GAP_SAMPLES as f64)
+            .chain([tau, a])
+            .map(|f| {
+                let ((x1, y1), (x2, y2)) = (arc(f), model(f));
+                (x1 - x2).hypot(y1 - y2)
+            })
+            .fold(0.0, f64::max);
+        gap * speed_m_s / self.turn_rate_rad_s
     }
 
     /// δ(α), s.
@@ -177,6 +227,11 @@ pub struct GuidanceConfig {
     /// How an intruder's path is predicted ([`crate::Intent`]; the paper:
     /// a straight line).
     pub intent: crate::Intent,
+    /// Whether every radius the VO protects for a turn by α grows by
+    /// [`Response::turn_gap_m`]: how far a turn flown at the response's
+    /// constant rate strays from the kinodynamic model of it (false: the
+    /// model alone, as before).
+    pub turn_buffer: bool,
 }
 
 /// A vertical cylinder about the intruder that the avoidance keeps the UAV
@@ -407,3 +462,55 @@ pub fn threat_range_m(
 
 /// The largest position coordinate the guidance accepts, m (10,000 km).
 pub const MAX_POSITION_M: f64 = 1e7;
+
+#[cfg(test)]
+mod tests {
+    use super::Response;
+
+    /// The oracle: a turn flown at the constant rate ω and speed V,
+    /// integrated step by step (heading ψ̇ = ω until the turn α is done,
+    /// position ṗ = V(cos ψ, sin ψ), 10⁻⁴ s steps), against the model
+    /// (straight on for tan(α/2)/ω, then the new heading), integrated the
+    /// same way; the largest gap at equal times, m.
+    fn integrated_gap_m(alpha: f64, v: f64, w: f64) -> f64 {
+        let dt = 1e-4;
+        let (t_turn, t_model) = (alpha / w, (0.5 * alpha).tan() / w);
+        let end = 1.2 * t_turn.max(t_model) + 1.0;
+        let (mut a, mut m) = ((0.0f64, 0.0f64), (0.0f64, 0.0f64));
+        let mut gap = 0.0f64;
+        let mut t = 0.0;
+        while t < end {
+            let psi = (w * (t + 0.5 * dt)).min(alpha);
+            a = (a.0 + v * dt * psi.cos(), a.1 + v * dt * psi.sin());
+            let h = if t + 0.5 * dt < t_model { 0.0 } else { alpha };
+            m = (m.0 + v * dt * h.cos(), m.1 + v * dt * h.sin());
+            t += dt;
+            gap = gap.max((a.0 - m.0).hypot(a.1 - m.1));
+        }
+        gap
+    }
+
+    #[test]
+    fn the_turn_gap_is_the_integrated_constant_rate_turn_against_the_model() {
+        let r = Response {
+            delay_s: 0.36,
+            turn_rate_rad_s: 0.245,
+        };
+        for deg in [5.0f64, 20.0, 45.0, 60.0, 90.0, 120.0, 150.0] {
+            let alpha = deg.to_radians();
+            let got = r.turn_gap_m(alpha, 40.0);
+            let want = integrated_gap_m(alpha, 40.0, 0.245);
+            // The integration's own error: V·dt = 4 mm per step.
+            assert!(
+                (got - want).abs() <= 0.01 + 1e-4 * want,
+                "{deg}°: {got} m against {want} m"
+            );
+        }
+        assert_eq!(r.turn_gap_m(0.0, 40.0), 0.0);
+        assert_eq!(Response::INSTANT.turn_gap_m(1.0, 40.0), 0.0);
+        // By hand: once both fly straight, the gap is R·(2 tan(α/2) − α),
+        // a lower bound; at 90°, R = 40/0.245 m, 70.0 m.
+        let straight = 40.0 / 0.245 * (2.0 - std::f64::consts::FRAC_PI_2);
+        assert!(r.turn_gap_m(std::f64::consts::FRAC_PI_2, 40.0) >= straight - 1e-9);
+    }
+}

@@ -229,7 +229,18 @@ impl Core {
     ) -> Result<VoCone, GeometryError> {
         let d = self.config.response.delay_for_s(alpha);
         let (p2, o2) = self.cone_positions(p, v, o, d);
-        VoCone::new(p2, o2, self.apex_n(v, o), self.radius_m(o))
+        let r = self.radius_m(o) + self.turn_buffer_m(alpha, v);
+        VoCone::new(p2, o2, self.apex_n(v, o), r)
+    }
+
+    /// What every protected radius grows by for a turn by α at velocity
+    /// `v` ([`GuidanceConfig::turn_buffer`]), m.
+    pub(crate) fn turn_buffer_m(&self, alpha: f64, v: DVec3) -> f64 {
+        if self.config.turn_buffer {
+            self.config.response.turn_gap_m(alpha, v.length())
+        } else {
+            0.0
+        }
     }
 
     pub(crate) fn assess(&self, p: DVec3, v: DVec3, i: usize, o: &ObstacleState) -> Assessment {

@@ -149,6 +149,12 @@ pub struct AvoidanceSection {
     /// in the paper).
     #[serde(default)]
     pub intent: IntentKey,
+    /// Whether each radius the VO protects for a turn by α grows by how far
+    /// a constant-rate turn strays from the kinodynamic model of it
+    /// (`quatvo_guidance::Response::turn_gap_m`; nothing without
+    /// `kinodynamic`). Default false (docs/deviations.md D53).
+    #[serde(default)]
+    pub turn_buffer: bool,
 }
 
 /// `avoidance.intent`.
@@ -779,6 +785,7 @@ impl Default for AvoidanceSection {
             kinodynamic: true,
             protect: ProtectKey::default(),
             intent: IntentKey::default(),
+            turn_buffer: false,
         }
     }
 }
@@ -1232,6 +1239,7 @@ impl ScenarioFile {
                 IntentKey::Turn => quatvo_guidance::Intent::Turn,
                 IntentKey::Straight => quatvo_guidance::Intent::Straight,
             },
+            turn_buffer: av.turn_buffer,
         })
     }
 }

@@ -66,6 +66,7 @@
 //!     protect: None,
 //!     well_clear: None,
 //!     intent: quatvo_guidance::Intent::Straight,
+//!     turn_buffer: false,
 //! };
 //! let uav = UavSpec {
 //!     name: "uav1".into(),

@@ -40,5 +40,6 @@ pub fn config(
         protect: None,
         well_clear: None,
         intent: quatvo_guidance::Intent::Straight,
+        turn_buffer: false,
     }
 }
