@@ -20,7 +20,12 @@ from pathlib import Path
 import pyarrow.parquet as pq
 from scipy.stats import beta
 
-BASELINES = ["quatvo-straight", "paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp"]
+# The arms quatvo's NMACs are compared with on the same encounters: the
+# baselines and ablations, and quatvo with the turn buffer (D53).
+BASELINES = [
+    "quatvo-straight", "quatvo-turn-buffer", "paper", "fixed:45", "orca", "orca-plain",
+    "tcas-like", "mvp",
+]
 
 
 def ratio_ci(x: int, y: int) -> tuple[float, float, float]:

@@ -156,3 +156,33 @@ fn what_an_avoiding_intruder_cannot_fly_is_refused_naming_the_key() {
     let e = load(turning).unwrap_err().to_string();
     assert!(e.contains("geometry.intruders_avoid"), "{e}");
 }
+
+/// The ownship's flight ends at its own arrival, though the intruder UAVs
+/// fly on: unequipped, it is the flight of the ownship alone (it does not
+/// see them), so its end time is that flight's arrival, bit for bit, and
+/// not the run's duration.
+#[test]
+fn the_ownships_flight_ends_at_its_own_arrival_while_intruders_fly_on() {
+    use quatvo_sim::{Metrics, Simulation};
+    let c = campaign("well-clear-avoiding-full");
+    let base = base_of(&c).unwrap();
+    for i in 0..3 {
+        let d = c.draw(i).unwrap();
+        let intruders = place(&base, &d).unwrap();
+        let none = fly(&base, Arm::None, &d, &intruders, false).unwrap();
+        let alone = base.scenario(Arm::None, &d, &[]);
+        use quatvo_io::LoadScenario as _;
+        let cfg = quatvo_sim::SimConfig::from_file_in(
+            &alone,
+            "alone",
+            quatvo_io::scenario::InputDir::confined(Some(&scenario_path("campaigns"))),
+        )
+        .unwrap();
+        let mut sim = Simulation::new(&cfg).unwrap();
+        let mut m = Metrics::new(&cfg);
+        while !sim.step(&mut [&mut m]).unwrap() {}
+        let arrival = m.summary().arrival_time_s.unwrap();
+        assert_eq!(none.end_time_s, arrival, "encounter {i}");
+        assert!(arrival < base.raw.time.duration_s - 1.0);
+    }
+}

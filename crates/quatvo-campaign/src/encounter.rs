@@ -795,7 +795,7 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3, t_c: f64
             0.0
         },
         arrived: s.arrival_time_s.is_some(),
-        end_time_s: s.sim_time_s,
+        end_time_s: own_end_s(&s),
         path_length_m: watch.path_m,
         remaining_m: (end_p - goal).length(),
         avoidable: s.avoidable,
@@ -804,6 +804,15 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3, t_c: f64
         lowc: s.lowc,
         lowc_time_s: s.lowc_time_s,
         first_alert_before_cpa_s: s.avoidance_intervals_s.first().map(|i| t_c - i[0]),
+    }
+}
+
+/// When the ownship's flight ended, s: the run's end, or, when other UAVs
+/// fly on (intruders that avoid too), its arrival if it arrived.
+fn own_end_s(s: &quatvo_sim::Summary) -> f64 {
+    match s.arrival_time_s {
+        Some(t) if s.uavs.len() > 1 => t,
+        _ => s.sim_time_s,
     }
 }
 
@@ -957,7 +966,8 @@ impl Observer for Watch {
                 clear &= self.against(v, n_o + j, qw, self.protected_radius_m);
             }
         }
-        self.own_clear = clear && self.straight(v.state.v_n());
+        // An ownship that has arrived has left: nothing is left to meet.
+        self.own_clear = (clear && self.straight(v.state.v_n())) || (v.last && v.arrived);
         self.all_clear = self.own_clear && self.others_straight.iter().skip(1).all(|s| *s);
         Ok(())
     }
