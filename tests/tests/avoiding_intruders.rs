@@ -32,21 +32,7 @@ fn intruders_that_avoid_too_meet_the_drawn_miss_distances_unequipped_within_1_m(
             let (_, cfg) = quatvo_campaign::encounter_config(&c, i, Arm::Quatvo).unwrap();
             assert_eq!((cfg.uavs().len(), cfg.obstacles().len()), (2, 0));
             let o = fly(&base, Arm::None, &d, &intruders, false).unwrap();
-            let at = format!(
-                "{name} {i}: drawn h {:.2} v {:.2}; measured h {:.2} v {:.2}",
-                d.horizontal_miss_m,
-                d.vertical_miss_m,
-                o.min_horizontal_m,
-                o.vertical_at_horizontal_cpa_m
-            );
-            assert!(
-                (o.min_horizontal_m - d.horizontal_miss_m).abs() < 1.0,
-                "{at}"
-            );
-            assert!(
-                (o.vertical_at_horizontal_cpa_m - d.vertical_miss_m).abs() < 1.0,
-                "{at}"
-            );
+            crate::common::assert_meets_draw(&format!("{name} {i}"), &d, &o);
         }
     }
 }

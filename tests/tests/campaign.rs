@@ -36,17 +36,7 @@ fn the_unequipped_arm_meets_the_drawn_miss_distances_within_1_m() {
             let d = c.draw(i).unwrap();
             let intruder = place(base, &d).unwrap();
             let o = fly(base, Arm::None, &d, &intruder, false).unwrap();
-            let at = format!(
-                "{air} {i}: drawn h {:.2} v {:.2}; measured h {:.2} v {:.2}",
-                d.horizontal_miss_m,
-                d.vertical_miss_m,
-                o.min_horizontal_m,
-                o.vertical_at_horizontal_cpa_m
-            );
-            assert!(
-                (o.min_horizontal_m - d.horizontal_miss_m).abs() < 1.0,
-                "{at}"
-            );
+            let at = crate::common::assert_meets_draw(&format!("{air} {i}"), &d, &o);
             // Exact placement leaves only the sampling of the minimum: the
             // plant steps fall at most w·dt/2 along the relative track from
             // the CPA (w ≤ 40 m/s + the intruder's speed), so the measured
@@ -59,10 +49,6 @@ fn the_unequipped_arm_meets_the_drawn_miss_distances_within_1_m() {
             assert!(
                 over >= -1e-6 && over <= h.hypot(half) - h + 1e-6,
                 "{at}: {over}"
-            );
-            assert!(
-                (o.vertical_at_horizontal_cpa_m - d.vertical_miss_m).abs() < 1.0,
-                "{at}"
             );
             let drawn_3d = d.horizontal_miss_m.hypot(d.vertical_miss_m);
             assert!(o.min_separation_m <= drawn_3d + 1.0, "{at}");
