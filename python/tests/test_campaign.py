@@ -227,3 +227,18 @@ def test_draws_give_the_manoeuvre_within_the_files_spans_and_fly_as_a_table(tmp_
     t = quatvo.campaign.draws(tmp_path / "t.toml")
     for c in ("intruder_turn_rate_deg_s", "intruder_climb_change_m_s", "manoeuvre_before_cpa_s"):
         assert np.allclose(t[c], np.asarray(d[c][:5]), rtol=0, atol=1e-9), c
+
+
+def test_intruders_that_avoid_too_fly_from_python_in_any_split(tmp_path):
+    """Set (e) (`geometry.intruders_avoid`, D52) from Python: two shards
+    merged are the whole, bit for bit; no row carries an error; and the
+    unequipped arm meets the drawn horizontal miss within 1 m (the
+    primer's check of the generator, with the intruder a UAV)."""
+    src = SCENARIOS / "campaigns" / "well-clear-avoiding-reciprocal.toml"
+    whole = quatvo.campaign.run_shard(src, 1, 1, encounters=4)
+    parts = [quatvo.campaign.run_shard(src, k, 2, encounters=4, threads=1) for k in (2, 1)]
+    assert quatvo.campaign.merge(parts, tmp_path / "m").parquet == whole.parquet
+    rows = whole.rows().to_pylist()
+    assert len(rows) == 4 * 5 and not any(r["error"] for r in rows)
+    for r in (r for r in rows if r["arm"] == "none"):
+        assert abs(r["min_horizontal_separation_m"] - r["drawn_horizontal_miss_m"]) < 1.0, r
