@@ -91,7 +91,7 @@ pub struct Response {
 
 /// The samples of the turn [`Response::turn_gap_m`] takes its largest gap
 /// over.
-pub const TURN_GAP_SAMPLES: usize = 256;
+const TURN_GAP_SAMPLES: usize = 256;
 
 impl Response {
     /// The paper's: the new velocity at once.
@@ -124,8 +124,8 @@ impl Response {
     /// angle φ = ω·t the turn is at (sin φ, 1 − cos φ) until φ = α and
     /// straight on after; the model at (φ, 0) until φ = tan(α/2) and along
     /// the new heading after; once both fly straight their gap is constant
-    /// (R·|2 tan(α/2) − α|). The largest gap is taken over
-    /// [`TURN_GAP_SAMPLES`] values of φ across the turn and its two kinks,
+    /// (R·|2 tan(α/2) − α|). The largest gap is taken over 256 evenly
+    /// spaced values of φ across the turn and at its two kinks,
     /// the model's corner and the turn's end (docs/deviations.md D53).
     #[must_use]
     pub fn turn_gap_m(&self, alpha_rad: f64, speed_m_s: f64) -> f64 {
