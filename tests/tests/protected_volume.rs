@@ -418,3 +418,80 @@ fn the_turn_buffer_keeps_out_of_the_nmac_cylinder_where_the_unbuffered_vo_grazes
     assert!(nmac(Arm::Quatvo), "unbuffered");
     assert!(!nmac(Arm::QuatvoTurnBuffer), "buffered");
 }
+
+/// Two UAVs head-on, 3.9 km apart, 30 m off the line and B 40 m above A
+/// (so each has a side to take: A down, B up), closing at
+/// 80 m/s (τ_mod 43.9 s: well clear), each keeping well clear in the
+/// vertical plane alone (where τ_mod decides: a pair that passes within
+/// DTHR must be ZTHR apart from when τ_mod reaches TTHR) with
+/// `responsibility` (two-uavs-head-on.toml's guidance with `protect =
+/// "well-clear"` and `planes_deg = [90]`): their avoidance velocities
+/// after one step.
+fn well_clear_pair(
+    responsibility: quatvo_io::scenario::ResponsibilityKey,
+) -> ([DVec3; 2], [DVec3; 2], [DVec3; 2]) {
+    use quatvo_guidance::{Guidance, KinematicState, ObstacleState};
+    let mut raw = load_raw("examples/two-uavs-head-on.toml");
+    raw.avoidance.protect = ProtectKey::WellClear;
+    raw.avoidance.responsibility = responsibility;
+    raw.avoidance.planes_deg = vec![90.0];
+    let dir = crate::common::scenario_path("examples");
+    let cfg = SimConfig::from_file(&raw, "pair", Some(&dir)).unwrap();
+    let p = [
+        DVec3::new(0.0, 0.0, -100.0),
+        DVec3::new(3900.0, 30.0, -140.0),
+    ];
+    let v = [DVec3::new(40.0, 0.0, 0.0), DVec3::new(-40.0, 0.0, 0.0)];
+    let yaw = [0.0, std::f64::consts::PI];
+    let mut out = [DVec3::ZERO; 2];
+    for k in 0..2 {
+        let mut g = Guidance::new(cfg.uavs()[k].guidance().clone()).unwrap();
+        let own = KinematicState {
+            p_n: p[k],
+            v_n: v[k],
+            q_nb: glam::DQuat::from_rotation_z(yaw[k]),
+        };
+        let other = ObstacleState {
+            p_n: p[1 - k],
+            v_n: v[1 - k],
+            cooperative: true,
+            protected_radius_m: None,
+            uncertainty_m: 0.0,
+            turn_rate_rad_s: 0.0,
+        };
+        let c = g.step(0.0, &own, &[other]);
+        assert!(c.avoiding, "UAV {k} alerts");
+        out[k] = c.v_avo_n.unwrap();
+    }
+    (p, v, out)
+}
+
+/// Whether A at `v_a` and B at `v_b` from `p` on ever lose well clear by
+/// DAIDALUS's `WCV_TAUMOD` (DO-365 Phase I), sampled every 0.05 s for 300 s.
+fn pair_loses_well_clear(p: [DVec3; 2], v_a: DVec3, v_b: DVec3) -> bool {
+    (0..6000).any(|k| {
+        let t = f64::from(k) * 0.05;
+        let s = (p[0] + v_a * t) - (p[1] + v_b * t);
+        daidalus_wcv(s, v_a - v_b, 1219.2, 137.16, 35.0)
+    })
+}
+
+/// Reciprocal well clear: the two halves together keep the pair out of
+/// DAIDALUS's `WCV_TAUMOD`, and neither half alone does. The τ_mod term is
+/// taken along the pair's own relative velocity, twice the one about the
+/// RVO's mean apex (D52); taken along the apex's, the halves were too
+/// small and the pair lost well clear.
+#[test]
+fn reciprocal_well_clear_halves_keep_daidalus_wcv_together_and_not_alone() {
+    use quatvo_io::scenario::ResponsibilityKey;
+    let (p, v, [va, vb]) = well_clear_pair(ResponsibilityKey::Reciprocal);
+    assert!(
+        pair_loses_well_clear(p, v[0], v[1]),
+        "a conflict unequipped"
+    );
+    assert!(!pair_loses_well_clear(p, va, vb), "together: {va} {vb}");
+    assert!(pair_loses_well_clear(p, va, v[1]), "A's half alone");
+    assert!(pair_loses_well_clear(p, v[0], vb), "B's half alone");
+    let (_, _, [fa, _]) = well_clear_pair(ResponsibilityKey::Full);
+    assert!(!pair_loses_well_clear(p, fa, v[1]), "full: A alone");
+}

@@ -121,7 +121,7 @@ impl Core {
                     volume: well_clear
                         .then_some(self.config.well_clear)
                         .flatten()
-                        .map(|c| c.grown(o.uncertainty_m + b)),
+                        .map(|c| self.volume_about_apex(o, c.grown(o.uncertainty_m + b))),
                 }
             })
             .collect()

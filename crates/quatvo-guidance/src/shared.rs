@@ -184,6 +184,24 @@ impl Core {
         })
     }
 
+    /// The volume `c` as the VO about the apex of [`Self::apex_n`] must
+    /// take it against `o`. With reciprocal responsibility the relative
+    /// velocity about the mean apex is half the pair's own once both take
+    /// their half (v′ − (v + v_o)/2 = (v′ − v_o′)/2 for the mirrored
+    /// v_o′ = v_o − (v′ − v)), so a time term measured along it runs twice
+    /// as long: τ_mod ≤ T on the pair's path is τ_mod ≤ 2T on the apex's.
+    /// The cylinder itself, a set of positions, is the same.
+    pub(crate) fn volume_about_apex(
+        &self,
+        o: &ObstacleState,
+        mut c: quatvo_geometry::ProtectedCylinder,
+    ) -> quatvo_geometry::ProtectedCylinder {
+        if o.cooperative && self.config.responsibility == Responsibility::Reciprocal {
+            c.tau_mod_s *= 2.0;
+        }
+        c
+    }
+
     /// `o`'s well-clear VO for a UAV at `p`, if well clear is kept (and
     /// the inputs are in the geometry's domain).
     pub(crate) fn well_clear_vo(&self, p: DVec3, o: &ObstacleState) -> Option<VolumeVo> {
