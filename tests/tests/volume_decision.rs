@@ -1,0 +1,150 @@
+//! `avoid` with protected cylinders, against a brute-force search with
+//! parry3d: one to three intruders, each keeping a sphere and a vertical
+//! cylinder (1,000 seeded cases). The chosen velocity meets neither shape
+//! of any intruder, shrunk by 10⁻⁵, by parry3d's ray casts, and along every configured
+//! plane no sampled α of smaller |α| is free by the same casts (away from
+//! grazing rays and the tie rule's 10⁻⁹ rad). When the configured planes
+//! have no free α, no sample of theirs is free.
+
+use glam::DVec3;
+use parry3d_f64::math::Pose;
+use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::shape::{Ball, Cylinder};
+use proptest::prelude::*;
+use quatvo_geometry::{
+    AvoidConfig, AvoidOutcome, AvoidancePlane, Intruder, Ownship, PAPER_PLANES_RAD,
+    PlaneSource, ProtectedCylinder, SFrame, TIE_RAD, avoid,
+};
+
+/// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
+fn to_parry(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, v.z, v.y)
+}
+
+/// Whether the UAV at the origin, moving at `w` relative to an intruder
+/// at `p`, meets the cylinder scaled by `k`, or the sphere scaled by `k`.
+fn meets(i: &Intruder, w: DVec3, k: f64) -> bool {
+    let c = i.volume.unwrap();
+    let ray = Ray::new(to_parry(-i.p_n), to_parry(w));
+    let cyl = Cylinder::new(c.half_height_m * k, c.radius_m * k);
+    let ball = Ball::new(i.protected_radius_m * k);
+    cyl.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true).is_some()
+        || ball.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true).is_some()
+}
+
+/// `Some(free)` for velocity `v` against every intruder by parry3d;
+/// `None` when a shape grown or shrunk by 10⁻⁷ would decide otherwise.
+fn parry_free(intruders: &[Intruder], v: DVec3) -> Option<bool> {
+    let mut free = true;
+    for i in intruders {
+        let w = v - i.v_n;
+        let (grown, shrunk) = (meets(i, w, 1.0 + 1e-7), meets(i, w, 1.0 - 1e-7));
+        if grown != shrunk {
+            return None;
+        }
+        free &= !grown;
+    }
+    Some(free)
+}
+
+/// One intruder from the drawn numbers: a sphere and a cylinder, flying
+/// `v_obs`. When `x[9] > −0.6` (four cases in five) the UAV's relative
+/// path at `v_uav` would pass through the point of the cylinder given by
+/// x[3..6] (fractions of R, R and H) after x[6] s; otherwise the
+/// intruder lies x[6]/10 bounding radii away along x[3..6]. Either way it
+/// starts at least 5 % outside both of its shapes.
+fn intruder(x: &[f64; 10], v_uav: DVec3) -> Intruder {
+    let cyl = ProtectedCylinder::new(x[0], x[1]);
+    let sphere = x[2];
+    let v_obs = DVec3::new(x[7], x[8], 0.1 * x[7]);
+    let reach = cyl.bounding_radius_m().max(sphere) * 1.05;
+    let q = DVec3::new(x[3] * x[0], x[4] * x[0], x[5] * x[1]);
+    let w = v_uav - v_obs;
+    let p = if x[9] > -0.6 {
+        // Later along the same path until outside: d = T·w − q.
+        let mut t = x[6];
+        while (w * t - q).length() < reach {
+            t += 1.0;
+        }
+        w * t - q
+    } else {
+        q.try_normalize().unwrap_or(DVec3::X) * reach * (1.0 + 0.1 * x[6])
+    };
+    Intruder {
+        volume: Some(cyl),
+        ..Intruder::sphere(p, v_obs, sphere)
+    }
+}
+
+fn intruder_numbers() -> impl Strategy<Value = [f64; 10]> {
+    (
+        (20.0f64..400.0, 5.0f64..120.0, 5.0f64..200.0),
+        prop::array::uniform3(-0.7f64..0.7),
+        3.0f64..60.0,
+        (-60.0f64..60.0, -60.0f64..60.0),
+        -1.0f64..1.0,
+    )
+        .prop_map(|((r, h, s), q, t, (vx, vy), aim)| {
+            [r, h, s, q[0], q[1], q[2], t, vx, vy, aim]
+        })
+}
+
+/// Samples per half of each plane's candidate circle.
+const SAMPLES: usize = 240;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_cylinder_decision_is_the_smallest_free_turn_of_a_parry3d_brute_force_search(
+        drawn in prop::collection::vec(intruder_numbers(), 1..=3),
+        heading in -std::f64::consts::PI..std::f64::consts::PI,
+        climb in -0.3f64..0.3,
+        speed in 15.0f64..60.0,
+    ) {
+        let v_uav = DVec3::new(
+            heading.cos() * climb.cos(),
+            heading.sin() * climb.cos(),
+            -climb.sin(),
+        ) * speed;
+        let intruders: Vec<Intruder> = drawn.iter().map(|x| intruder(x, v_uav)).collect();
+        let own = Ownship::new(DVec3::ZERO, v_uav).unwrap();
+        let cfg = AvoidConfig::default();
+        let Ok(a) = avoid(&own, &intruders, &cfg) else {
+            // Only a UAV inside a shape is refused; the draw keeps it out.
+            return Err(TestCaseError::fail("avoid refused a UAV outside every shape"));
+        };
+        // The chosen velocity lies on a VO's boundary by design, where
+        // parry3d's own tolerance decides: it must miss every shape shrunk
+        // by 10⁻⁵ (relative).
+        let inside = intruders.iter().any(|i| meets(i, a.velocity_n - i.v_n, 1.0 - 1e-5));
+        let bound = match a.outcome {
+            AvoidOutcome::Clear => {
+                prop_assert!(!inside, "kept a blocked velocity");
+                return Ok(());
+            }
+            AvoidOutcome::Free { source } => {
+                prop_assert!(!inside, "chose a blocked velocity ({:?})", source);
+                match source {
+                    PlaneSource::Configured => a.alpha_rad.abs() - TIE_RAD - 1e-9,
+                    _ => cfg.alpha_max_rad,
+                }
+            }
+            AvoidOutcome::LeastBad { .. } => cfg.alpha_max_rad,
+        };
+        let frame = SFrame::from_velocity(v_uav).unwrap();
+        for delta in PAPER_PLANES_RAD {
+            let plane = AvoidancePlane::new(&frame, delta);
+            for k in 0..SAMPLES {
+                let mag = bound * (k as f64 + 0.5) / SAMPLES as f64;
+                for alpha in [mag, -mag] {
+                    let free = parry_free(&intruders, plane.velocity(alpha, speed));
+                    prop_assert_ne!(
+                        free, Some(true),
+                        "δ {} α {} is free but {:?} was chosen", delta, alpha, a
+                    );
+                }
+            }
+        }
+    }
+}
