@@ -25,6 +25,6 @@ mod several_uavs;
 mod table;
 mod terrain;
 mod third_subtask;
-mod volume_decision;
 mod tidy;
+mod volume_decision;
 mod wind;

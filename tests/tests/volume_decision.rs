@@ -12,8 +12,8 @@ use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::{Ball, Cylinder};
 use proptest::prelude::*;
 use quatvo_geometry::{
-    AvoidConfig, AvoidOutcome, AvoidancePlane, Intruder, Ownship, PAPER_PLANES_RAD,
-    PlaneSource, ProtectedCylinder, SFrame, TIE_RAD, avoid,
+    AvoidConfig, AvoidOutcome, AvoidancePlane, Intruder, Ownship, PAPER_PLANES_RAD, PlaneSource,
+    ProtectedCylinder, SFrame, TIE_RAD, avoid,
 };
 
 /// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
@@ -28,8 +28,11 @@ fn meets(i: &Intruder, w: DVec3, k: f64) -> bool {
     let ray = Ray::new(to_parry(-i.p_n), to_parry(w));
     let cyl = Cylinder::new(c.half_height_m * k, c.radius_m * k);
     let ball = Ball::new(i.protected_radius_m * k);
-    cyl.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true).is_some()
-        || ball.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true).is_some()
+    cyl.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
+        .is_some()
+        || ball
+            .cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
+            .is_some()
 }
 
 /// `Some(free)` for velocity `v` against every intruder by parry3d;
@@ -84,9 +87,7 @@ fn intruder_numbers() -> impl Strategy<Value = [f64; 10]> {
         (-60.0f64..60.0, -60.0f64..60.0),
         -1.0f64..1.0,
     )
-        .prop_map(|((r, h, s), q, t, (vx, vy), aim)| {
-            [r, h, s, q[0], q[1], q[2], t, vx, vy, aim]
-        })
+        .prop_map(|((r, h, s), q, t, (vx, vy), aim)| [r, h, s, q[0], q[1], q[2], t, vx, vy, aim])
 }
 
 /// Samples per half of each plane's candidate circle.

@@ -47,11 +47,13 @@
 
 pub mod arcs;
 mod avoid;
+mod bernstein;
 mod bound;
 mod circles;
 mod cone;
 mod cones;
 mod error;
+mod exit;
 pub mod plane;
 mod poly;
 mod search;

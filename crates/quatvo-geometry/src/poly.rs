@@ -349,7 +349,7 @@ pub(crate) fn eval2(p: &[f64], t: f64) -> (f64, f64, f64) {
 /// opposite signs: Halley steps (cubically convergent, and far less prone
 /// than Newton's to overshoot on a steep quartic), replaced by an Illinois
 /// false-position step whenever a step would leave the shrinking bracket.
-fn safeguarded_newton(p: &[f64], a: f64, b: f64, fa: f64, fb: f64, rel_tol: f64) -> f64 {
+pub(crate) fn safeguarded_newton(p: &[f64], a: f64, b: f64, fa: f64, fb: f64, rel_tol: f64) -> f64 {
     // `neg` keeps the end where p < 0, `pos` the end where p > 0, with the
     // (Illinois-scaled) values used for false position.
     let ((mut neg, mut f_neg), (mut pos, mut f_pos)) = if fa < 0.0 {

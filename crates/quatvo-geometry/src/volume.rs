@@ -233,6 +233,43 @@ const MAX_BREAKS: usize = 4 * 4 + 2 * 6 + 3 * 2;
 /// A polynomial in t of degree ≤ 6, lowest coefficient first.
 type Poly = [f64; 7];
 
+/// The most boundary polynomials one plane gives ([`for_each_boundary`]).
+pub(crate) const MAX_POLYS: usize = 8;
+
+/// One VO's boundary polynomials in one plane, kept ([`for_each_boundary`]).
+pub(crate) struct Boundaries {
+    polys: [(Poly, usize); MAX_POLYS],
+    len: usize,
+}
+
+impl Boundaries {
+    /// Those of `vo` on the candidate circle of `plane` at `speed`.
+    pub(crate) fn new(vo: &VolumeVo, plane: &AvoidancePlane, speed: f64) -> Self {
+        let mut out = Self {
+            polys: [([0.0; 7], 0); MAX_POLYS],
+            len: 0,
+        };
+        for_each_boundary(vo, plane, speed, |p| {
+            if out.len < MAX_POLYS {
+                out.polys[out.len].0[..p.len()].copy_from_slice(p);
+                out.polys[out.len].1 = p.len();
+                out.len += 1;
+            }
+        });
+        out
+    }
+
+    /// How many.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Each, as its coefficients.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &[f64]> {
+        self.polys[..self.len].iter().map(|(p, n)| &p[..*n])
+    }
+}
+
 /// The product of two polynomials whose degrees sum to at most 6.
 fn mul(a: &[f64], b: &[f64]) -> Poly {
     let mut out = [0.0; 7];
