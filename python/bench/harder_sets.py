@@ -21,9 +21,10 @@ import pyarrow.parquet as pq
 from scipy.stats import beta
 
 # The arms quatvo's NMACs are compared with on the same encounters: the
-# baselines and ablations, and quatvo with the turn buffer (D53).
+# baselines and ablations, quatvo with the turn buffer (D53) and with the
+# resume logic (D54).
 BASELINES = [
-    "quatvo-straight", "quatvo-turn-buffer", "paper", "fixed:45", "orca", "orca-plain",
+    "quatvo-straight", "quatvo-turn-buffer", "quatvo-resume", "paper", "fixed:45", "orca", "orca-plain",
     "tcas-like", "mvp",
 ]
 

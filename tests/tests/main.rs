@@ -8,6 +8,7 @@ mod avoiding_intruders;
 mod bad_input;
 mod campaign;
 mod closed_loop;
+mod co_flying;
 mod common;
 mod daa;
 mod field_volumes;

@@ -191,6 +191,13 @@ impl Base {
                 raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
             }
             Arm::QuatvoTurnBuffer => raw.avoidance.turn_buffer = true,
+            Arm::QuatvoResume => {
+                raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
+            }
+            Arm::QuatvoWellClearResume => {
+                raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
+                raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
+            }
             // The baselines take every intruder in range at once.
             Arm::Orca | Arm::OrcaPlain | Arm::TcasLike | Arm::External => {
                 raw.avoidance.decision = quatvo_io::scenario::DecisionKey::AllThreats;

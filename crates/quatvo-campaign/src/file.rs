@@ -182,6 +182,11 @@ pub enum Arm {
     /// gap from the kinodynamic model (`avoidance.turn_buffer = true`,
     /// D53).
     QuatvoTurnBuffer,
+    /// The base's avoidance ending only once the way to the goal is clear
+    /// (`avoidance.mode_logic = "resume-when-clear"`, D54).
+    QuatvoResume,
+    /// [`Arm::QuatvoWellClear`] and [`Arm::QuatvoResume`] together.
+    QuatvoWellClearResume,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -208,7 +213,8 @@ pub enum Arm {
 
 impl Arm {
     /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`,
-    /// `quatvo-well-clear`, `quatvo-turn-buffer`, `paper`, `fixed:<deg>`,
+    /// `quatvo-well-clear`, `quatvo-turn-buffer`, `quatvo-resume`,
+    /// `quatvo-well-clear-resume`, `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -218,6 +224,8 @@ impl Arm {
             "quatvo-straight" => Ok(Arm::QuatvoStraight),
             "quatvo-well-clear" => Ok(Arm::QuatvoWellClear),
             "quatvo-turn-buffer" => Ok(Arm::QuatvoTurnBuffer),
+            "quatvo-resume" => Ok(Arm::QuatvoResume),
+            "quatvo-well-clear-resume" => Ok(Arm::QuatvoWellClearResume),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -235,7 +243,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;

@@ -61,6 +61,36 @@ impl Core {
         }
     }
 
+    /// [`ModeLogic::ResumeWhenClear`]: an avoidance that would end (passed,
+    /// or out of range at the present relative speed) goes on, resuming,
+    /// while the goal velocity is inside the VO of a threat within its
+    /// range at that velocity; a resuming one ends once none is.
+    fn resume_all(
+        &mut self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        (on, reason): (bool, ModeReason),
+    ) -> (bool, ModeReason) {
+        let was = self.avoidance.active;
+        let ending = matches!(reason, ModeReason::ExitedPassed | ModeReason::ExitedFar);
+        let passing = ending || (self.resuming && on);
+        if self.config.mode_logic != ModeLogic::ResumeWhenClear || !was || !passing {
+            return (on, reason);
+        }
+        let Some(v_goal) = self.goal_velocity(state) else {
+            return (on, reason);
+        };
+        let blocked = obstacles
+            .iter()
+            .any(|o| self.blocks_return(state, v_goal, o));
+        self.resuming = blocked;
+        match (blocked, ending) {
+            (true, _) => (true, ModeReason::Continuing),
+            (false, true) => (false, reason),
+            (false, false) => (false, ModeReason::ExitedPassed),
+        }
+    }
+
     /// One guidance step with every obstacle within d_safe in one decision
     /// ([`Decision::AllThreats`](crate::Decision)), v_avo from `avoid`.
     pub(crate) fn step_all(
@@ -86,7 +116,7 @@ impl Core {
                 .total_cmp(&b.hit_time_s)
                 .then(a.distance_m.total_cmp(&b.distance_m))
         });
-        let (on, reason) = self.mode_all(&all);
+        let (on, reason) = self.resume_all(state, obstacles, self.mode_all(&all));
         if !on {
             self.stop_avoidance();
             return self.command(t_s, state, chosen, reason, None, false);
@@ -154,6 +184,9 @@ impl Core {
             alpha_max_rad: cfg.alpha_max_rad,
             refine,
         };
+        if let Some(a) = self.step_towards_goal(state, obstacles, &ac) {
+            return Ok(a);
+        }
         let decide = |alpha: f64| self.decide_at(&own, state, obstacles, alpha, &ac);
         let first = decide(0.0)?;
         if cfg.response.turn_rate_rad_s == 0.0 {
@@ -165,6 +198,45 @@ impl Core {
             |a| matches!(a.outcome, AvoidOutcome::LeastBad { .. }),
             |alpha| decide(alpha).ok(),
         ))
+    }
+
+    /// Whether `o` is a threat within its range at `v_goal` whose VO (and
+    /// well-clear VO, when kept) holds `v_goal`, as the mode assesses it.
+    fn blocks_return(
+        &self,
+        state: &KinematicState,
+        v_goal: glam::DVec3,
+        o: &ObstacleState,
+    ) -> bool {
+        let a = self.assess(state.p_n, v_goal, 0, o);
+        a.distance_m <= a.gate_m && a.in_vo
+    }
+
+    /// While resuming ([`ModeLogic::ResumeWhenClear`]): the present
+    /// velocity turned towards the goal velocity by at most what the
+    /// response turns in one guidance period (all the way with an
+    /// instantaneous response), if that velocity is clear of every VO for
+    /// such a turn; `None` otherwise, and the decision is the latch's.
+    fn step_towards_goal(
+        &self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        ac: &AvoidConfig<'_>,
+    ) -> Option<Avoidance> {
+        let goal = self.goal_velocity(state).filter(|_| self.resuming)?;
+        let v = state.v_n;
+        let angle = v.angle_between(goal);
+        let rate = self.config.response.turn_rate_rad_s;
+        let step = if rate > 0.0 {
+            angle.min(rate * self.config.period_s)
+        } else {
+            angle
+        };
+        let axis = v.cross(goal).try_normalize()?;
+        let target = glam::DQuat::from_axis_angle(axis, step) * v;
+        let own = Ownship::new(state.p_n, target).ok()?;
+        let a = self.decide_at(&own, state, obstacles, step, ac).ok()?;
+        (a.outcome == AvoidOutcome::Clear).then_some(a)
     }
 
     /// One decision for a turn by α: with [`GuidanceConfig::well_clear`]
@@ -202,7 +274,7 @@ impl Core {
         let cfg = &self.config;
         match self.decide_all(state, obstacles) {
             Ok(a) => {
-                if was && cfg.mode_logic == ModeLogic::Latched {
+                if was && cfg.mode_logic.latches() {
                     self.avoidance.update_velocity(t_s, a.velocity_n);
                 } else {
                     self.start_avoidance(t_s, p, a.velocity_n);

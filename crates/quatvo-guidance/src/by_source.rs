@@ -5,7 +5,6 @@
 //! everything below stay quatvo's.
 
 use crate::all_threats::Avoided;
-use crate::mode::ModeLogic;
 use crate::policy::DecisionPolicy;
 use crate::shared::Core;
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState};
@@ -65,7 +64,7 @@ impl Core {
             .collect();
         let in_conflict = near.iter().any(|(o, r)| (o.p_n - p).length() < *r);
         let chosen = source.velocity(state, &near);
-        match (chosen, was && self.config.mode_logic == ModeLogic::Latched) {
+        match (chosen, was && self.config.mode_logic.latches()) {
             (Some(vel), true) => self.avoidance.update_velocity(t_s, vel),
             (Some(vel), false) => self.start_avoidance(t_s, p, vel),
             (None, false) => self.start_avoidance(t_s, p, v),

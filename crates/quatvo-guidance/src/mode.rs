@@ -31,6 +31,21 @@ pub enum ModeLogic {
     Latched,
     /// Eq. 15 literally, re-evaluated every guidance period.
     AsPrinted,
+    /// [`Self::Latched`], but an avoidance that would end (the obstacle
+    /// passed, or out of range) goes on while the velocity towards the goal
+    /// is inside a threat's VO, turning back towards it at the response's
+    /// rate where that is clear, and ends once it is outside every
+    /// threat's VO (docs/deviations.md D54).
+    ResumeWhenClear,
+}
+
+impl ModeLogic {
+    /// Whether an entered avoidance is latched (every logic but
+    /// [`Self::AsPrinted`]).
+    #[must_use]
+    pub fn latches(self) -> bool {
+        self != Self::AsPrinted
+    }
 }
 
 /// The three quantities eq. 15 tests.
@@ -82,8 +97,8 @@ pub fn next_mode(
     let near = m.distance_m <= safe_distance_m;
     let closing = m.lambda_rad > lambda_star_rad;
     let enter = enters(m, safe_distance_m, lambda_star_rad);
-    match (logic, active) {
-        (ModeLogic::Latched, true) => {
+    match (logic.latches(), active) {
+        (true, true) => {
             if !near {
                 (false, ModeReason::ExitedFar)
             } else if m.lambda_rad < lambda_star_rad {
@@ -171,5 +186,18 @@ mod tests {
         assert!(!on);
         let (on, r) = next_mode(ModeLogic::Latched, true, &inputs(false, 1.4), 500.0, star);
         assert!(!on && r == ModeReason::ExitedPassed);
+        // The resume logic latches as the latch does (its hold on the way
+        // to the goal is the decision's: all_threats.rs, tests/co_flying.rs).
+        for (was, m) in [
+            (false, inputs(true, 2.5)),
+            (true, inputs(false, 2.0)),
+            (true, inputs(false, 1.4)),
+        ] {
+            assert_eq!(
+                next_mode(ModeLogic::ResumeWhenClear, was, &m, 500.0, star),
+                next_mode(ModeLogic::Latched, was, &m, 500.0, star)
+            );
+        }
+        assert!(ModeLogic::ResumeWhenClear.latches() && !ModeLogic::AsPrinted.latches());
     }
 }

@@ -4,7 +4,7 @@
 //! point.
 
 use crate::config::PlanePolicy;
-use crate::mode::{ModeLogic, ModeReason, enters, next_mode};
+use crate::mode::{ModeReason, enters, next_mode};
 use crate::policy::DecisionPolicy;
 use crate::shared::{Assessment, Core, response_fixed_point};
 use crate::state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};
@@ -162,7 +162,7 @@ impl Core {
                 (None, matches!(e, GeometryError::InConflict { .. }))
             }
             Ok((s, source)) => {
-                if was && self.config.mode_logic == ModeLogic::Latched {
+                if was && self.config.mode_logic.latches() {
                     self.avoidance.update_velocity(t_s, s.velocity_n);
                 } else {
                     self.start_avoidance(t_s, p, s.velocity_n);

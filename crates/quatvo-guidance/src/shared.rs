@@ -88,6 +88,10 @@ pub(crate) struct Core {
     pub(crate) extra: Vec<Box<dyn Subtask + Send>>,
     pub(crate) obstacle: Option<usize>,
     pub(crate) started_s: Option<f64>,
+    /// An avoidance past its obstacle that goes on until the way to the
+    /// goal is clear ([`crate::ModeLogic::ResumeWhenClear`]): decided about
+    /// the goal velocity ([`Self::goal_velocity`]).
+    pub(crate) resuming: bool,
 }
 
 pub(crate) struct Assessment {
@@ -311,7 +315,16 @@ impl Core {
         }
     }
 
+    /// The velocity towards the goal at the UAV's speed (`None` at the
+    /// goal or at zero speed).
+    pub(crate) fn goal_velocity(&self, state: &KinematicState) -> Option<DVec3> {
+        let u = (self.destination.goal_n - state.p_n).try_normalize()?;
+        let speed = state.v_n.length();
+        (speed > 0.0).then_some(u * speed)
+    }
+
     pub(crate) fn stop_avoidance(&mut self) {
+        self.resuming = false;
         self.avoidance.active = false;
         self.obstacle = None;
         self.started_s = None;

@@ -110,7 +110,11 @@ pub struct AvoidanceSection {
     /// [0]`, resolution by heading alone).
     #[serde(default)]
     pub plane_frame: PlaneFrameKey,
-    /// `"latched"` (default) or `"as-printed"`: how eq. 15 is evaluated.
+    /// `"latched"` (default), `"as-printed"` or `"resume-when-clear"` (the
+    /// latch, but an avoidance that would end goes on until the velocity
+    /// towards the goal is outside every threat's VO, turning back towards
+    /// it at the response's rate where that is clear; D54): how eq. 15 is
+    /// evaluated.
     #[serde(default)]
     pub mode_logic: ModeLogicKey,
     /// `"all-threats"` (default: every obstacle within d_safe in one
@@ -362,6 +366,8 @@ pub enum ModeLogicKey {
     Latched,
     /// Eq. 15 re-evaluated every τ.
     AsPrinted,
+    /// The latch, ending only once the way to the goal is clear (D54).
+    ResumeWhenClear,
 }
 
 /// `control.variant`.
@@ -1196,6 +1202,7 @@ impl ScenarioFile {
             mode_logic: match av.mode_logic {
                 ModeLogicKey::Latched => ModeLogic::Latched,
                 ModeLogicKey::AsPrinted => ModeLogic::AsPrinted,
+                ModeLogicKey::ResumeWhenClear => ModeLogic::ResumeWhenClear,
             },
             decision: match av.decision {
                 DecisionKey::AllThreats => Decision::AllThreats,

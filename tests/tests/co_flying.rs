@@ -1,0 +1,104 @@
+//! The co-flying decision (`[avoidance] mode_logic = "resume-when-clear"`,
+//! D54), on encounters of `scenarios/campaigns/co-flying.toml` where the
+//! latch chatters. Flown with the latch, each switches its mode more than
+//! twice, and some avoidance ends with the straight path at the goal
+//! velocity meeting the NMAC cylinder about the intruder (by parry3d's ray
+//! cast against its `Cylinder`): the UAV turns back and is in the VO
+//! again. Flown with the resume logic, at most twice, and at every end of
+//! an avoidance that path misses the cylinder. Neither flight enters the
+//! cylinder (checked by hand on the flown states).
+
+use crate::common::scenario_path;
+use glam::DVec3;
+use parry3d_f64::math::Pose;
+use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::shape::Cylinder;
+use quatvo_campaign::{Arm, Campaign};
+use quatvo_sim::{Observer, SimError, Simulation, StepView};
+
+/// The NMAC cylinder: 500 ft horizontally, 100 ft vertically, m.
+const NMAC_RADIUS_M: f64 = 152.4;
+const NMAC_HALF_HEIGHT_M: f64 = 30.48;
+
+/// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
+fn to_parry(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, v.z, v.y)
+}
+
+/// What one flight shows: its mode switches, the ends of its avoidance
+/// whose goal-velocity path meets the NMAC cylinder, and whether it ever
+/// was inside the cylinder.
+struct Watch {
+    goal_n: DVec3,
+    avoiding: bool,
+    switches: u32,
+    blocked_exits: Vec<f64>,
+    entered_nmac: bool,
+}
+
+impl Observer for Watch {
+    fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
+        let o = &v.obstacle_states[0];
+        let s = v.state.p_n - o.p_n;
+        if s.x.hypot(s.y) <= NMAC_RADIUS_M && s.z.abs() <= NMAC_HALF_HEIGHT_M {
+            self.entered_nmac = true;
+        }
+        let Some(c) = v.command else { return Ok(()) };
+        if c.avoiding != self.avoiding {
+            self.switches += 1;
+            self.avoiding = c.avoiding;
+            if !c.avoiding {
+                let speed = v.state.v_n().length();
+                let v_goal = (self.goal_n - v.state.p_n).normalize() * speed;
+                let shape = Cylinder::new(NMAC_HALF_HEIGHT_M, NMAC_RADIUS_M);
+                let ray = Ray::new(to_parry(s), to_parry(v_goal - o.v_n));
+                if shape
+                    .cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
+                    .is_some()
+                {
+                    self.blocked_exits.push(v.t_s);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn fly(c: &Campaign, id: u64, arm: Arm) -> Watch {
+    let (_, cfg) = quatvo_campaign::encounter_config(c, id, arm).unwrap();
+    let mut w = Watch {
+        goal_n: cfg.uavs()[0].spec().guidance.goal_n,
+        avoiding: false,
+        switches: 0,
+        blocked_exits: Vec::new(),
+        entered_nmac: false,
+    };
+    let mut sim = Simulation::new(&cfg).unwrap();
+    while !sim.step(&mut [&mut w]).unwrap() && sim.time_s() < 150.0 {}
+    w
+}
+
+#[test]
+fn co_flying_encounters_where_the_latch_chatters_switch_at_most_twice_and_exit_clear_of_the_nmac_cylinder_by_parry3d()
+ {
+    let c = Campaign::from_path(&scenario_path("campaigns/co-flying.toml")).unwrap();
+    for id in [17, 42, 71, 92] {
+        let latched = fly(&c, id, Arm::Quatvo);
+        assert!(
+            latched.switches > 2,
+            "{id}: the latch switched {} times",
+            latched.switches
+        );
+        // The latch ends some avoidance with the way to the goal blocked.
+        assert!(!latched.blocked_exits.is_empty(), "{id}");
+        let resumed = fly(&c, id, Arm::QuatvoResume);
+        assert!(resumed.switches <= 2, "{id}: {} switches", resumed.switches);
+        assert!(resumed.switches >= 1, "{id}: never avoided");
+        assert!(
+            resumed.blocked_exits.is_empty(),
+            "{id}: {:?}",
+            resumed.blocked_exits
+        );
+        assert!(!resumed.entered_nmac && !latched.entered_nmac, "{id}");
+    }
+}
