@@ -225,6 +225,15 @@ impl Core {
     ) -> Option<Avoidance> {
         let goal = self.goal_velocity(state).filter(|_| self.resuming)?;
         let v = state.v_n;
+        // Not while closing on a threat in range: that is the latch's.
+        let star = self.config.lambda_star_rad;
+        let closing = obstacles.iter().any(|o| {
+            (o.p_n - state.p_n).length() <= self.gate_m(goal, o)
+                && crate::mode::lambda_rad(state.p_n, v, o.p_n, o.v_n) > star
+        });
+        if closing {
+            return None;
+        }
         let angle = v.angle_between(goal);
         let rate = self.config.response.turn_rate_rad_s;
         let step = if rate > 0.0 {
