@@ -212,11 +212,12 @@ impl Core {
         a.distance_m <= a.gate_m && a.in_vo
     }
 
-    /// While resuming ([`ModeLogic::ResumeWhenClear`]): the present
-    /// velocity turned towards the goal velocity by at most what the
-    /// response turns in one guidance period (all the way with an
-    /// instantaneous response), if that velocity is clear of every VO for
-    /// such a turn; `None` otherwise, and the decision is the latch's.
+    /// While resuming ([`ModeLogic::ResumeWhenClear`]) and closing on no
+    /// threat in range: the present velocity turned towards the goal
+    /// velocity by at most what the response turns in one guidance period
+    /// (all the way with an instantaneous response), if that velocity is
+    /// clear of every VO for such a turn; `None` otherwise, and the
+    /// decision is the latch's.
     fn step_towards_goal(
         &self,
         state: &KinematicState,

@@ -34,8 +34,8 @@ pub enum ModeLogic {
     /// [`Self::Latched`], but an avoidance that would end (the obstacle
     /// passed, or out of range) goes on while the velocity towards the goal
     /// is inside a threat's VO, turning back towards it at the response's
-    /// rate where that is clear, and ends once it is outside every
-    /// threat's VO (docs/deviations.md D54).
+    /// rate, once no threat in range closes, where that is clear, and ends
+    /// once it is outside every threat's VO (docs/deviations.md D54).
     ResumeWhenClear,
 }
 
