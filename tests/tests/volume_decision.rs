@@ -13,7 +13,7 @@ use parry3d_f64::shape::{Ball, Cylinder};
 use proptest::prelude::*;
 use quatvo_geometry::{
     AvoidConfig, AvoidOutcome, AvoidancePlane, Intruder, Ownship, PAPER_PLANES_RAD, PlaneSource,
-    ProtectedCylinder, SFrame, TIE_RAD, avoid,
+    ProtectedCylinder, SFrame, TIE_RAD, VolumeVo, avoid,
 };
 
 /// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
@@ -147,5 +147,145 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+/// `Some(free)` for velocity `v` against intruders that keep a
+/// well-clear-like volume (τ_mod > 0): the volume by [`VolumeVo`]'s
+/// membership, itself DAIDALUS's `WCV_TAUMOD` sampled in time
+/// (`protected_volume.rs`), the sphere by parry3d; `None` when a volume
+/// or sphere 10⁻⁷ larger or smaller would decide otherwise.
+fn well_clear_free(intruders: &[Intruder], v: DVec3) -> Option<bool> {
+    let mut free = true;
+    for i in intruders {
+        let c = i.volume.unwrap();
+        let held = |k: f64| {
+            let scaled = ProtectedCylinder {
+                radius_m: c.radius_m * k,
+                half_height_m: c.half_height_m * k,
+                tau_mod_s: c.tau_mod_s * k,
+            };
+            let vo = VolumeVo::new(DVec3::ZERO, i.p_n, i.v_n, scaled).unwrap();
+            let ray = Ray::new(to_parry(-i.p_n), to_parry(v - i.v_n));
+            let ball = Ball::new(i.protected_radius_m * k);
+            vo.first_violation_s(v).is_some()
+                || ball
+                    .cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
+                    .is_some()
+        };
+        let (grown, shrunk) = (held(1.0 + 1e-7), held(1.0 - 1e-7));
+        if grown != shrunk {
+            return None;
+        }
+        free &= !grown;
+    }
+    Some(free)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// As above, for one or two intruders that keep a sphere and a
+    /// well-clear-like cylinder with a τ_mod term (R 300–1,500 m, H
+    /// 50–200 m, TTHR 5–40 s): the pruning of [`crate`]'s decision (which
+    /// shows a half-plane beaten with the cylinder's VO without τ_mod, a
+    /// convex cone inside the whole VO) must never skip a smaller free
+    /// turn of a brute-force search.
+    #[test]
+    fn the_well_clear_decision_is_the_smallest_free_turn_of_a_brute_force_search(
+        drawn in prop::collection::vec(intruder_numbers(), 1..=2),
+        sizes in prop::collection::vec((300.0f64..1500.0, 50.0f64..200.0, 5.0f64..40.0), 2),
+        heading in -std::f64::consts::PI..std::f64::consts::PI,
+        speed in 15.0f64..60.0,
+    ) {
+        let v_uav = DVec3::new(heading.cos(), heading.sin(), 0.0) * speed;
+        let intruders: Vec<Intruder> = drawn
+            .iter()
+            .zip(&sizes)
+            .map(|(x, &(r, h, tau))| {
+                let mut x = *x;
+                (x[0], x[1], x[6]) = (r, h, 10.0 + x[6]);
+                let i = intruder(&x, v_uav);
+                let volume = ProtectedCylinder { tau_mod_s: tau, ..i.volume.unwrap() };
+                Intruder { volume: Some(volume), ..i }
+            })
+            .collect();
+        let own = Ownship::new(DVec3::ZERO, v_uav).unwrap();
+        let cfg = AvoidConfig::default();
+        let a = avoid(&own, &intruders, &cfg)
+            .map_err(|e| TestCaseError::fail(format!("avoid refused: {e}")))?;
+        let chosen = well_clear_free(&intruders, a.velocity_n);
+        let bound = match a.outcome {
+            AvoidOutcome::Clear => return Ok(()),
+            AvoidOutcome::Free { source: PlaneSource::Configured } => {
+                prop_assert_ne!(chosen, Some(false), "chose a blocked velocity: {:?}", a);
+                a.alpha_rad.abs() - TIE_RAD - 1e-9
+            }
+            _ => cfg.alpha_max_rad,
+        };
+        let frame = SFrame::from_velocity(v_uav).unwrap();
+        for delta in PAPER_PLANES_RAD {
+            let plane = AvoidancePlane::new(&frame, delta);
+            for k in 0..SAMPLES {
+                let mag = bound * (k as f64 + 0.5) / SAMPLES as f64;
+                for alpha in [mag, -mag] {
+                    let free = well_clear_free(&intruders, plane.velocity(alpha, speed));
+                    prop_assert_ne!(
+                        free, Some(true),
+                        "δ {} α {} is free but {:?} was chosen", delta, alpha, a
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The tie rule, against symmetry and parry3d: a head-on encounter in the
+/// UAV's level plane is mirror-symmetric across both its horizontal and
+/// its vertical plane, so the four half-planes of δ = ±45° (each other's
+/// mirror images) share one value. The rule (the smallest |α|, ties to
+/// the earliest plane and in it to +α) must then pick the first listed
+/// plane's +α side, whichever is listed first; which half-planes tie is
+/// decided by parry3d (free just past the chosen |α|).
+#[test]
+fn a_mirror_symmetric_tie_goes_to_the_first_plane_and_positive_alpha_by_symmetry_and_parry3d() {
+    let v_uav = DVec3::new(40.0, 0.0, 0.0);
+    let intruder = Intruder {
+        volume: Some(ProtectedCylinder::new(152.4, 30.48)),
+        ..Intruder::sphere(
+            DVec3::new(700.0, 0.0, 0.0),
+            DVec3::new(-30.0, 0.0, 0.0),
+            100.0,
+        )
+    };
+    let own = Ownship::new(DVec3::ZERO, v_uav).unwrap();
+    let frame = SFrame::from_velocity(v_uav).unwrap();
+    let quarter = std::f64::consts::FRAC_PI_4;
+    for planes in [[quarter, -quarter], [-quarter, quarter]] {
+        let cfg = AvoidConfig {
+            planes_rad: &planes,
+            ..AvoidConfig::default()
+        };
+        let a = avoid(&own, &[intruder], &cfg).unwrap();
+        assert!(matches!(a.outcome, AvoidOutcome::Free { .. }), "{a:?}");
+        let m = a.alpha_rad.abs() + 1e-7;
+        // Every half-plane free just past |α| ties with the choice (none
+        // is free below it: the brute-force test above).
+        let mut tied = Vec::new();
+        for &d in &planes {
+            let plane = AvoidancePlane::new(&frame, d);
+            for sign in [1.0, -1.0] {
+                let v = plane.velocity(sign * m, 40.0);
+                if parry_free(&[intruder], v) == Some(true) {
+                    tied.push((d, sign));
+                }
+            }
+        }
+        assert_eq!(tied.len(), 4, "the mirror images must tie: {tied:?}");
+        assert_eq!(
+            (a.delta_rad, a.alpha_rad.signum()),
+            tied[0],
+            "{planes:?}: {a:?}"
+        );
     }
 }

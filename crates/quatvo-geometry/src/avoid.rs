@@ -140,13 +140,14 @@ fn check_inputs(own: &Ownship, cfg: &AvoidConfig<'_>) -> Result<(), GeometryErro
     Ok(())
 }
 
-/// The volume VOs of the intruders that keep a [`crate::ProtectedCylinder`];
+/// Fills the (empty) `out` with the volume VOs of the intruders that keep
+/// a [`crate::ProtectedCylinder`], in place (a few kilobytes, not moved);
 /// [`GeometryError::InConflict`] when the UAV is inside one now.
 fn volume_vos(
     own: &Ownship,
     intruders: &[Intruder],
-) -> Result<ArrayVec<VolumeVo, MAX_INTRUDERS>, GeometryError> {
-    let mut out = ArrayVec::new();
+    out: &mut ArrayVec<VolumeVo, MAX_INTRUDERS>,
+) -> Result<(), GeometryError> {
     for i in intruders.iter().take(MAX_INTRUDERS) {
         if let Some(vol) = i.volume {
             let vo = VolumeVo::new(own.p_n, i.p_n, i.v_n, vol)?;
@@ -159,7 +160,7 @@ fn volume_vos(
             out.push(vo);
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// One avoidance decision for `own` against every intruder (eqs. 22–23 over
@@ -222,7 +223,8 @@ fn decide<T>(
     check_inputs(own, cfg)?;
     let mut cones = Cones::default();
     cones.fill(own, intruders)?;
-    let volumes = volume_vos(own, intruders)?;
+    let mut volumes = ArrayVec::new();
+    volume_vos(own, intruders, &mut volumes)?;
     let obstacles = Obstacles {
         cones: &cones,
         volumes: &volumes,

@@ -52,6 +52,7 @@ mod bound;
 mod circles;
 mod cone;
 mod cones;
+mod cover;
 mod error;
 mod exit;
 pub mod plane;

@@ -102,7 +102,7 @@ pub(crate) fn best_free(
 }
 
 /// The side of half-plane `i`: +1 for α > 0 (even), −1 for α < 0 (odd).
-fn side(i: usize) -> f64 {
+pub(crate) fn side(i: usize) -> f64 {
     if i % 2 == 0 { 1.0 } else { -1.0 }
 }
 
@@ -188,7 +188,12 @@ fn half_tan(alpha_max: f64) -> f64 {
 /// whether each is shown beaten, that is, some cone that blocks α = 0
 /// blocks the whole arc out to ±`t_end` ([`BoundaryQuartic::blocks_between`]).
 /// Each such cone's quartic serves both sides.
-fn beaten(cones: &Cones, plane: &AvoidancePlane, t_end: f64, open: [bool; 2]) -> [bool; 2] {
+pub(crate) fn beaten(
+    cones: &Cones,
+    plane: &AvoidancePlane,
+    t_end: f64,
+    open: [bool; 2],
+) -> [bool; 2] {
     let mut shown = [false; 2];
     for c in cones.leads() {
         let Some(q) = c.circles.quartic(plane) else {
@@ -234,7 +239,7 @@ fn half_value(
 /// the cone blocks every candidate from `t0` to within 10⁻⁹·(1 + |t|) of
 /// it. `None` when any step fails; the caller then isolates the root in
 /// full.
-fn fast_exit(
+pub(crate) fn fast_exit(
     cone: &VoCone,
     lead: Option<&Lead>,
     plane: &AvoidancePlane,

@@ -1,22 +1,29 @@
 //! The decision when some intruder keeps a [`ProtectedCylinder`]
 //! (`Intruder::volume`): in each half-plane a walk from α = 0 past every
-//! blocked piece that holds α, a sphere's arc (as [`crate::search`] walks
-//! spheres alone) or a volume's piece ([`VolumeVo::exit`]), until none
-//! holds it. The choice is the paper's
-//! rule over the half-planes, as in [`crate::search`]: the smallest |α|,
-//! ties within [`TIE_RAD`] to the earliest plane, and in it +α. Each
-//! half-plane after the first is walked only as far as the best |α| so
-//! far. Used only when a volume is given.
+//! blocked piece that holds α, a sphere's arc (by [`crate::search`]'s fast
+//! exit, or its quartic's roots isolated in full where that fails) or a
+//! volume's piece ([`VolumeVo::exit`]), until none holds it. The choice is
+//! the paper's rule over the half-planes, as in [`crate::search`]: the
+//! smallest |α|, ties within [`TIE_RAD`] to the earliest plane, and in it
+//! +α. The search is also that module's: half-planes in the order of
+//! first-order estimates, and each after the first either shown beaten
+//! (held out past the best |α| so far: a sphere's Bernstein bound, or
+//! [`crate::cover`]'s pieces, each held by a sphere or by a cylinder's
+//! convex VO) or walked only as far as the best |α| so far (plus
+//! 1.5·[`TIE_RAD`]). Used only when a volume is given.
 //!
 //! Conventions: n-frame, m/s, rad. No allocation.
 
 use crate::cone::VoCone;
-use crate::cones::{Cones, TIE_RAD};
+use crate::cones::{Cones, MAX_INTRUDERS, TIE_RAD, margin_gradient};
+use crate::cover::Cover;
 use crate::plane::{AvoidancePlane, SFrame};
+use crate::search::{MAX_PLANES, beaten, fast_exit, side};
 use crate::velocity::{
     blocked_arcs, blocks, boundary_quartic, direction_t, exit_from, root_toward, step_outside,
 };
 use crate::volume::{MAX_POLYS, VolumeVo};
+use arrayvec::ArrayVec;
 use glam::DVec3;
 
 /// The intruders' volume VOs, and the spheres' cones.
@@ -47,10 +54,15 @@ impl Obstacles<'_> {
     }
 }
 
-/// The smallest free |α| over `planes` for the s-frame `frame` at
-/// `speed`: `(δ, α, velocity)`, or `None` when no half-plane has a free α
-/// within ±α_max. Each half-plane after the first is searched only below
-/// the best |α| so far (less [`TIE_RAD`]), which is all the rule can use.
+/// The smallest free |α| over `planes` (at most [`MAX_PLANES`]) for the
+/// s-frame `frame` at `speed`: `(δ, α, velocity)`, or `None` when no
+/// half-plane has a free α within ±α_max. As in [`crate::search`], the
+/// half-planes are taken in the order of their first-order estimates
+/// ([`union_order`]), and each after the first is either shown beaten
+/// (the VOs hold it out past the best |α| so far: [`shown_beaten`]) or
+/// walked, only as far as the best |α| so far plus 1.5·[`TIE_RAD`]: a
+/// value past that cannot come within [`TIE_RAD`] of the smallest, so
+/// the rule never needs it.
 pub(crate) fn best_free_union(
     obstacles: &Obstacles<'_>,
     frame: &SFrame,
@@ -58,27 +70,117 @@ pub(crate) fn best_free_union(
     planes: &[f64],
     alpha_max: f64,
 ) -> Option<(f64, f64, DVec3)> {
-    let mut best: Option<(f64, f64, DVec3)> = None;
-    for &delta in planes {
-        let plane = AvoidancePlane::new(frame, delta);
-        for dir in [1.0, -1.0] {
-            let limit = best.map_or(alpha_max, |(_, b, _)| alpha_max.min(b.abs() - TIE_RAD));
-            if !(limit > 0.0) {
-                continue;
+    let mut built: ArrayVec<AvoidancePlane, MAX_PLANES> = ArrayVec::new();
+    for &d in planes.iter().take(MAX_PLANES) {
+        built.push(AvoidancePlane::new(frame, d));
+    }
+    let order = union_order(obstacles, frame, &built, speed);
+    let (mut shown, mut walked) = ([false; 2 * MAX_PLANES], [false; 2 * MAX_PLANES]);
+    let mut visited = [false; MAX_PLANES];
+    let mut best = f64::INFINITY;
+    // The walk's limit, best + 1.5·TIE_RAD, and its tan(α/2).
+    let mut limit = (alpha_max, (0.5 * alpha_max).tan());
+    let mut found: ArrayVec<(usize, f64), { 2 * MAX_PLANES }> = ArrayVec::new();
+    for &i in &order[..2 * built.len()] {
+        let (i, k) = (i as usize, i as usize / 2);
+        if best.is_finite() && !visited[k] {
+            // Both sides at once: a bound shown now holds for any later,
+            // smaller best.
+            visited[k] = true;
+            let open = [!walked[2 * k], !walked[2 * k + 1]];
+            let b = shown_beaten(obstacles, &built[k], speed, limit.1, open);
+            (shown[2 * k], shown[2 * k + 1]) = (b[0], b[1]);
+        }
+        if shown[i] {
+            continue;
+        }
+        walked[i] = true;
+        if let Some(alpha) = first_free(obstacles, &built[k], speed, side(i), limit) {
+            if alpha.abs() < best {
+                best = alpha.abs();
+                let a = alpha_max.min(best + 1.5 * TIE_RAD);
+                limit = (a, (0.5 * a).tan());
             }
-            let Some(alpha) = first_free(obstacles, &plane, speed, dir, limit) else {
-                continue;
-            };
-            if best.is_none_or(|(_, b, _)| alpha.abs() < b.abs() - TIE_RAD) {
-                best = Some((delta, alpha, plane.velocity(alpha, speed)));
+            found.push((i, alpha));
+        }
+    }
+    // The earliest half-plane within TIE_RAD of the smallest |α|.
+    found
+        .iter()
+        .filter(|(_, a)| a.abs() < best + TIE_RAD)
+        .min_by_key(|(i, _)| *i)
+        .map(|&(i, a)| (planes[i / 2], a, built[i / 2].velocity(a, speed)))
+}
+
+/// For the two half-planes of `plane` (α > 0, α < 0) that are `open`:
+/// whether each is shown held by the VOs from α = 0 out to t = ±`t_end`,
+/// by a sphere that blocks α = 0 ([`beaten`]), else piece by piece
+/// ([`Cover`]).
+fn shown_beaten(
+    obstacles: &Obstacles<'_>,
+    plane: &AvoidancePlane,
+    speed: f64,
+    t_end: f64,
+    open: [bool; 2],
+) -> [bool; 2] {
+    let mut b = beaten(obstacles.cones, plane, t_end, open);
+    if b != open {
+        let cover = Cover::new(obstacles.cones, obstacles.volumes, plane, speed);
+        for ((s, o), t) in b.iter_mut().zip(open).zip([t_end, -t_end]) {
+            *s = *s || (o && cover.holds(0.0, t));
+        }
+    }
+    b
+}
+
+/// The half-planes of `planes` (`2k`: plane k's α > 0, `2k + 1`: its
+/// α < 0) in the order of first-order estimates of their values, which
+/// only order the search: the spheres' ([`Cones::estimates`]) and, for
+/// each volume whose bounding sphere's cone blocks α = 0, that cone's
+/// margin over its rate of decrease along the plane. Ties to the lower
+/// index; only the first `2·planes.len()` entries are meaningful.
+fn union_order(
+    obstacles: &Obstacles<'_>,
+    frame: &SFrame,
+    planes: &[AvoidancePlane],
+    speed: f64,
+) -> [u8; 2 * MAX_PLANES] {
+    let v0 = frame.x * speed;
+    // Each such cone's margin and its gradient at α = 0 (n-frame).
+    let mut bounding: ArrayVec<(f64, DVec3), MAX_INTRUDERS> = ArrayVec::new();
+    for vo in obstacles.volumes {
+        let r = vo.volume.bounding_radius_m();
+        if let Ok(c) = VoCone::new(DVec3::ZERO, vo.relative_position_m, vo.apex_m_s, r) {
+            if blocks(&c, v0) {
+                bounding.push((c.margin(v0), margin_gradient(&c, v0) * speed));
             }
         }
     }
-    best
+    let mut est: ArrayVec<f64, { 2 * MAX_PLANES }> = ArrayVec::new();
+    for plane in planes {
+        let (mut up, mut down) = obstacles.cones.estimates(plane, speed);
+        for &(m, g) in &bounding {
+            let rate = -g.dot(plane.y);
+            let e = |rate: f64| if rate > 0.0 { m / rate } else { f64::INFINITY };
+            (up, down) = (up.max(e(rate)), down.max(e(-rate)));
+        }
+        est.push(up);
+        est.push(down);
+    }
+    let mut order = [0u8; 2 * MAX_PLANES];
+    for i in 0..2 * planes.len() {
+        let mut j = i;
+        while j > 0 && est[order[j - 1] as usize] > est[i] {
+            order[j] = order[j - 1];
+            j -= 1;
+        }
+        order[j] = i as u8;
+    }
+    order
 }
 
 /// The first α from 0 in direction `dir` (±1) that no VO holds, below
-/// |α| = `limit`: a walk in t = tan(α/2) from 0, past the blocked piece of
+/// |α| = `limit` (given with its tan(α/2)): a walk in t = tan(α/2) from 0, past the blocked piece of
 /// each VO that holds t (a sphere's by its quartic's nearest root, a
 /// volume's by [`VolumeVo::exit`]), until none holds it; then stepped
 /// outside ([`step_outside`]) until [`Obstacles::blocks`] agrees (a
@@ -90,9 +192,8 @@ fn first_free(
     plane: &AvoidancePlane,
     speed: f64,
     dir: f64,
-    limit: f64,
+    (limit, t_max): (f64, f64),
 ) -> Option<f64> {
-    let t_max = (0.5 * limit).tan();
     let mut t = 0.0;
     // The obstacle that moved t last: known to be left at t.
     let mut left = usize::MAX;
@@ -102,8 +203,21 @@ fn first_free(
         let mut moved = false;
         for (i, c) in obstacles.cones.iter().enumerate() {
             let v = direction_t(plane, t).0 * speed;
-            if i != left && blocks(c, v) {
-                let end = sphere_exit(c, plane, speed, t, dir, t_max)?;
+            let blocked = if t == 0.0 {
+                obstacles.cones.at_zero(i)
+            } else {
+                i != left && blocks(c, v)
+            };
+            if blocked {
+                let lead = if t == 0.0 {
+                    obstacles.cones.lead_of(i)
+                } else {
+                    None
+                };
+                let end = match fast_exit(c, lead, plane, speed, t, dir, t_max) {
+                    Some(e) => e,
+                    None => sphere_exit(c, plane, speed, t, dir, t_max)?,
+                };
                 (t, left, moved) = (end, i, true);
             }
         }
