@@ -33,25 +33,33 @@ pub(crate) struct Cover<'a> {
     plane: &'a AvoidancePlane,
     speed: f64,
     /// The boundary quartics of the sphere cones that block α = 0.
-    quartics: ArrayVec<BoundaryQuartic, MAX_INTRUDERS>,
+    quartics: &'a [BoundaryQuartic],
     volumes: &'a [VolumeVo],
+}
+
+/// The boundary quartics in `plane` of the `cones` that block α = 0, for
+/// [`Cover`] (filled in place: a few kilobytes, not moved).
+pub(crate) fn lead_quartics(
+    cones: &Cones,
+    plane: &AvoidancePlane,
+    out: &mut ArrayVec<BoundaryQuartic, MAX_INTRUDERS>,
+) {
+    for lead in cones.leads() {
+        if let Some(q) = lead.circles.quartic(plane) {
+            out.push(q);
+        }
+    }
 }
 
 impl<'a> Cover<'a> {
     /// For the candidate circle of `plane` at `speed`, with the spheres'
-    /// `cones` and the `volumes`.
+    /// boundary `quartics` ([`lead_quartics`]) and the `volumes`.
     pub(crate) fn new(
-        cones: &Cones,
+        quartics: &'a [BoundaryQuartic],
         volumes: &'a [VolumeVo],
         plane: &'a AvoidancePlane,
         speed: f64,
     ) -> Self {
-        let mut quartics = ArrayVec::new();
-        for lead in cones.leads() {
-            if let Some(q) = lead.circles.quartic(plane) {
-                quartics.push(q);
-            }
-        }
         Self {
             plane,
             speed,

@@ -14,6 +14,10 @@ use crate::plane::AvoidancePlane;
 use crate::velocity::direction_t;
 use crate::volume::{Boundaries, MAX_POLYS, VolumeVo};
 
+/// How many pieces [`VolumeVo::exit`] cuts its arc into to find a free
+/// candidate that bounds the roots it must isolate.
+const EXIT_SAMPLES: usize = 8;
+
 impl VolumeVo {
     /// The t (= tan(α/2)) at which the piece of this VO's blocked set
     /// holding `t0` ends, walking in direction `dir` (±1) on the candidate
@@ -22,6 +26,11 @@ impl VolumeVo {
     /// `t_max`. The answer is a root of a boundary polynomial, so it may
     /// lie a rounding inside the VO: the caller steps outside
     /// ([`crate::velocity`]'s `step_outside`).
+    ///
+    /// The roots are looked for only up to the first of [`EXIT_SAMPLES`]
+    /// evenly spaced candidates that the VO does not hold, since the piece
+    /// ends before it; the whole way to `t_max` only if none is free, or
+    /// if that shorter walk does not end (a rounding at the sample).
     #[must_use]
     pub(crate) fn exit(
         &self,
@@ -31,8 +40,30 @@ impl VolumeVo {
         dir: f64,
         t_max: f64,
     ) -> Option<f64> {
+        let blocked = |t: f64| {
+            self.first_violation_s(direction_t(plane, t).0 * speed)
+                .is_some()
+        };
         let polys = Boundaries::new(self, plane, speed);
-        let t_lim = dir * t_max;
+        let h = (dir * t_max - t0) / EXIT_SAMPLES as f64;
+        let free = (1..EXIT_SAMPLES)
+            .map(|k| t0 + h * k as f64)
+            .find(|&t| !blocked(t));
+        free.and_then(|t_f| self.exit_before(&polys, plane, speed, t0, dir, t_f))
+            .or_else(|| self.exit_before(&polys, plane, speed, t0, dir, dir * t_max))
+    }
+
+    /// [`Self::exit`]'s walk over the roots of `polys` from `t0` to `t_lim`
+    /// (signed, `dir` that way): `None` when blocked up to it.
+    fn exit_before(
+        &self,
+        polys: &Boundaries,
+        plane: &AvoidancePlane,
+        speed: f64,
+        t0: f64,
+        dir: f64,
+        t_lim: f64,
+    ) -> Option<f64> {
         let blocked = |t: f64| {
             self.first_violation_s(direction_t(plane, t).0 * speed)
                 .is_some()
