@@ -4,8 +4,10 @@
 //! the same number of steps with the inputs held. Goal (issue 4): the closed
 //! loop costs at most 1.5× the bare plant. Issue 22: the same with
 //! `protect = "well-clear"` (the exact well-clear cylinder VO in every
-//! decision), beside the bare plant over that flight's own step count.
-//! Each also prints the ratio of medians over 31 alternated pairs.
+//! decision), beside the bare plant over that flight's own step count;
+//! and with the kinodynamic VO, without and with `turn_buffer` (D53),
+//! whose ratio is the turn buffer's cost. Each also prints the ratio of
+//! medians over 31 alternated pairs.
 //!
 //! `several_uavs`: the eight UAVs of `scenarios/examples/eight-uavs-antipodal.toml`
 //! for 40 s of simulated time (all of them avoiding each other from t = 0)
@@ -31,9 +33,26 @@ fn closed_loop(c: &mut Criterion) {
     let wc_text = text.replacen("protect = \"sphere\"", "protect = \"well-clear\"", 1);
     assert_ne!(wc_text, text);
     let wc = SimConfig::from_toml_str(&wc_text, "sim1.toml", Some(&dir)).unwrap();
+    // The kinodynamic VO, without and with the turn buffer (D53): the
+    // buffer's cost is the ratio of the two.
+    let kino_text = text.replacen("kinodynamic = false", "kinodynamic = true", 1);
+    assert_ne!(kino_text, text);
+    let kino = SimConfig::from_toml_str(&kino_text, "sim1.toml", Some(&dir)).unwrap();
+    let tb_text = kino_text.replacen(
+        "kinodynamic = true",
+        "kinodynamic = true\nturn_buffer = true",
+        1,
+    );
+    let tb = SimConfig::from_toml_str(&tb_text, "sim1.toml", Some(&dir)).unwrap();
     let mut group = c.benchmark_group("closed_loop");
     group.sample_size(20);
-    for (name, config) in [("", &s), ("_well_clear", &wc)] {
+    let variants = [
+        ("", &s),
+        ("_well_clear", &wc),
+        ("_kinodynamic", &kino),
+        ("_turn_buffer", &tb),
+    ];
+    for (name, config) in variants {
         let steps = (run(config).unwrap().summary.sim_time_s / config.time().spec.plant_step_s)
             .round() as usize;
         eprintln!("closed_loop{name}: {steps} plant steps per run");
