@@ -7,7 +7,10 @@ harder_sets.py. Also the mean and p95 extra time, the alert rate and the
 share of encounters with more than 2 mode switches; and, for
 `quatvo-well-clear`'s losses, the closing speed at the CPA as drawn.
 
-    python python/bench/well_clear_sets.py DIR [DIR ...]
+    python python/bench/well_clear_sets.py [--mine ARM] DIR [DIR ...]
+
+`--mine` names the arm the ratios are taken for (default
+`quatvo-well-clear`; `quatvo-well-clear-resume` for D54's).
 """
 
 from __future__ import annotations
@@ -38,16 +41,18 @@ def closing_m_s(r: dict) -> float:
     return math.hypot(40.0 - v * math.cos(a), v * math.sin(a))
 
 
-def one(folder: Path) -> None:
+def one(folder: Path, mine_arm: str = MINE) -> None:
     s, by_arm = load(folder)
-    mine = by_arm[MINE]
+    if mine_arm not in by_arm:
+        sys.exit(f"{folder}: no arm `{mine_arm}` (arms: {', '.join(by_arm)})")
+    mine = by_arm[mine_arm]
     print(
         f"\n### {s['name']}: {s['encounters']} encounters "
         f"({s['redrawn']} draws redrawn), digest {s['digest'][:12]}"
     )
     print(
         "| arm | LoWC, risk ratio [95 %] | NMAC, risk ratio [95 %] "
-        f"| {MINE} / arm LoWC [95 %] | alert rate | mean / p95 extra time (s) "
+        f"| {mine_arm} / arm LoWC [95 %] | alert rate | mean / p95 extra time (s) "
         "| > 2 mode switches |"
     )
     print("|---|---|---|---|---|---|---|")
@@ -56,7 +61,7 @@ def one(folder: Path) -> None:
         lowc = cell(a["lowc"], a["lowc_risk_ratio"], a["lowc_risk_ratio_ci95"])
         nmac = cell(a["nmac"], a["nmac_risk_ratio"], a["nmac_risk_ratio_ci95"])
         theirs = by_arm.get(arm, [])
-        if arm not in (MINE, "none"):
+        if arm not in (mine_arm, "none"):
             y = sum(r["lowc"] for r in theirs)
             v, lo, hi = ratio_ci(x, y)
             vs = f"{x}/{y}: {v:.3f} [{lo:.3f}, {hi:.3f}]" if y else f"{x}/0"
@@ -72,14 +77,20 @@ def one(folder: Path) -> None:
         q = [lost[min(len(lost) - 1, int(p * len(lost)))] for p in (0.5, 0.9)]
         slow = sum(1 for c in lost if c < 40.0)
         print(
-            f"\n{MINE}'s {len(lost)} losses of well clear: drawn closing speed "
+            f"\n{mine_arm}'s {len(lost)} losses of well clear: drawn closing speed "
             f"median {q[0]:.1f} m/s, p90 {q[1]:.1f} m/s, {slow} below 40 m/s."
         )
 
 
 def main() -> None:
-    for d in sys.argv[1:]:
-        one(Path(d))
+    args = sys.argv[1:]
+    mine = MINE
+    if args[:1] == ["--mine"]:
+        if len(args) < 2:
+            sys.exit("--mine needs an arm")
+        mine, args = args[1], args[2:]
+    for d in args:
+        one(Path(d), mine)
 
 
 if __name__ == "__main__":
