@@ -93,6 +93,30 @@ fn intruder_numbers() -> impl Strategy<Value = [f64; 10]> {
 /// Samples per half of each plane's candidate circle.
 const SAMPLES: usize = 240;
 
+/// The first sampled turn of |α| below `bound` in a configured plane
+/// (SAMPLES per half-plane, at the UAV's speed) that `free` calls free,
+/// as (δ, α); `None` if there is none.
+fn smaller_free_turn(
+    v_uav: DVec3,
+    bound: f64,
+    free: impl Fn(DVec3) -> Option<bool>,
+) -> Option<(f64, f64)> {
+    let frame = SFrame::from_velocity(v_uav).unwrap();
+    let speed = v_uav.length();
+    for delta in PAPER_PLANES_RAD {
+        let plane = AvoidancePlane::new(&frame, delta);
+        for k in 0..SAMPLES {
+            let mag = bound * (k as f64 + 0.5) / SAMPLES as f64;
+            for alpha in [mag, -mag] {
+                if free(plane.velocity(alpha, speed)) == Some(true) {
+                    return Some((delta, alpha));
+                }
+            }
+        }
+    }
+    None
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
@@ -133,20 +157,8 @@ proptest! {
             }
             AvoidOutcome::LeastBad { .. } => cfg.alpha_max_rad,
         };
-        let frame = SFrame::from_velocity(v_uav).unwrap();
-        for delta in PAPER_PLANES_RAD {
-            let plane = AvoidancePlane::new(&frame, delta);
-            for k in 0..SAMPLES {
-                let mag = bound * (k as f64 + 0.5) / SAMPLES as f64;
-                for alpha in [mag, -mag] {
-                    let free = parry_free(&intruders, plane.velocity(alpha, speed));
-                    prop_assert_ne!(
-                        free, Some(true),
-                        "δ {} α {} is free but {:?} was chosen", delta, alpha, a
-                    );
-                }
-            }
-        }
+        let found = smaller_free_turn(v_uav, bound, |v| parry_free(&intruders, v));
+        prop_assert!(found.is_none(), "(δ, α) {:?} is free but {:?} was chosen", found, a);
     }
 }
 
@@ -217,26 +229,17 @@ proptest! {
         let chosen = well_clear_free(&intruders, a.velocity_n);
         let bound = match a.outcome {
             AvoidOutcome::Clear => return Ok(()),
-            AvoidOutcome::Free { source: PlaneSource::Configured } => {
+            AvoidOutcome::Free { source } => {
                 prop_assert_ne!(chosen, Some(false), "chose a blocked velocity: {:?}", a);
-                a.alpha_rad.abs() - TIE_RAD - 1e-9
-            }
-            _ => cfg.alpha_max_rad,
-        };
-        let frame = SFrame::from_velocity(v_uav).unwrap();
-        for delta in PAPER_PLANES_RAD {
-            let plane = AvoidancePlane::new(&frame, delta);
-            for k in 0..SAMPLES {
-                let mag = bound * (k as f64 + 0.5) / SAMPLES as f64;
-                for alpha in [mag, -mag] {
-                    let free = well_clear_free(&intruders, plane.velocity(alpha, speed));
-                    prop_assert_ne!(
-                        free, Some(true),
-                        "δ {} α {} is free but {:?} was chosen", delta, alpha, a
-                    );
+                match source {
+                    PlaneSource::Configured => a.alpha_rad.abs() - TIE_RAD - 1e-9,
+                    _ => cfg.alpha_max_rad,
                 }
             }
-        }
+            AvoidOutcome::LeastBad { .. } => cfg.alpha_max_rad,
+        };
+        let found = smaller_free_turn(v_uav, bound, |v| well_clear_free(&intruders, v));
+        prop_assert!(found.is_none(), "(δ, α) {:?} is free but {:?} was chosen", found, a);
     }
 }
 

@@ -116,9 +116,16 @@ fn search_order(cones: &Cones, planes: &[AvoidancePlane], speed: f64) -> [u8; 2 
         est.push(up);
         est.push(down);
     }
+    order_of(&est)
+}
+
+/// The indices of `est` (at most 2·[`MAX_PLANES`], never NaN) in
+/// increasing order of their values, ties to the lower index; the entries
+/// past `est.len()` are meaningless.
+pub(crate) fn order_of(est: &[f64]) -> [u8; 2 * MAX_PLANES] {
     let mut order = [0u8; 2 * MAX_PLANES];
-    // Insertion sort (a handful of entries; estimates are never NaN).
-    for i in 0..2 * planes.len() {
+    // Insertion sort (a handful of entries).
+    for i in 0..est.len().min(2 * MAX_PLANES) {
         let mut j = i;
         while j > 0 && est[order[j - 1] as usize] > est[i] {
             order[j] = order[j - 1];

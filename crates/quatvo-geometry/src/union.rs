@@ -18,7 +18,7 @@ use crate::cone::VoCone;
 use crate::cones::{Cones, MAX_INTRUDERS, TIE_RAD, margin_gradient};
 use crate::cover::{Cover, lead_quartics};
 use crate::plane::{AvoidancePlane, SFrame};
-use crate::search::{MAX_PLANES, beaten, fast_exit, side};
+use crate::search::{MAX_PLANES, beaten, fast_exit, order_of, side};
 use crate::velocity::{
     blocked_arcs, blocks, boundary_quartic, direction_t, exit_from, root_toward, step_outside,
 };
@@ -169,16 +169,7 @@ fn union_order(
         est.push(up);
         est.push(down);
     }
-    let mut order = [0u8; 2 * MAX_PLANES];
-    for i in 0..2 * planes.len() {
-        let mut j = i;
-        while j > 0 && est[order[j - 1] as usize] > est[i] {
-            order[j] = order[j - 1];
-            j -= 1;
-        }
-        order[j] = i as u8;
-    }
-    order
+    order_of(&est)
 }
 
 /// The first α from 0 in direction `dir` (±1) that no VO holds, below
