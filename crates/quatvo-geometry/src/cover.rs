@@ -4,7 +4,11 @@
 //! The arc is cut into pieces, halved where needed down to
 //! [`MAX_DEPTH`] halvings, and each piece must be shown held by one VO:
 //! - a sphere cone that blocks α = 0, by its Bernstein bound
-//!   ([`BoundaryQuartic::blocks_between`]);
+//!   ([`BoundaryQuartic::blocks_between`]) together with the piece's start
+//!   in the cone's forward nappe. The quartic is positive inside both
+//!   nappes of the double cone, and a piece that starts behind the apex
+//!   (w·k̂ ≤ 0, moving away) stays there while the quartic stays positive;
+//!   from α = 0 ([`crate::search`]'s use) the start is known to be ahead;
 //! - a volume, by convexity. Without its τ_mod term, the VO of a cylinder
 //!   C about the intruder at d is the cone over the convex set d − C,
 //!   which does not hold 0 (the UAV is outside), so it is convex; and it
@@ -32,30 +36,42 @@ const MAX_DEPTH: u32 = 4;
 pub(crate) struct Cover<'a> {
     plane: &'a AvoidancePlane,
     speed: f64,
-    /// The boundary quartics of the sphere cones that block α = 0.
-    quartics: &'a [BoundaryQuartic],
+    /// The sphere cones that block α = 0, with their boundary quartics.
+    leads: &'a [SphereLead],
     volumes: &'a [VolumeVo],
 }
 
-/// The boundary quartics in `plane` of the `cones` that block α = 0, for
-/// [`Cover`] (filled in place: a few kilobytes, not moved).
-pub(crate) fn lead_quartics(
+/// A sphere cone that blocks α = 0: its boundary quartic in the plane,
+/// and its axis and apex (n-frame), which tell its forward nappe.
+pub(crate) struct SphereLead {
+    quartic: BoundaryQuartic,
+    axis: DVec3,
+    apex_m_s: DVec3,
+}
+
+/// The `cones` that block α = 0, with their boundary quartics in `plane`,
+/// for [`Cover`] (filled in place: a few kilobytes, not moved).
+pub(crate) fn sphere_leads(
     cones: &Cones,
     plane: &AvoidancePlane,
-    out: &mut ArrayVec<BoundaryQuartic, MAX_INTRUDERS>,
+    out: &mut ArrayVec<SphereLead, MAX_INTRUDERS>,
 ) {
-    for lead in cones.leads() {
-        if let Some(q) = lead.circles.quartic(plane) {
-            out.push(q);
+    for (k, c) in cones.iter().enumerate() {
+        if let Some(q) = cones.lead_of(k).and_then(|l| l.circles.quartic(plane)) {
+            out.push(SphereLead {
+                quartic: q,
+                axis: c.axis,
+                apex_m_s: c.apex_m_s,
+            });
         }
     }
 }
 
 impl<'a> Cover<'a> {
-    /// For the candidate circle of `plane` at `speed`, with the spheres'
-    /// boundary `quartics` ([`lead_quartics`]) and the `volumes`.
+    /// For the candidate circle of `plane` at `speed`, with the sphere
+    /// `leads` ([`sphere_leads`]) and the `volumes`.
     pub(crate) fn new(
-        quartics: &'a [BoundaryQuartic],
+        leads: &'a [SphereLead],
         volumes: &'a [VolumeVo],
         plane: &'a AvoidancePlane,
         speed: f64,
@@ -63,7 +79,7 @@ impl<'a> Cover<'a> {
         Self {
             plane,
             speed,
-            quartics,
+            leads,
             volumes,
         }
     }
@@ -85,10 +101,15 @@ impl<'a> Cover<'a> {
 
     /// Whether one VO alone is shown to hold the piece from t0 to t1.
     fn piece_held(&self, t0: f64, t1: f64) -> bool {
-        if self.quartics.iter().any(|q| q.blocks_between(t0, t1)) {
+        let (u0, u1) = (direction_t(self.plane, t0).0, direction_t(self.plane, t1).0);
+        let ahead = |l: &SphereLead| (u0 * self.speed - l.apex_m_s).dot(l.axis) > 0.0;
+        if self
+            .leads
+            .iter()
+            .any(|l| ahead(l) && l.quartic.blocks_between(t0, t1))
+        {
             return true;
         }
-        let (u0, u1) = (direction_t(self.plane, t0).0, direction_t(self.plane, t1).0);
         let Some(apex) = tangents_meet(u0, u1) else {
             return false;
         };

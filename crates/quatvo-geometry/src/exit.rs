@@ -40,10 +40,7 @@ impl VolumeVo {
         dir: f64,
         t_max: f64,
     ) -> Option<f64> {
-        let blocked = |t: f64| {
-            self.first_violation_s(direction_t(plane, t).0 * speed)
-                .is_some()
-        };
+        let blocked = |t: f64| self.holds_at(plane, speed, t);
         let polys = Boundaries::new(self, plane, speed);
         let h = (dir * t_max - t0) / EXIT_SAMPLES as f64;
         let free = (1..EXIT_SAMPLES)
@@ -51,6 +48,12 @@ impl VolumeVo {
             .find(|&t| !blocked(t));
         free.and_then(|t_f| self.exit_before(&polys, plane, speed, t0, dir, t_f))
             .or_else(|| self.exit_before(&polys, plane, speed, t0, dir, dir * t_max))
+    }
+
+    /// Whether this VO holds the candidate of `plane` at `speed` at t.
+    fn holds_at(&self, plane: &AvoidancePlane, speed: f64, t: f64) -> bool {
+        self.first_violation_s(direction_t(plane, t).0 * speed)
+            .is_some()
     }
 
     /// [`Self::exit`]'s walk over the roots of `polys` from `t0` to `t_lim`
@@ -64,10 +67,7 @@ impl VolumeVo {
         dir: f64,
         t_lim: f64,
     ) -> Option<f64> {
-        let blocked = |t: f64| {
-            self.first_violation_s(direction_t(plane, t).0 * speed)
-                .is_some()
-        };
+        let blocked = |t: f64| self.holds_at(plane, speed, t);
         let beyond = |a: f64, b: f64| dir * (a - b) > 0.0;
         let mut t = t0;
         let mut next = [None; MAX_POLYS];

@@ -16,7 +16,7 @@
 
 use crate::cone::VoCone;
 use crate::cones::{Cones, MAX_INTRUDERS, TIE_RAD, margin_gradient};
-use crate::cover::{Cover, lead_quartics};
+use crate::cover::{Cover, sphere_leads};
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::search::{MAX_PLANES, beaten, fast_exit, order_of, side};
 use crate::velocity::{
@@ -125,9 +125,9 @@ fn shown_beaten(
 ) -> [bool; 2] {
     let mut b = beaten(obstacles.cones, plane, t_end, open);
     if b != open {
-        let mut quartics = ArrayVec::new();
-        lead_quartics(obstacles.cones, plane, &mut quartics);
-        let cover = Cover::new(&quartics, obstacles.volumes, plane, speed);
+        let mut leads = ArrayVec::new();
+        sphere_leads(obstacles.cones, plane, &mut leads);
+        let cover = Cover::new(&leads, obstacles.volumes, plane, speed);
         for ((s, o), t) in b.iter_mut().zip(open).zip([t_end, -t_end]) {
             *s = *s || (o && cover.holds(0.0, t));
         }
