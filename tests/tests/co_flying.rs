@@ -30,9 +30,14 @@ fn to_parry(v: DVec3) -> DVec3 {
 /// was inside the cylinder.
 struct Watch {
     goal_n: DVec3,
+    /// d_safe, m: the smallest threat range.
+    safe_m: f64,
     avoiding: bool,
     switches: u32,
     blocked_exits: Vec<f64>,
+    /// Ends of an avoidance within d_safe where the pair still closed
+    /// (s·w < 0), at the goal velocity or at the flown one.
+    closing_exits: Vec<f64>,
     entered_nmac: bool,
 }
 
@@ -58,6 +63,11 @@ impl Observer for Watch {
                 {
                     self.blocked_exits.push(v.t_s);
                 }
+                let v_now = v.state.v_n();
+                let closing = s.dot(v_goal - o.v_n) < 0.0 || s.dot(v_now - o.v_n) < 0.0;
+                if s.length() <= self.safe_m && closing {
+                    self.closing_exits.push(v.t_s);
+                }
             }
         }
         Ok(())
@@ -68,9 +78,11 @@ fn fly(c: &Campaign, id: u64, arm: Arm) -> Watch {
     let (_, cfg) = quatvo_campaign::encounter_config(c, id, arm).unwrap();
     let mut w = Watch {
         goal_n: cfg.uavs()[0].spec().guidance.goal_n,
+        safe_m: cfg.uavs()[0].spec().guidance.safe_distance_m,
         avoiding: false,
         switches: 0,
         blocked_exits: Vec::new(),
+        closing_exits: Vec::new(),
         entered_nmac: false,
     };
     let mut sim = Simulation::new(&cfg).unwrap();
@@ -100,5 +112,41 @@ fn co_flying_encounters_where_the_latch_chatters_switch_at_most_twice_and_exit_c
             resumed.blocked_exits
         );
         assert!(!resumed.entered_nmac && !latched.entered_nmac, "{id}");
+    }
+}
+
+/// Co-flying encounters closing below 10 m/s (225, 412 and 1487 of
+/// `co-flying.toml`) where an end of the avoidance once the goal velocity
+/// was clear, while the pair still closed, was followed by a second
+/// avoidance 5 s later (4 switches each, 2026-12-24 at 56dc7e6, D54).
+/// With the resume logic ending only where the pair opens, by the dot
+/// product of the relative position and velocity (or out of range: the
+/// only end within d_safe is an opening one), each switches at most
+/// twice, ends with the goal-velocity path clear of parry3d's NMAC
+/// cylinder, and never enters it.
+#[test]
+fn slow_co_flying_encounters_end_their_avoidance_only_opening_and_switch_at_most_twice_by_parry3d()
+{
+    let c = Campaign::from_path(&scenario_path("campaigns/co-flying.toml")).unwrap();
+    for id in [225, 412, 1487] {
+        let latched = fly(&c, id, Arm::Quatvo);
+        assert!(latched.switches > 2, "{id}: {}", latched.switches);
+        let resumed = fly(&c, id, Arm::QuatvoResume);
+        assert!(
+            (1..=2).contains(&resumed.switches),
+            "{id}: {} switches",
+            resumed.switches
+        );
+        assert!(
+            resumed.closing_exits.is_empty(),
+            "{id}: {:?}",
+            resumed.closing_exits
+        );
+        assert!(
+            resumed.blocked_exits.is_empty(),
+            "{id}: {:?}",
+            resumed.blocked_exits
+        );
+        assert!(!resumed.entered_nmac, "{id}");
     }
 }

@@ -63,8 +63,9 @@ impl Core {
 
     /// [`ModeLogic::ResumeWhenClear`]: an avoidance that would end (passed,
     /// or out of range at the present relative speed) goes on, resuming,
-    /// while the goal velocity is inside the VO of a threat within its
-    /// range at that velocity; a resuming one ends once none is.
+    /// while a threat within its range at the goal velocity blocks the
+    /// return ([`Self::blocks_return`]); a resuming one ends once none
+    /// does.
     fn resume_all(
         &mut self,
         state: &KinematicState,
@@ -200,16 +201,21 @@ impl Core {
         ))
     }
 
-    /// Whether `o` is a threat within its range at `v_goal` whose VO (and
-    /// well-clear VO, when kept) holds `v_goal`, as the mode assesses it.
+    /// Whether `o`, within its threat range at `v_goal`, still holds the
+    /// avoidance on: its VO (and well-clear VO, when kept) holds `v_goal`
+    /// as the mode assesses it, or the pair closes (λ > λ*) at `v_goal`
+    /// or at the present velocity. An avoidance so ends only where eq. 15
+    /// cannot enter again at once, as it needs the pair closing (D54).
     fn blocks_return(
         &self,
         state: &KinematicState,
         v_goal: glam::DVec3,
         o: &ObstacleState,
     ) -> bool {
+        let star = self.config.lambda_star_rad;
         let a = self.assess(state.p_n, v_goal, 0, o);
-        a.distance_m <= a.gate_m && a.in_vo
+        let now = crate::mode::lambda_rad(state.p_n, state.v_n, o.p_n, o.v_n);
+        a.distance_m <= a.gate_m && (a.in_vo || a.lambda_rad > star || now > star)
     }
 
     /// While resuming ([`ModeLogic::ResumeWhenClear`]) and closing on no

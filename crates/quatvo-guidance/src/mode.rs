@@ -33,9 +33,10 @@ pub enum ModeLogic {
     AsPrinted,
     /// [`Self::Latched`], but an avoidance that would end (the obstacle
     /// passed, or out of range) goes on while the velocity towards the goal
-    /// is inside a threat's VO, turning back towards it at the response's
-    /// rate, once no threat in range closes, where that is clear, and ends
-    /// once it is outside every threat's VO (docs/deviations.md D54).
+    /// is inside a threat's VO or a threat in range still closes (at that
+    /// velocity or the present one), turning back towards it at the
+    /// response's rate, once no threat in range closes, where that is
+    /// clear; it ends once neither holds (docs/deviations.md D54).
     ResumeWhenClear,
 }
 
