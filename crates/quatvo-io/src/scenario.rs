@@ -112,9 +112,10 @@ pub struct AvoidanceSection {
     pub plane_frame: PlaneFrameKey,
     /// `"latched"` (default), `"as-printed"` or `"resume-when-clear"` (the
     /// latch, but an avoidance that would end goes on until the velocity
-    /// towards the goal is outside every threat's VO, turning back towards
-    /// it at the response's rate, once no threat in range closes, where
-    /// that is clear; D54): how eq. 15 is evaluated.
+    /// towards the goal is outside every threat's VO and the pair opens at
+    /// it and at the present velocity, turning back towards it at the
+    /// response's rate, once no threat in range closes, where that is
+    /// clear; D54): how eq. 15 is evaluated.
     #[serde(default)]
     pub mode_logic: ModeLogicKey,
     /// `"all-threats"` (default: every obstacle within d_safe in one
