@@ -6,7 +6,10 @@
 //! cast against its `Cylinder`): the UAV turns back and is in the VO
 //! again. Flown with the resume logic, at most twice, and at every end of
 //! an avoidance that path misses the cylinder. Neither flight enters the
-//! cylinder (checked by hand on the flown states).
+//! cylinder (checked by hand on the flown states). The failures left on
+//! that set come after the UAV would have reached its 3 km goal, and the
+//! same draws on `co-flying-long.toml` (its goal past the encounter) fly
+//! clear.
 
 use crate::common::scenario_path;
 use glam::DVec3;
@@ -39,6 +42,10 @@ struct Watch {
     /// (s·w < 0), at the goal velocity or at the flown one.
     closing_exits: Vec<f64>,
     entered_nmac: bool,
+    /// When the mode switched, s.
+    switch_times_s: Vec<f64>,
+    /// When the UAV was first inside the NMAC cylinder, s.
+    first_nmac_s: Option<f64>,
 }
 
 impl Observer for Watch {
@@ -47,10 +54,12 @@ impl Observer for Watch {
         let s = v.state.p_n - o.p_n;
         if s.x.hypot(s.y) <= NMAC_RADIUS_M && s.z.abs() <= NMAC_HALF_HEIGHT_M {
             self.entered_nmac = true;
+            self.first_nmac_s.get_or_insert(v.t_s);
         }
         let Some(c) = v.command else { return Ok(()) };
         if c.avoiding != self.avoiding {
             self.switches += 1;
+            self.switch_times_s.push(v.t_s);
             self.avoiding = c.avoiding;
             if !c.avoiding {
                 let speed = v.state.v_n().length();
@@ -75,7 +84,18 @@ impl Observer for Watch {
 }
 
 fn fly(c: &Campaign, id: u64, arm: Arm) -> Watch {
-    let (_, cfg) = quatvo_campaign::encounter_config(c, id, arm).unwrap();
+    fly_for(c, id, arm, 150.0).1
+}
+
+/// Encounter `id` of `c` flown for `arm` up to `limit_s`: its draw, what
+/// the flight shows, and when the UAV arrived, s.
+fn fly_for(
+    c: &Campaign,
+    id: u64,
+    arm: Arm,
+    limit_s: f64,
+) -> (quatvo_campaign::Draw, Watch, Option<f64>) {
+    let (draw, cfg) = quatvo_campaign::encounter_config(c, id, arm).unwrap();
     let mut w = Watch {
         goal_n: cfg.uavs()[0].spec().guidance.goal_n,
         safe_m: cfg.uavs()[0].spec().guidance.safe_distance_m,
@@ -84,10 +104,13 @@ fn fly(c: &Campaign, id: u64, arm: Arm) -> Watch {
         blocked_exits: Vec::new(),
         closing_exits: Vec::new(),
         entered_nmac: false,
+        switch_times_s: Vec::new(),
+        first_nmac_s: None,
     };
     let mut sim = Simulation::new(&cfg).unwrap();
-    while !sim.step(&mut [&mut w]).unwrap() && sim.time_s() < 150.0 {}
-    w
+    while !sim.step(&mut [&mut w]).unwrap() && sim.time_s() < limit_s {}
+    let arrived_s = sim.all_arrived().then(|| sim.time_s());
+    (draw, w, arrived_s)
 }
 
 #[test]
@@ -148,5 +171,59 @@ fn slow_co_flying_encounters_end_their_avoidance_only_opening_and_switch_at_most
             resumed.blocked_exits
         );
         assert!(!resumed.entered_nmac, "{id}");
+    }
+}
+
+/// The failures left on `co-flying.toml` (2026-12-24 at a1b2dc1, 10⁴
+/// encounters) all come after the UAV would have reached its goal 3 km
+/// out: encounter 3441 enters the NMAC cylinder with either mode logic,
+/// and 4613 and 7776 switch 4 times with the resume logic, each after
+/// the time the unequipped UAV arrives. The same draws (equal, field by
+/// field) on `co-flying-long.toml`, whose goal lies 8 km out, past the
+/// encounter: with the resume logic each switches once or twice, ends
+/// its avoidance only where the pair opens (the dot product) and with the
+/// goal-velocity path clear of parry3d's NMAC cylinder, and never enters
+/// the cylinder (by hand on the flown states).
+#[test]
+fn co_flying_failures_at_the_3_km_goal_fly_clear_with_the_goal_past_the_encounter_by_parry3d() {
+    let near = Campaign::from_path(&scenario_path("campaigns/co-flying.toml")).unwrap();
+    let far = Campaign::from_path(&scenario_path("campaigns/co-flying-long.toml")).unwrap();
+    for id in [3441, 4613, 7776] {
+        let (_, _, arrival_s) = fly_for(&near, id, Arm::None, 150.0);
+        let arrival_s = arrival_s.expect("the unequipped UAV reaches the 3 km goal");
+        let (d_near, near_resumed, _) = fly_for(&near, id, Arm::QuatvoResume, 150.0);
+        let failed_at = match near_resumed.first_nmac_s {
+            Some(t) => t,
+            None => {
+                assert!(near_resumed.switches > 2, "{id}: {}", near_resumed.switches);
+                near_resumed.switch_times_s[2]
+            }
+        };
+        assert!(
+            failed_at > arrival_s,
+            "{id}: failed at {failed_at} s, arrival {arrival_s} s"
+        );
+        let (d_far, resumed, _) = fly_for(&far, id, Arm::QuatvoResume, 250.0);
+        assert_eq!(d_near, d_far, "{id}: the two sets draw the same encounter");
+        assert!(
+            (1..=2).contains(&resumed.switches),
+            "{id}: {} switches",
+            resumed.switches
+        );
+        assert!(
+            resumed.closing_exits.is_empty(),
+            "{id}: {:?}",
+            resumed.closing_exits
+        );
+        assert!(
+            resumed.blocked_exits.is_empty(),
+            "{id}: {:?}",
+            resumed.blocked_exits
+        );
+        assert!(
+            !resumed.entered_nmac,
+            "{id}: NMAC at {:?} s",
+            resumed.first_nmac_s
+        );
     }
 }
