@@ -6,14 +6,19 @@ use against `none` (Clopper–Pearson on x / (x + y), x quatvo's count, y
 the baseline's, as a ratio), from runs.parquet. Also the losses of the
 100 m sphere, the avoidable NMACs (the physical limit's verdict at the
 first warning) and the share of encounters with more than 2 mode
-switches.
+switches. With `--closing-below V` (m/s), a second table: per arm, the
+encounters whose drawn closing speed ‖v_own − v_intruder‖ (from the drawn
+intruder speed, approach angle and climb, the ownship level at the bases'
+40 m/s) is below V, as the issue's co-flying set takes them (0–10 m/s),
+with their mode switches and NMACs, and every arm's extra time.
 
-    python python/bench/harder_sets.py DIR [DIR ...]
+    python python/bench/harder_sets.py [--closing-below V] DIR [DIR ...]
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -77,9 +82,59 @@ def one(folder: Path) -> None:
         print(f"| {arm} | {a['nmac']} | {rs} | {a['los']} | {avoidable} | {chatter} | {vs} |")
 
 
+# The ownship's speed in every campaign base (`[goal] speed_m_s`), m/s.
+OWN_SPEED_M_S = 40.0
+
+
+def closing_m_s(r: dict) -> float:
+    """The drawn closing speed of a row, m/s: the ownship level at
+    OWN_SPEED_M_S, the intruder at its drawn speed, course (relative to the
+    ownship's) and climb."""
+    s, a = r["drawn_intruder_speed_m_s"], r["drawn_approach_angle_rad"]
+    c = r["drawn_intruder_climb_m_s"]
+    return math.sqrt(OWN_SPEED_M_S**2 + s * s - 2 * OWN_SPEED_M_S * s * math.cos(a) + c * c)
+
+
+def quantile(xs: list[float], q: float) -> float:
+    """The q quantile, linear between order statistics (numpy's default)."""
+    xs = sorted(xs)
+    if not xs:
+        return float("nan")
+    k = (len(xs) - 1) * q
+    lo = math.floor(k)
+    hi = min(lo + 1, len(xs) - 1)
+    return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
+
+
+def slow(folder: Path, below_m_s: float) -> None:
+    _, by_arm = load(folder)
+    print(f"\nclosing below {below_m_s:g} m/s:")
+    print("| arm | encounters | > 2 mode switches (most) | NMAC | avoidable NMAC | sphere LoS | all: mean / p95 extra time (s) |")
+    print("|---|---|---|---|---|---|---|")
+    for arm, rows in sorted(by_arm.items()):
+        sub = [r for r in rows if closing_m_s(r) < below_m_s]
+        sw = [r["mode_switches"] or 0 for r in sub]
+        nmac = sum(1 for r in sub if r["nmac"])
+        avoidable = sum(1 for r in sub if r["nmac"] and r["avoidable"])
+        los = sum(1 for r in sub if r["los"])
+        extra = [r["extra_time_s"] for r in rows if r["extra_time_s"] is not None]
+        mean = sum(extra) / len(extra) if extra else float("nan")
+        chatter = sum(1 for x in sw if x > 2)
+        print(f"| {arm} | {len(sub)} | {chatter} ({max(sw, default=0)}) | {nmac} | {avoidable} | {los} | {mean:.2f} / {quantile(extra, 0.95):.2f} |")
+
+
 def main() -> None:
-    for d in sys.argv[1:]:
+    args = sys.argv[1:]
+    below = None
+    if args[:1] == ["--closing-below"]:
+        if len(args) < 2:
+            sys.exit("--closing-below needs a speed, m/s")
+        below = float(args[1])
+        args = args[2:]
+    for d in args:
         one(Path(d))
+        if below is not None:
+            slow(Path(d), below)
 
 
 if __name__ == "__main__":
