@@ -154,24 +154,34 @@ fn slow_co_flying_encounters_end_their_avoidance_only_opening_and_switch_at_most
     for id in [225, 412, 1487] {
         let latched = fly(&c, id, Arm::Quatvo);
         assert!(latched.switches > 2, "{id}: {}", latched.switches);
-        let resumed = fly(&c, id, Arm::QuatvoResume);
-        assert!(
-            (1..=2).contains(&resumed.switches),
-            "{id}: {} switches",
-            resumed.switches
-        );
-        assert!(
-            resumed.closing_exits.is_empty(),
-            "{id}: {:?}",
-            resumed.closing_exits
-        );
-        assert!(
-            resumed.blocked_exits.is_empty(),
-            "{id}: {:?}",
-            resumed.blocked_exits
-        );
-        assert!(!resumed.entered_nmac, "{id}");
+        assert_resumed_clean(id, &fly(&c, id, Arm::QuatvoResume));
     }
+}
+
+/// A resuming flight of encounter `id` that switches once or twice, ends
+/// its avoidance only opening and with the goal-velocity path clear of
+/// the NMAC cylinder, and never enters it.
+fn assert_resumed_clean(id: u64, resumed: &Watch) {
+    assert!(
+        (1..=2).contains(&resumed.switches),
+        "{id}: {} switches",
+        resumed.switches
+    );
+    assert!(
+        resumed.closing_exits.is_empty(),
+        "{id}: {:?}",
+        resumed.closing_exits
+    );
+    assert!(
+        resumed.blocked_exits.is_empty(),
+        "{id}: {:?}",
+        resumed.blocked_exits
+    );
+    assert!(
+        !resumed.entered_nmac,
+        "{id}: NMAC at {:?} s",
+        resumed.first_nmac_s
+    );
 }
 
 /// The failures left on `co-flying.toml` (2026-12-24 at a1b2dc1, 10⁴
@@ -205,25 +215,6 @@ fn co_flying_failures_at_the_3_km_goal_fly_clear_with_the_goal_past_the_encounte
         );
         let (d_far, resumed, _) = fly_for(&far, id, Arm::QuatvoResume, 250.0);
         assert_eq!(d_near, d_far, "{id}: the two sets draw the same encounter");
-        assert!(
-            (1..=2).contains(&resumed.switches),
-            "{id}: {} switches",
-            resumed.switches
-        );
-        assert!(
-            resumed.closing_exits.is_empty(),
-            "{id}: {:?}",
-            resumed.closing_exits
-        );
-        assert!(
-            resumed.blocked_exits.is_empty(),
-            "{id}: {:?}",
-            resumed.blocked_exits
-        );
-        assert!(
-            !resumed.entered_nmac,
-            "{id}: NMAC at {:?} s",
-            resumed.first_nmac_s
-        );
+        assert_resumed_clean(id, &resumed);
     }
 }
