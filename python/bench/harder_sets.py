@@ -129,7 +129,12 @@ def main() -> None:
     if args[:1] == ["--closing-below"]:
         if len(args) < 2:
             sys.exit("--closing-below needs a speed, m/s")
-        below = float(args[1])
+        try:
+            below = float(args[1])
+        except ValueError:
+            sys.exit(f"--closing-below: `{args[1]}` is not a speed in m/s")
+        if not (0.0 < below < 1e4):
+            sys.exit(f"--closing-below: {below} m/s is outside (0, 10^4)")
         args = args[2:]
     for d in args:
         one(Path(d))
