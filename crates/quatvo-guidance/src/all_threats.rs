@@ -214,8 +214,8 @@ impl Core {
     ) -> bool {
         let star = self.config.lambda_star_rad;
         let a = self.assess(state.p_n, v_goal, 0, o);
-        let now = crate::mode::lambda_rad(state.p_n, state.v_n, o.p_n, o.v_n);
-        a.distance_m <= a.gate_m && (a.in_vo || a.lambda_rad > star || now > star)
+        let closing_now = || crate::mode::lambda_rad(state.p_n, state.v_n, o.p_n, o.v_n) > star;
+        a.distance_m <= a.gate_m && (a.in_vo || a.lambda_rad > star || closing_now())
     }
 
     /// While resuming ([`ModeLogic::ResumeWhenClear`]) and closing on no
