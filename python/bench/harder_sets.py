@@ -26,11 +26,11 @@ import pyarrow.parquet as pq
 from scipy.stats import beta
 
 # The arms quatvo's NMACs are compared with on the same encounters: the
-# baselines and ablations, quatvo with the turn buffer (D53) and with the
-# resume logic (D54).
+# baselines and ablations, quatvo with the turn buffer (D53), with the
+# resume logic (D54) and in the vertical plane alone (D55).
 BASELINES = [
-    "quatvo-straight", "quatvo-turn-buffer", "quatvo-resume", "paper", "fixed:45", "orca", "orca-plain",
-    "tcas-like", "mvp",
+    "quatvo-straight", "quatvo-turn-buffer", "quatvo-resume", "quatvo-vertical",
+    "paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp",
 ]
 
 

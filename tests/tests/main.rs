@@ -27,5 +27,6 @@ mod table;
 mod terrain;
 mod third_subtask;
 mod tidy;
+mod vertical_plane;
 mod volume_decision;
 mod wind;

@@ -194,6 +194,10 @@ impl Base {
             Arm::QuatvoResume => {
                 raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
             }
+            Arm::QuatvoVertical => {
+                raw.avoidance.plane_mode = quatvo_io::scenario::PlaneMode::Updated;
+                raw.avoidance.planes_deg = vec![90.0];
+            }
             Arm::QuatvoWellClearResume => {
                 raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
                 raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;

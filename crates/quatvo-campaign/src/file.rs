@@ -187,6 +187,11 @@ pub enum Arm {
     QuatvoResume,
     /// [`Arm::QuatvoWellClear`] and [`Arm::QuatvoResume`] together.
     QuatvoWellClearResume,
+    /// The base's avoidance in the vertical plane alone
+    /// (`avoidance.planes_deg = [90]`, updated): a climb or a descent,
+    /// and the refined planes only where that plane has no free velocity
+    /// (D55).
+    QuatvoVertical,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -214,7 +219,7 @@ pub enum Arm {
 impl Arm {
     /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`,
     /// `quatvo-well-clear`, `quatvo-turn-buffer`, `quatvo-resume`,
-    /// `quatvo-well-clear-resume`, `paper`, `fixed:<deg>`,
+    /// `quatvo-well-clear-resume`, `quatvo-vertical`, `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -226,6 +231,7 @@ impl Arm {
             "quatvo-turn-buffer" => Ok(Arm::QuatvoTurnBuffer),
             "quatvo-resume" => Ok(Arm::QuatvoResume),
             "quatvo-well-clear-resume" => Ok(Arm::QuatvoWellClearResume),
+            "quatvo-vertical" => Ok(Arm::QuatvoVertical),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -243,7 +249,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;

@@ -1,0 +1,95 @@
+//! The vertical-plane arm (`quatvo-vertical`: `avoidance.planes_deg =
+//! [90]`, D55) on encounters of `scenarios/campaigns/manoeuvring.toml`
+//! where quatvo's four planes end in the NMAC cylinder (the 10⁴ run of
+//! docs/safety.md, "A vertical resolution on (c)"): each grazes its side,
+//! the horizontal escape undone by the intruder's turn. Flown with the
+//! vertical plane, the same draws stay out of the cylinder, by parry3d's
+//! point query on its `Cylinder` at every plant step of the true states,
+//! and the resolution is a climb or a descent: the course stays within a
+//! degree of the unequipped flight's at every step while the height moves
+//! by more than 15 m (21–223 m on these draws; the four planes' flights
+//! turn by 1.5–54°).
+
+use crate::common::scenario_path;
+use glam::DVec3;
+use parry3d_f64::math::Pose;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::Cylinder;
+use quatvo_campaign::{Arm, Campaign};
+use quatvo_sim::{Observer, SimError, Simulation, StepView};
+
+/// The NMAC cylinder: 500 ft horizontally, 100 ft vertically, m.
+const NMAC_RADIUS_M: f64 = 152.4;
+const NMAC_HALF_HEIGHT_M: f64 = 30.48;
+
+/// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
+fn to_parry(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, v.z, v.y)
+}
+
+/// What one flight shows, on the true states at every plant step.
+#[derive(Default)]
+struct Flown {
+    /// Whether the UAV was ever inside the NMAC cylinder about the
+    /// intruder (parry3d).
+    nmac: bool,
+    /// The course at each plant step, rad.
+    course_rad: Vec<f64>,
+    /// The largest change of height from the start, m.
+    max_climb_m: f64,
+    start_z_m: Option<f64>,
+}
+
+impl Observer for Flown {
+    fn on_step(&mut self, v: &StepView<'_>) -> Result<(), SimError> {
+        let o = &v.obstacle_states[0];
+        let shape = Cylinder::new(NMAC_HALF_HEIGHT_M, NMAC_RADIUS_M);
+        let s = to_parry(v.state.p_n - o.p_n);
+        self.nmac |= shape.contains_point(&Pose::IDENTITY, s);
+        let vel = v.state.v_n();
+        self.course_rad.push(vel.y.atan2(vel.x));
+        let z0 = *self.start_z_m.get_or_insert(v.state.p_n.z);
+        self.max_climb_m = self.max_climb_m.max((v.state.p_n.z - z0).abs());
+        Ok(())
+    }
+}
+
+fn fly(c: &Campaign, id: u64, arm: Arm) -> Flown {
+    let (_, cfg) = quatvo_campaign::encounter_config(c, id, arm).unwrap();
+    let mut flown = Flown::default();
+    let mut sim = Simulation::new(&cfg).unwrap();
+    while !sim.step(&mut [&mut flown]).unwrap() {}
+    flown
+}
+
+/// The largest course difference between two flights over their common
+/// steps, rad.
+fn course_gap_rad(a: &Flown, b: &Flown) -> f64 {
+    let gap = |x: f64, y: f64| (x - y + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU);
+    (a.course_rad.iter().zip(&b.course_rad))
+        .map(|(x, y)| (gap(*x, *y) - std::f64::consts::PI).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn manoeuvring_encounters_that_graze_the_nmac_cylinder_clear_it_by_climbing_or_descending_by_parry3d()
+ {
+    let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
+    for id in [104, 161, 187, 227, 1119, 1661] {
+        let four = fly(&c, id, Arm::Quatvo);
+        assert!(four.nmac, "{id}: the four planes stay out of the cylinder");
+        let vertical = fly(&c, id, Arm::QuatvoVertical);
+        assert!(
+            !vertical.nmac,
+            "{id}: the vertical plane enters the cylinder"
+        );
+        let straight = fly(&c, id, Arm::None);
+        let gap = course_gap_rad(&vertical, &straight).to_degrees();
+        assert!(gap < 1.0, "{id}: the course moved {gap:.2} deg");
+        assert!(
+            vertical.max_climb_m > 15.0,
+            "{id}: the height moved {:.1} m",
+            vertical.max_climb_m
+        );
+    }
+}
