@@ -30,7 +30,7 @@ from scipy.stats import beta
 # resume logic (D54) and in the vertical plane alone (D55).
 BASELINES = [
     "quatvo-straight", "quatvo-turn-buffer", "quatvo-resume", "quatvo-vertical",
-    "paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp",
+    "quatvo-vertical-resume", "paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp",
 ]
 
 

@@ -8,7 +8,9 @@
 //! and the resolution is a climb or a descent: the course stays within a
 //! degree of the unequipped flight's at every step while the height moves
 //! by more than 15 m (21–223 m on these draws; the four planes' flights
-//! turn by 1.5–54°).
+//! turn by 1.5–54°). And where the vertical plane with the latch chatters
+//! into the cylinder, the vertical plane with the resume logic
+//! (`quatvo-vertical-resume`) switches at most twice and stays out.
 
 use crate::common::scenario_path;
 use glam::DVec3;
@@ -38,6 +40,9 @@ struct Flown {
     /// The largest change of height from the start, m.
     max_climb_m: f64,
     start_z_m: Option<f64>,
+    /// Mode switches (the guidance's `avoiding` flag changing).
+    switches: u32,
+    avoiding: bool,
 }
 
 impl Observer for Flown {
@@ -50,6 +55,10 @@ impl Observer for Flown {
         self.course_rad.push(vel.y.atan2(vel.x));
         let z0 = *self.start_z_m.get_or_insert(v.state.p_n.z);
         self.max_climb_m = self.max_climb_m.max((v.state.p_n.z - z0).abs());
+        if let Some(c) = v.command.filter(|c| c.avoiding != self.avoiding) {
+            self.switches += 1;
+            self.avoiding = c.avoiding;
+        }
         Ok(())
     }
 }
@@ -90,6 +99,32 @@ fn manoeuvring_encounters_that_graze_the_nmac_cylinder_clear_it_by_climbing_or_d
             vertical.max_climb_m > 15.0,
             "{id}: the height moved {:.1} m",
             vertical.max_climb_m
+        );
+    }
+}
+
+/// Encounters 865, 4148, 9495 and 9728 of (c), where the vertical plane
+/// with the latch chatters (8–28 switches in the 10⁴ run) and enters the
+/// NMAC cylinder: with the resume logic as well (`quatvo-vertical-resume`,
+/// D54 and D55) each switches at most twice and never enters it, by
+/// parry3d's point query at every plant step.
+#[test]
+fn the_vertical_plane_with_the_resume_logic_clears_manoeuvring_encounters_where_the_latch_chatters_into_the_nmac_cylinder_by_parry3d()
+ {
+    let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
+    for id in [865, 4148, 9495, 9728] {
+        let latched = fly(&c, id, Arm::QuatvoVertical);
+        assert!(
+            latched.nmac && latched.switches > 2,
+            "{id}: {}",
+            latched.switches
+        );
+        let resumed = fly(&c, id, Arm::QuatvoVerticalResume);
+        assert!(!resumed.nmac, "{id}: the resume logic enters the cylinder");
+        assert!(
+            (1..=2).contains(&resumed.switches),
+            "{id}: {} switches",
+            resumed.switches
         );
     }
 }

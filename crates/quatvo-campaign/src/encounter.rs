@@ -194,9 +194,10 @@ impl Base {
             Arm::QuatvoResume => {
                 raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
             }
-            Arm::QuatvoVertical => {
-                raw.avoidance.plane_mode = quatvo_io::scenario::PlaneMode::Updated;
-                raw.avoidance.planes_deg = vec![90.0];
+            Arm::QuatvoVertical => vertical(&mut raw),
+            Arm::QuatvoVerticalResume => {
+                vertical(&mut raw);
+                raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
             }
             Arm::QuatvoWellClearResume => {
                 raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
@@ -221,6 +222,12 @@ impl Base {
     pub(crate) fn config(&self, raw: &ScenarioFile) -> Result<SimConfig, SimError> {
         SimConfig::from_file_in(raw, &raw.name, self.input_dir())
     }
+}
+
+/// The vertical plane alone, updated (D55): `planes_deg = [90]`.
+fn vertical(raw: &mut ScenarioFile) {
+    raw.avoidance.plane_mode = PlaneMode::Updated;
+    raw.avoidance.planes_deg = vec![90.0];
 }
 
 /// The paper's method as printed (`scenarios/paper/sim1.toml`): the range

@@ -192,6 +192,8 @@ pub enum Arm {
     /// and the refined planes only where that plane has no free velocity
     /// (D55).
     QuatvoVertical,
+    /// [`Arm::QuatvoVertical`] and [`Arm::QuatvoResume`] together.
+    QuatvoVerticalResume,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -219,7 +221,8 @@ pub enum Arm {
 impl Arm {
     /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`,
     /// `quatvo-well-clear`, `quatvo-turn-buffer`, `quatvo-resume`,
-    /// `quatvo-well-clear-resume`, `quatvo-vertical`, `paper`, `fixed:<deg>`,
+    /// `quatvo-well-clear-resume`, `quatvo-vertical`, `quatvo-vertical-resume`,
+    /// `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -232,6 +235,7 @@ impl Arm {
             "quatvo-resume" => Ok(Arm::QuatvoResume),
             "quatvo-well-clear-resume" => Ok(Arm::QuatvoWellClearResume),
             "quatvo-vertical" => Ok(Arm::QuatvoVertical),
+            "quatvo-vertical-resume" => Ok(Arm::QuatvoVerticalResume),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -249,7 +253,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;
