@@ -1,20 +1,21 @@
 //! The protected cylinder (`[avoidance] protect = "nmac"`): the guidance's
 //! cone, that of the cylinder's bounding sphere, holds every relative
-//! velocity whose straight line meets the cylinder, by parry3d's ray casts
-//! against its `Cylinder` (1,000 seeded cases); and, flown end to end, an
+//! velocity whose straight line meets the cylinder, by parry3d's
+//! intersection tests of its `Cylinder` against the relative path (1,000
+//! seeded cases); and, flown end to end, an
 //! intruder passing outside the sphere but inside the NMAC cylinder is
 //! avoided with the cylinder protected and is an NMAC without it.
 //!
 //! The exact VO of a cylinder (`quatvo_geometry::VolumeVo`): its membership
-//! and first-contact time against parry3d's ray casts, and its blocked arcs
-//! against parry3d along the whole candidate circle (1,000 seeded cases
+//! against parry3d's intersection tests and its first-contact time against
+//! parry3d's ray casts, and its blocked arcs against parry3d along the whole candidate circle (1,000 seeded cases
 //! each); with a τ_mod term, against DAIDALUS's `WCV_TAUMOD` definition of
 //! DO-365 well clear sampled along the relative path in time.
 
-use crate::common::load_raw;
+use crate::common::{load_raw, parry_path_meets_cylinder, to_parry};
 use glam::DVec3;
 use parry3d_f64::math::Pose;
-use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::query::{PointQuery, Ray, RayCast};
 use parry3d_f64::shape::Cylinder;
 use proptest::prelude::*;
 use quatvo_geometry::{AvoidancePlane, SFrame, VoCone, VolumeVo};
@@ -23,19 +24,10 @@ use quatvo_io::LoadScenario as _;
 use quatvo_io::scenario::ProtectKey;
 use quatvo_sim::{SimConfig, run};
 
-/// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
-fn to_parry(v: DVec3) -> DVec3 {
-    DVec3::new(v.x, v.z, v.y)
-}
-
 /// Whether the UAV at the origin, moving at `w` relative to an intruder at
 /// `p`, meets the cylinder about it (parry3d; any time ahead).
 fn meets(c: &ProtectedCylinder, p: DVec3, w: DVec3) -> bool {
-    let shape = Cylinder::new(c.half_height_m, c.radius_m);
-    let ray = Ray::new(to_parry(-p), to_parry(w));
-    shape
-        .cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
-        .is_some()
+    parry_path_meets_cylinder(c.radius_m, c.half_height_m, p, w)
 }
 
 proptest! {
@@ -84,12 +76,13 @@ fn grazes(c: &ProtectedCylinder, p: DVec3, w: DVec3, f: f64) -> bool {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
-    /// The exact VO holds a velocity if and only if parry3d's ray cast
-    /// meets the cylinder, and its first violation is parry3d's time of
-    /// impact (the ray's direction is the relative velocity, so parry's
-    /// time is seconds).
+    /// The exact VO holds a velocity if and only if parry3d's intersection
+    /// test meets the cylinder along the relative path, and its first
+    /// violation is parry3d's ray-cast time of impact (the ray's direction
+    /// is the relative velocity, so parry's time is seconds); where that
+    /// ray cast misses, parry's point queries just before and after it.
     #[test]
-    fn the_exact_cylinder_vo_is_parrys_ray_cast_and_its_time_of_impact(
+    fn the_exact_cylinder_vo_is_parrys_intersection_test_and_its_ray_cast_time_of_impact(
         radius in 20.0f64..1300.0,
         half_height in 5.0f64..300.0,
         dir in prop::array::uniform3(-1.0f64..1.0),
@@ -113,19 +106,25 @@ proptest! {
         let ours = vo.first_violation_s(v);
         let shape = Cylinder::new(c.half_height_m, c.radius_m);
         let ray = Ray::new(to_parry(-p), to_parry(w));
-        let parry = shape.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true);
-        prop_assert_eq!(ours.is_some(), parry.is_some(), "p {} v {} v_obs {}", p, v, v_obs);
-        if let (Some(t), Some(toi)) = (ours, parry) {
+        prop_assert_eq!(ours.is_some(), meets(&c, p, w), "p {} v {} v_obs {}", p, v, v_obs);
+        let Some(t) = ours else { return Ok(()) };
+        if let Some(toi) = shape.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true) {
             prop_assert!((t - toi).abs() <= 1e-6 * (1.0 + toi), "{} vs parry {}", t, toi);
+        } else {
+            // parry's GJK ray cast missed a path its intersection test
+            // meets: its point queries judge the time instead.
+            let at = |s: f64| shape.contains_point(&Pose::IDENTITY, to_parry(w * s - p));
+            let dt = 1e-6 * (1.0 + t);
+            prop_assert!(at(t + dt) && (t == 0.0 || !at(t - dt)), "{} by parry's points", t);
         }
     }
 
     /// Along the candidate circle of a random plane, 720 α from −α_max to
-    /// α_max: an α lies in the blocked arcs if and only if parry3d's ray
-    /// cast of its relative velocity meets the cylinder (away from the
-    /// arcs' ends and grazing rays).
+    /// α_max: an α lies in the blocked arcs if and only if parry3d's
+    /// intersection test meets the cylinder along its relative path (away
+    /// from the arcs' ends and grazing paths).
     #[test]
-    fn the_cylinder_vos_blocked_arcs_are_parrys_ray_casts_along_the_circle(
+    fn the_cylinder_vos_blocked_arcs_are_parrys_intersection_tests_along_the_circle(
         radius in 20.0f64..1300.0,
         half_height in 5.0f64..300.0,
         dir in prop::array::uniform3(-1.0f64..1.0),

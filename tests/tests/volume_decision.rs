@@ -1,35 +1,30 @@
 //! `avoid` with protected cylinders, against a brute-force search with
 //! parry3d: one to three intruders, each keeping a sphere and a vertical
 //! cylinder (1,000 seeded cases). The chosen velocity meets neither shape
-//! of any intruder, shrunk by 10⁻⁵, by parry3d's ray casts, and along every configured
-//! plane no sampled α of smaller |α| is free by the same casts (away from
-//! grazing rays and the tie rule's 10⁻⁹ rad). When the configured planes
+//! of any intruder, shrunk by 10⁻⁵, by parry3d (its ray cast for the
+//! sphere, its intersection test of the relative path for the cylinder),
+//! and along every configured plane no sampled α of smaller |α| is free by
+//! the same queries (away from grazing paths and the tie rule's 10⁻⁹ rad). When the configured planes
 //! have no free α, no sample of theirs is free.
 
+use crate::common::{parry_path_meets_cylinder, to_parry};
 use glam::DVec3;
 use parry3d_f64::math::Pose;
 use parry3d_f64::query::{Ray, RayCast};
-use parry3d_f64::shape::{Ball, Cylinder};
+use parry3d_f64::shape::Ball;
 use proptest::prelude::*;
 use quatvo_geometry::{
     AvoidConfig, AvoidOutcome, AvoidancePlane, Intruder, Ownship, PAPER_PLANES_RAD, PlaneSource,
     ProtectedCylinder, SFrame, TIE_RAD, VolumeVo, avoid,
 };
 
-/// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
-fn to_parry(v: DVec3) -> DVec3 {
-    DVec3::new(v.x, v.z, v.y)
-}
-
 /// Whether the UAV at the origin, moving at `w` relative to an intruder
 /// at `p`, meets the cylinder scaled by `k`, or the sphere scaled by `k`.
 fn meets(i: &Intruder, w: DVec3, k: f64) -> bool {
     let c = i.volume.unwrap();
     let ray = Ray::new(to_parry(-i.p_n), to_parry(w));
-    let cyl = Cylinder::new(c.half_height_m * k, c.radius_m * k);
     let ball = Ball::new(i.protected_radius_m * k);
-    cyl.cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
-        .is_some()
+    parry_path_meets_cylinder(c.radius_m * k, c.half_height_m * k, i.p_n, w)
         || ball
             .cast_ray(&Pose::IDENTITY, &ray, f64::MAX, true)
             .is_some()
