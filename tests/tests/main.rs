@@ -11,6 +11,7 @@ mod closed_loop;
 mod co_flying;
 mod common;
 mod daa;
+mod excursions;
 mod field_volumes;
 mod fuzz_short;
 mod layering;

@@ -453,6 +453,38 @@ pub struct ArmSummary {
     /// Losses with no warning (the arm never entered its avoidance mode:
     /// `none`, or a threat never seen).
     pub los_unwarned: u64,
+    /// The 95th percentile of the flights' greatest depth below their
+    /// starting height, m (runs.parquet's `max_descent_below_start_m`).
+    pub p95_descent_below_start_m: f64,
+    /// The greatest of them, m.
+    pub max_descent_below_start_m: f64,
+    /// Flights that went more than [`DEEP_DESCENT_M`] below their start.
+    pub descents_over_100_m: u64,
+    /// The 95th percentile of the flights' greatest climb above their
+    /// starting height, m.
+    pub p95_climb_above_start_m: f64,
+    /// The greatest airspeed of any flight, m/s.
+    pub max_airspeed_m_s: f64,
+}
+
+/// The depth below the start that [`ArmSummary::descents_over_100_m`]
+/// counts: 100 m, the starting height of the shipped bases over a ground
+/// at z = 0 that they do not model.
+pub const DEEP_DESCENT_M: f64 = 100.0;
+
+/// The 95th percentile of `sorted` (ascending; the nearest rank), 0 if empty.
+fn p95(sorted: &[f64]) -> f64 {
+    sorted
+        .get(((0.95 * sorted.len() as f64).ceil() as usize).saturating_sub(1))
+        .copied()
+        .unwrap_or(0.0)
+}
+
+/// `key` of every row, ascending.
+fn sorted_by(mine: &[&&Row], key: impl Fn(&Row) -> f64) -> Vec<f64> {
+    let mut v: Vec<f64> = mine.iter().map(|r| key(r)).collect();
+    v.sort_by(f64::total_cmp);
+    v
 }
 
 /// summary.json.
@@ -584,13 +616,11 @@ fn arm_summary(
             .count() as u64
     };
     let safe_without = |r: &&&Row| !reference.get(&r.draw.index).is_some_and(|o| o.los);
-    let mut extra: Vec<f64> = mine.iter().map(|r| r.extra_time_s).collect();
-    extra.sort_by(f64::total_cmp);
+    let extra = sorted_by(mine, |r| r.extra_time_s);
     let mean = extra.iter().sum::<f64>() / extra.len().max(1) as f64;
-    let p95 = extra
-        .get(((0.95 * extra.len() as f64).ceil() as usize).saturating_sub(1))
-        .copied()
-        .unwrap_or(0.0);
+    let descent = sorted_by(mine, |r| r.outcome.excursion.max_descent_m);
+    let climb = sorted_by(mine, |r| r.outcome.excursion.max_climb_m);
+    let airspeed = sorted_by(mine, |r| r.outcome.excursion.max_airspeed_m_s);
     let share = |k: usize| k as f64 / n.max(1) as f64;
     ArmSummary {
         los: los.count,
@@ -602,7 +632,7 @@ fn arm_summary(
         induced: los.induced,
         unresolved: los.count - los.induced,
         mean_extra_time_s: mean,
-        p95_extra_time_s: p95,
+        p95_extra_time_s: p95(&extra),
         alert_rate: share(mine.iter().filter(|r| r.outcome.alert).count()),
         nuisance_alert_rate: share(
             mine.iter()
@@ -626,5 +656,10 @@ fn arm_summary(
         los_avoidable: by_limit(Some(true)),
         los_unavoidable: by_limit(Some(false)),
         los_unwarned: by_limit(None),
+        p95_descent_below_start_m: p95(&descent),
+        max_descent_below_start_m: descent.last().copied().unwrap_or(0.0),
+        descents_over_100_m: descent.iter().filter(|d| **d > DEEP_DESCENT_M).count() as u64,
+        p95_climb_above_start_m: p95(&climb),
+        max_airspeed_m_s: airspeed.last().copied().unwrap_or(0.0),
     }
 }

@@ -648,6 +648,34 @@ pub struct Outcome {
     /// How long before the drawn CPA the arm first alerted, s (negative:
     /// after it; `None`: no alert).
     pub first_alert_before_cpa_s: Option<f64>,
+    /// The ownship's height excursions from its starting height over the
+    /// flight as flown (to arrival, the early end or the duration), on
+    /// the true state at every plant step, m (each ≥ 0).
+    pub excursion: Excursion,
+}
+
+/// How far the ownship's height and airspeed went from its start, on the
+/// true state at every plant step of the flight as flown.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Excursion {
+    /// The greatest height above the starting height, m (≥ 0).
+    pub max_climb_m: f64,
+    /// The greatest depth below the starting height, m (≥ 0).
+    pub max_descent_m: f64,
+    /// The greatest airspeed (relative to the air, gusts included), m/s.
+    pub max_airspeed_m_s: f64,
+}
+
+impl Excursion {
+    /// With the state `x` in the wind `wind_n` (n-frame, m/s), for the
+    /// starting height `start_z_m` (NED z, m).
+    fn observe(&mut self, x: &quatvo_dynamics::AircraftState, wind_n: DVec3, start_z_m: f64) {
+        let up = start_z_m - x.p_n.z;
+        self.max_climb_m = self.max_climb_m.max(up);
+        self.max_descent_m = self.max_descent_m.max(-up);
+        let air = quatvo_dynamics::air_velocity_b(x, wind_n).length();
+        self.max_airspeed_m_s = self.max_airspeed_m_s.max(air);
+    }
 }
 
 impl Outcome {
@@ -673,6 +701,11 @@ impl Outcome {
         lowc: false,
         lowc_time_s: 0.0,
         first_alert_before_cpa_s: None,
+        excursion: Excursion {
+            max_climb_m: 0.0,
+            max_descent_m: 0.0,
+            max_airspeed_m_s: 0.0,
+        },
     };
 }
 
@@ -822,6 +855,7 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3, t_c: f64
         lowc: s.lowc,
         lowc_time_s: s.lowc_time_s,
         first_alert_before_cpa_s: s.avoidance_intervals_s.first().map(|i| t_c - i[0]),
+        excursion: watch.excursion,
     }
 }
 
@@ -861,6 +895,9 @@ pub(crate) struct Watch {
     prev: Vec<f64>,
     last_p: Option<DVec3>,
     path_m: f64,
+    /// The ownship's starting height (NED z, m) and its excursions.
+    start_z_m: Option<f64>,
+    excursion: Excursion,
     min_h: f64,
     min_v: f64,
     v_at_min_h: f64,
@@ -891,6 +928,8 @@ impl Watch {
             prev: Vec::new(),
             last_p: None,
             path_m: 0.0,
+            start_z_m: None,
+            excursion: Excursion::default(),
             min_h: f64::INFINITY,
             min_v: f64::INFINITY,
             v_at_min_h: f64::NAN,
@@ -968,6 +1007,8 @@ impl Observer for Watch {
             self.path_m += (p - q).length();
         }
         self.last_p = Some(p);
+        let z0 = *self.start_z_m.get_or_insert(p.z);
+        self.excursion.observe(v.state, v.wind_n, z0);
         let n_o = v.obstacles.len();
         self.prev
             .resize(n_o + v.uav_positions_n.len(), f64::INFINITY);

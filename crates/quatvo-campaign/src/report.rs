@@ -120,6 +120,7 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
          its upper bound. Extra time: the difference of the estimated arrival times \
          (end time plus the remaining distance at v_d) against `none`.\n"
     );
+    excursions_table(&mut m, s);
     let _ = writeln!(m, "![minimum separation](min-separation-cdf.svg)\n");
     let _ = writeln!(m, "![risk ratio](risk-ratio.svg)\n");
     for arm in equipped {
@@ -130,6 +131,32 @@ fn markdown(s: &Summary, equipped: &[&String]) -> String {
         );
     }
     m
+}
+
+/// The height and airspeed excursions per arm, which no loss counts.
+fn excursions_table(m: &mut String, s: &Summary) {
+    let _ = writeln!(
+        m,
+        "| arm | descent below start, p95 / max (m) | flights > {:.0} m below start | climb above start, p95 (m) | airspeed, max (m/s) |\n|---|---|---|---|---|",
+        crate::campaign::DEEP_DESCENT_M
+    );
+    for (name, a) in &s.arms {
+        let _ = writeln!(
+            m,
+            "| {name} | {:.1} / {:.1} | {} | {:.1} | {:.1} |",
+            a.p95_descent_below_start_m,
+            a.max_descent_below_start_m,
+            a.descents_over_100_m,
+            a.p95_climb_above_start_m,
+            a.max_airspeed_m_s
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\nExcursions: the ownship's height from its start and its airspeed, on the true \
+         state at every plant step of the flight as flown (to arrival, the early end or \
+         the duration). The bases model no ground, so no metric above scores them.\n"
+    );
 }
 
 fn cdf(area: &DrawingArea<SVGBackend<'_>, Shift>, s: &Summary, rows: &[Row], r_ps: f64) -> Res<()> {

@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 39] = [
+pub const COLUMNS: [(&str, DataType); 42] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -50,6 +50,9 @@ pub const COLUMNS: [(&str, DataType); 39] = [
     ("lowc", DataType::Boolean),
     ("lowc_time_s", DataType::Float64),
     ("first_alert_before_cpa_s", DataType::Float64),
+    ("max_climb_above_start_m", DataType::Float64),
+    ("max_descent_below_start_m", DataType::Float64),
+    ("max_airspeed_m_s", DataType::Float64),
     ("table_id", DataType::UInt64),
     ("error", DataType::Utf8),
 ];
@@ -155,6 +158,9 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
         b1(&|r| o(r).lowc),
         f1(&|r| o(r).lowc_time_s),
         fo(&|r| o(r).first_alert_before_cpa_s),
+        f1(&|r| o(r).excursion.max_climb_m),
+        f1(&|r| o(r).excursion.max_descent_m),
+        f1(&|r| o(r).excursion.max_airspeed_m_s),
         Arc::new(UInt64Array::from(
             rows.iter().map(|r| r.draw.table_id).collect::<Vec<_>>(),
         )),
@@ -260,6 +266,9 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
         f("remaining_m")?,
         f("extra_time_s")?,
         f("extra_path_m")?,
+        f("max_climb_above_start_m")?,
+        f("max_descent_below_start_m")?,
+        f("max_airspeed_m_s")?,
     ];
     let (los, alert, arrived) = (bo("los")?, bo("alert")?, bo("arrived")?);
     let switches = column::<UInt32Array>(b, "mode_switches")?;
@@ -316,6 +325,11 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                 lowc: lowc.value(i),
                 lowc_time_s: lowc_time.value(i),
                 first_alert_before_cpa_s: opt_f(first_alert, i),
+                excursion: crate::encounter::Excursion {
+                    max_climb_m: o[11].value(i),
+                    max_descent_m: o[12].value(i),
+                    max_airspeed_m_s: o[13].value(i),
+                },
             },
             extra_time_s: o[9].value(i),
             extra_path_m: o[10].value(i),
