@@ -115,6 +115,16 @@ fn new_keys_name_themselves_when_bad() {
             "sensing.position_sigma_m",
         ),
         ("", "[sensing]\nperiod_s = 0.0005", "sensing.period_s"),
+        (
+            "[avoidance]",
+            "[avoidance]\nlevel_off = true\nlevel_off_margin_m = -1.0",
+            "avoidance.level_off_margin_m",
+        ),
+        (
+            "[avoidance]",
+            "[avoidance]\nlevel_off_margin_m = 1e9",
+            "avoidance.level_off_margin_m",
+        ),
         ("", "[sensing]\nlatency_s = 1e9", "sensing.latency_s"),
         ("", "[sensing]\nrange_m = 0.0", "sensing.range_m"),
         (

@@ -10,10 +10,11 @@
 //! by more than 15 m (21–223 m on these draws; the four planes' flights
 //! turn by 1.5–54°). And where the vertical plane with the latch chatters
 //! into the cylinder, the vertical plane with the resume logic
-//! (`quatvo-vertical-resume`) switches at most twice and stays out.
+//! (`quatvo-vertical-resume`) switches at most twice and stays out. Where
+//! the latch holds a descent to the CPA, the level-off
+//! (`quatvo-vertical-level`, D56) ends it, and still stays out.
 
-use crate::common::scenario_path;
-use glam::DVec3;
+use crate::common::{scenario_path, to_parry};
 use parry3d_f64::math::Pose;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::Cylinder;
@@ -23,11 +24,6 @@ use quatvo_sim::{Observer, SimError, Simulation, StepView};
 /// The NMAC cylinder: 500 ft horizontally, 100 ft vertically, m.
 const NMAC_RADIUS_M: f64 = 152.4;
 const NMAC_HALF_HEIGHT_M: f64 = 30.48;
-
-/// NED to parry's frame, whose cylinder axis is y: (n, e, d) → (n, d, e).
-fn to_parry(v: DVec3) -> DVec3 {
-    DVec3::new(v.x, v.z, v.y)
-}
 
 /// What one flight shows, on the true states at every plant step.
 #[derive(Default)]
@@ -39,6 +35,10 @@ struct Flown {
     course_rad: Vec<f64>,
     /// The largest change of height from the start, m.
     max_climb_m: f64,
+    /// The greatest depth below the start, m.
+    max_descent_m: f64,
+    /// The smallest 3-D distance from the intruder, m.
+    min_separation_m: Option<f64>,
     start_z_m: Option<f64>,
     /// Mode switches (the guidance's `avoiding` flag changing).
     switches: u32,
@@ -55,6 +55,9 @@ impl Observer for Flown {
         self.course_rad.push(vel.y.atan2(vel.x));
         let z0 = *self.start_z_m.get_or_insert(v.state.p_n.z);
         self.max_climb_m = self.max_climb_m.max((v.state.p_n.z - z0).abs());
+        self.max_descent_m = self.max_descent_m.max(v.state.p_n.z - z0);
+        let d = (v.state.p_n - o.p_n).length();
+        self.min_separation_m = Some(self.min_separation_m.map_or(d, |m| m.min(d)));
         if let Some(c) = v.command.filter(|c| c.avoiding != self.avoiding) {
             self.switches += 1;
             self.avoiding = c.avoiding;
@@ -126,5 +129,35 @@ fn the_vertical_plane_with_the_resume_logic_clears_manoeuvring_encounters_where_
             "{id}: {} switches",
             resumed.switches
         );
+    }
+}
+
+/// Encounters 3162, 9598, 2314 and 2124 of (c), where the vertical plane
+/// with the latch holds its descent to the CPA and ends more than 370 m
+/// below its start (the 10⁴ run of docs/safety.md): with the level-off as
+/// well (`quatvo-vertical-level`, D56) each ends less than 130 m below
+/// it. Neither enters parry3d's NMAC `Cylinder`, and the 3-D distance
+/// from the intruder on the true states stays above the 155.42 m sphere
+/// the guidance protects (the cylinder's bounding sphere) in both.
+#[test]
+fn the_level_off_ends_descents_the_latch_holds_to_the_cpa_and_stays_out_of_parry3ds_nmac_cylinder()
+{
+    let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
+    let sphere_m = NMAC_RADIUS_M.hypot(NMAC_HALF_HEIGHT_M);
+    for id in [3162, 9598, 2314, 2124] {
+        let held = fly(&c, id, Arm::QuatvoVertical);
+        let level = fly(&c, id, Arm::QuatvoVerticalLevel);
+        let at = format!(
+            "{id}: held {:.1} m, level {:.1} m",
+            held.max_descent_m, level.max_descent_m
+        );
+        assert!(
+            held.max_descent_m > 370.0 && level.max_descent_m < 130.0,
+            "{at}"
+        );
+        for f in [&held, &level] {
+            let d = f.min_separation_m.unwrap();
+            assert!(!f.nmac && d > sphere_m, "{at}: {d:.1} m");
+        }
     }
 }

@@ -195,9 +195,15 @@ impl Base {
                 raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
             }
             Arm::QuatvoVertical => vertical(&mut raw),
-            Arm::QuatvoVerticalResume => {
+            Arm::QuatvoVerticalResume | Arm::QuatvoVerticalResumeLevel => {
                 vertical(&mut raw);
                 raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
+                raw.avoidance.level_off = arm == Arm::QuatvoVerticalResumeLevel;
+            }
+            Arm::QuatvoLevel => raw.avoidance.level_off = true,
+            Arm::QuatvoVerticalLevel => {
+                vertical(&mut raw);
+                raw.avoidance.level_off = true;
             }
             Arm::QuatvoWellClearResume => {
                 raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;

@@ -194,6 +194,13 @@ pub enum Arm {
     QuatvoVertical,
     /// [`Arm::QuatvoVertical`] and [`Arm::QuatvoResume`] together.
     QuatvoVerticalResume,
+    /// The base's avoidance with its climbs and descents levelled off
+    /// once level flight is clear (`avoidance.level_off = true`, D56).
+    QuatvoLevel,
+    /// [`Arm::QuatvoVertical`] and [`Arm::QuatvoLevel`] together.
+    QuatvoVerticalLevel,
+    /// [`Arm::QuatvoVerticalResume`] and [`Arm::QuatvoLevel`] together.
+    QuatvoVerticalResumeLevel,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -222,6 +229,7 @@ impl Arm {
     /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`,
     /// `quatvo-well-clear`, `quatvo-turn-buffer`, `quatvo-resume`,
     /// `quatvo-well-clear-resume`, `quatvo-vertical`, `quatvo-vertical-resume`,
+    /// `quatvo-level`, `quatvo-vertical-level`, `quatvo-vertical-resume-level`,
     /// `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
@@ -236,6 +244,9 @@ impl Arm {
             "quatvo-well-clear-resume" => Ok(Arm::QuatvoWellClearResume),
             "quatvo-vertical" => Ok(Arm::QuatvoVertical),
             "quatvo-vertical-resume" => Ok(Arm::QuatvoVerticalResume),
+            "quatvo-level" => Ok(Arm::QuatvoLevel),
+            "quatvo-vertical-level" => Ok(Arm::QuatvoVerticalLevel),
+            "quatvo-vertical-resume-level" => Ok(Arm::QuatvoVerticalResumeLevel),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -253,7 +264,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, quatvo-level, quatvo-vertical-level, quatvo-vertical-resume-level, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;

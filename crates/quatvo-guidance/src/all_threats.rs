@@ -14,6 +14,10 @@ use quatvo_geometry::{
     PlaneSource, avoid, avoid_if_free,
 };
 
+/// How near the flight-path angle a level-off aims for the present one
+/// must be for the level-off to leave the decision to the latch, rad (0.5°).
+pub const LEVEL_OFF_TOL_RAD: f64 = 0.5 * core::f64::consts::PI / 180.0;
+
 /// What an avoidance step gives: the plane used (if any) and whether the
 /// UAV is inside a protected sphere.
 pub(crate) type Avoided = (Option<PlaneChoice>, bool);
@@ -129,17 +133,18 @@ impl Core {
 
     /// The intruders within range for a turn by α: each at its position
     /// relative to the UAV after δ(α) (only the relative position shapes a
-    /// cone), with the well-clear volume if `well_clear`.
+    /// cone), with the well-clear volume if `well_clear`, and every radius
+    /// grown by `margin_m`.
     fn intruders_at(
         &self,
         state: &KinematicState,
         obstacles: &[ObstacleState],
         alpha: f64,
-        well_clear: bool,
+        (well_clear, margin_m): (bool, f64),
     ) -> Vec<Intruder> {
         let (p, v) = (state.p_n, state.v_n);
         let d = self.config.response.delay_for_s(alpha);
-        let b = self.turn_buffer_m(alpha, v);
+        let b = self.turn_buffer_m(alpha, v) + margin_m;
         obstacles
             .iter()
             .filter(|o| (o.p_n - p).length() <= self.gate_m(v, o))
@@ -188,6 +193,9 @@ impl Core {
         if let Some(a) = self.step_towards_goal(state, obstacles, &ac) {
             return Ok(a);
         }
+        if let Some(a) = self.level_off(state, obstacles, &ac) {
+            return Ok(a);
+        }
         let decide = |alpha: f64| self.decide_at(&own, state, obstacles, alpha, &ac);
         let first = decide(0.0)?;
         if cfg.response.turn_rate_rad_s == 0.0 {
@@ -221,7 +229,8 @@ impl Core {
     /// While resuming ([`ModeLogic::ResumeWhenClear`]) and closing on no
     /// threat in range: the present velocity turned towards the goal
     /// velocity by at most what the response turns in one guidance period
-    /// (all the way with an instantaneous response), if that velocity is
+    /// (all the way with an instantaneous response; [`turned_towards`]),
+    /// if that velocity is
     /// clear of every VO for such a turn; `None` otherwise, and the
     /// decision is the latch's.
     fn step_towards_goal(
@@ -241,17 +250,58 @@ impl Core {
         if closing {
             return None;
         }
-        let angle = v.angle_between(goal);
         let rate = self.config.response.turn_rate_rad_s;
-        let step = if rate > 0.0 {
-            angle.min(rate * self.config.period_s)
+        let max_step = if rate > 0.0 {
+            rate * self.config.period_s
         } else {
-            angle
+            f64::INFINITY
         };
-        let axis = v.cross(goal).try_normalize()?;
-        let target = glam::DQuat::from_axis_angle(axis, step) * v;
+        let target = turned_towards(v, goal, max_step)?;
+        let step = v.angle_between(target);
         let own = Ownship::new(state.p_n, target).ok()?;
         let a = self.decide_at(&own, state, obstacles, step, ac).ok()?;
+        (a.outcome == AvoidOutcome::Clear).then_some(a)
+    }
+
+    /// With [`GuidanceConfig::level_off`](crate::GuidanceConfig), while
+    /// avoiding: the present velocity, its heading and speed kept, with its
+    /// flight-path angle γ brought to the goal velocity's but never past
+    /// level (a climb or descent only weakens, as a TCAS resolution
+    /// weakens to "level off"), if that velocity is clear of every VO for
+    /// a turn by the change of γ; `None` where γ is already within
+    /// [`LEVEL_OFF_TOL_RAD`] of it, or that velocity is not clear, and the
+    /// decision is the latch's.
+    fn level_off(
+        &self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        ac: &AvoidConfig<'_>,
+    ) -> Option<Avoidance> {
+        if !self.config.level_off || !self.avoidance.active {
+            return None;
+        }
+        let v = state.v_n;
+        let (speed, across) = (v.length(), glam::DVec2::new(v.x, v.y));
+        let heading = across.try_normalize()?;
+        let climb = |u: glam::DVec3| (-u.z / u.length()).clamp(-1.0, 1.0).asin();
+        let gamma = climb(v);
+        let goal = self.goal_velocity(state).map_or(0.0, climb);
+        let target = goal.clamp(gamma.min(0.0), gamma.max(0.0));
+        let step = (gamma - target).abs();
+        if !(speed > 0.0) || step < LEVEL_OFF_TOL_RAD {
+            return None;
+        }
+        let (s, c) = target.sin_cos();
+        let level = glam::DVec3::new(heading.x * c, heading.y * c, -s) * speed;
+        let own = Ownship::new(state.p_n, level).ok()?;
+        let wc = self.config.well_clear.is_some();
+        let margin = (wc, self.config.level_off_margin_m);
+        let intruders = self.intruders_at(state, obstacles, step, margin);
+        let a = if wc {
+            avoid_if_free(&own, &intruders, ac).ok().flatten()?
+        } else {
+            avoid(&own, &intruders, ac).ok()?
+        };
         (a.outcome == AvoidOutcome::Clear).then_some(a)
     }
 
@@ -268,13 +318,21 @@ impl Core {
         ac: &AvoidConfig<'_>,
     ) -> Result<Avoidance, GeometryError> {
         if self.config.well_clear.is_some() {
-            match avoid_if_free(own, &self.intruders_at(state, obstacles, alpha, true), ac) {
+            match avoid_if_free(
+                own,
+                &self.intruders_at(state, obstacles, alpha, (true, 0.0)),
+                ac,
+            ) {
                 Ok(Some(a)) => return Ok(a),
                 Ok(None) | Err(GeometryError::InConflict { .. }) => {}
                 Err(e) => return Err(e),
             }
         }
-        avoid(own, &self.intruders_at(state, obstacles, alpha, false), ac)
+        avoid(
+            own,
+            &self.intruders_at(state, obstacles, alpha, (false, 0.0)),
+            ac,
+        )
     }
 
     /// v_avo from every obstacle within range; the last one is kept while
@@ -317,5 +375,66 @@ impl Core {
                 (None, matches!(e, GeometryError::InConflict { .. }))
             }
         }
+    }
+}
+
+/// `v` turned towards `goal` (same speed as `v`) by heading and
+/// flight-path angle together, each by the same share of its own change,
+/// so that the step in (heading, γ) is at most `max_step_rad`: a turn
+/// and a climb or descent at once, never over the top or through a
+/// vertical dive (a goal behind the UAV is turned to, not looped to).
+/// `None` if `v` or `goal` has no horizontal part.
+fn turned_towards(v: glam::DVec3, goal: glam::DVec3, max_step_rad: f64) -> Option<glam::DVec3> {
+    let angles = |u: glam::DVec3| {
+        glam::DVec2::new(u.x, u.y).try_normalize()?;
+        Some((u.y.atan2(u.x), (-u.z / u.length()).clamp(-1.0, 1.0).asin()))
+    };
+    let ((psi, gamma), (psi_g, gamma_g)) = (angles(v)?, angles(goal)?);
+    let tau = core::f64::consts::TAU;
+    let d_psi = (psi_g - psi + core::f64::consts::PI).rem_euclid(tau) - core::f64::consts::PI;
+    let d_gamma = gamma_g - gamma;
+    let total = d_psi.hypot(d_gamma);
+    let share = if total > max_step_rad {
+        max_step_rad / total
+    } else {
+        1.0
+    };
+    let (psi, gamma) = (psi + share * d_psi, gamma + share * d_gamma);
+    let (s, c) = gamma.sin_cos();
+    Some(glam::DVec3::new(psi.cos() * c, psi.sin() * c, -s) * v.length())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    /// A goal behind and below a climbing UAV: stepping towards it never
+    /// steepens beyond the steeper of the two flight-path angles (the
+    /// rotation about v × goal, the great circle, goes steeper than 63° on
+    /// the way), and it arrives at the goal's direction.
+    #[test]
+    fn a_goal_behind_is_turned_to_not_looped_to_by_the_great_circles_dive() {
+        let v = DVec3::new(40.0, 0.0, -10.0);
+        let goal = DVec3::new(-767.0, 0.0, 184.0).normalize() * v.length();
+        let steepest = |u: DVec3| (-u.z / u.length()).asin().abs();
+        let bound = steepest(v).max(steepest(goal)) + 1e-12;
+        let axis = v.cross(goal + DVec3::new(0.0, 1e-3, 0.0)).normalize();
+        let great_circle_max = (0..=180)
+            .map(|k| {
+                steepest(
+                    glam::DQuat::from_axis_angle(axis, k as f64 * v.angle_between(goal) / 180.0)
+                        * v,
+                )
+            })
+            .fold(0.0, f64::max);
+        assert!(great_circle_max > 1.1, "{great_circle_max}");
+        let mut u = v;
+        for _ in 0..200 {
+            u = turned_towards(u, goal, 0.05).unwrap();
+            assert!(steepest(u) <= bound, "{u}");
+            assert!((u.length() - v.length()).abs() < 1e-9);
+        }
+        assert!(u.angle_between(goal) < 1e-9, "{u} {goal}");
     }
 }

@@ -232,6 +232,17 @@ pub struct GuidanceConfig {
     /// constant rate strays from the kinodynamic model of it (false: the
     /// model alone, as before).
     pub turn_buffer: bool,
+    /// Whether, while avoiding, a climb or descent weakens towards level
+    /// flight as soon as that is clear ([`crate::LEVEL_OFF_TOL_RAD`]; D56):
+    /// the present velocity with its flight-path angle brought to the goal
+    /// velocity's, never past level, is flown if it is clear of every VO
+    /// for that turn (false: the latch holds a clear velocity, as before).
+    pub level_off: bool,
+    /// How much larger every protected radius is for the level-off's test
+    /// of its velocity than for the decision's own, m (≥ 0): the leeway
+    /// left for what the prediction does not know, such as an intruder's
+    /// change of climb.
+    pub level_off_margin_m: f64,
 }
 
 /// A vertical cylinder about the intruder that the avoidance keeps the UAV
@@ -309,6 +320,12 @@ impl GuidanceConfig {
             "avoidance.lookahead_time_s",
             non_negative(self.lookahead_time_s)
                 .and_then(|_| bounded(&[self.lookahead_time_s], 1e4)),
+        )?;
+        param(
+            "level_off_margin_m",
+            "avoidance.level_off_margin_m",
+            non_negative(self.level_off_margin_m)
+                .and_then(|_| bounded(&[self.level_off_margin_m], 1e3)),
         )?;
         self.response.validate()?;
         let pi = core::f64::consts::PI;

@@ -37,6 +37,7 @@ mod shared;
 mod state;
 mod task;
 
+pub use all_threats::LEVEL_OFF_TOL_RAD;
 pub use behaviours::{
     AltitudeFloor, AvoidanceTask, BankToTurn, DestinationTask, FLOOR_MAX_CLIMB_RAD, climb_at_least,
 };

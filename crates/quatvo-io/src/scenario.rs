@@ -160,6 +160,17 @@ pub struct AvoidanceSection {
     /// `kinodynamic`). Default false (docs/deviations.md D53).
     #[serde(default)]
     pub turn_buffer: bool,
+    /// Whether, while avoiding, a climb or a descent levels off as soon as
+    /// flying level (or at the goal's flight-path angle, if that is
+    /// nearer) is clear of every VO, instead of being held until the
+    /// avoidance ends. Default false (docs/deviations.md D56).
+    #[serde(default)]
+    pub level_off: bool,
+    /// With `level_off`, how much larger every protected radius is when a
+    /// level-off is tested than when the decision is made, m (default
+    /// 60; finite, 0 to 1,000).
+    #[serde(default = "default_level_off_margin")]
+    pub level_off_margin_m: f64,
 }
 
 /// `avoidance.intent`.
@@ -196,6 +207,13 @@ pub enum ProtectKey {
 /// The look-ahead time when a file gives none, s: the warning alerting time
 /// of DAIDALUS's DO-365 configuration (`DWC_SC_228_std`, alert level 3).
 pub const DEFAULT_LOOKAHEAD_TIME_S: f64 = 25.0;
+
+/// `avoidance.level_off_margin_m`'s default, m.
+pub const DEFAULT_LEVEL_OFF_MARGIN_M: f64 = 60.0;
+
+fn default_level_off_margin() -> f64 {
+    DEFAULT_LEVEL_OFF_MARGIN_M
+}
 
 fn default_lookahead_time() -> f64 {
     DEFAULT_LOOKAHEAD_TIME_S
@@ -793,6 +811,8 @@ impl Default for AvoidanceSection {
             protect: ProtectKey::default(),
             intent: IntentKey::default(),
             turn_buffer: false,
+            level_off: false,
+            level_off_margin_m: DEFAULT_LEVEL_OFF_MARGIN_M,
         }
     }
 }
@@ -1248,6 +1268,8 @@ impl ScenarioFile {
                 IntentKey::Straight => quatvo_guidance::Intent::Straight,
             },
             turn_buffer: av.turn_buffer,
+            level_off: av.level_off,
+            level_off_margin_m: av.level_off_margin_m,
         })
     }
 }

@@ -67,6 +67,8 @@
 //!     well_clear: None,
 //!     intent: quatvo_guidance::Intent::Straight,
 //!     turn_buffer: false,
+//!     level_off: false,
+//!     level_off_margin_m: 0.0,
 //! };
 //! let uav = UavSpec {
 //!     name: "uav1".into(),

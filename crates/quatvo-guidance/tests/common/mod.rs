@@ -41,5 +41,7 @@ pub fn config(
         well_clear: None,
         intent: quatvo_guidance::Intent::Straight,
         turn_buffer: false,
+        level_off: false,
+        level_off_margin_m: 0.0,
     }
 }
