@@ -187,8 +187,10 @@ fn assert_resumed_clean(id: u64, resumed: &Watch) {
 /// The failures left on `co-flying.toml` (2026-12-24 at a1b2dc1, 10⁴
 /// encounters) all come after the UAV would have reached its goal 3 km
 /// out: encounter 3441 enters the NMAC cylinder with either mode logic,
-/// and 4613 and 7776 switch 4 times with the resume logic, each after
-/// the time the unequipped UAV arrives. The same draws (equal, field by
+/// and 7776 switches 4 times with the resume logic, each after the time
+/// the unequipped UAV arrives. (4613 switched 4 times too, until the step
+/// back turned heading and flight-path angle together, D56: it now
+/// resumes cleanly at the 3 km goal as well.) The same draws (equal, field by
 /// field) on `co-flying-long.toml`, whose goal lies 8 km out, past the
 /// encounter: with the resume logic each switches once or twice, ends
 /// its avoidance only where the pair opens (the dot product) and with the
@@ -198,7 +200,9 @@ fn assert_resumed_clean(id: u64, resumed: &Watch) {
 fn co_flying_failures_at_the_3_km_goal_fly_clear_with_the_goal_past_the_encounter_by_parry3d() {
     let near = Campaign::from_path(&scenario_path("campaigns/co-flying.toml")).unwrap();
     let far = Campaign::from_path(&scenario_path("campaigns/co-flying-long.toml")).unwrap();
-    for id in [3441, 4613, 7776] {
+    let (_, now_clean, _) = fly_for(&near, 4613, Arm::QuatvoResume, 150.0);
+    assert_resumed_clean(4613, &now_clean);
+    for id in [3441, 7776] {
         let (_, _, arrival_s) = fly_for(&near, id, Arm::None, 150.0);
         let arrival_s = arrival_s.expect("the unequipped UAV reaches the 3 km goal");
         let (d_near, near_resumed, _) = fly_for(&near, id, Arm::QuatvoResume, 150.0);
