@@ -230,9 +230,8 @@ impl Core {
     /// threat in range: the present velocity turned towards the goal
     /// velocity by at most what the response turns in one guidance period
     /// (all the way with an instantaneous response; [`turned_towards`]),
-    /// if that velocity is
-    /// clear of every VO for such a turn; `None` otherwise, and the
-    /// decision is the latch's.
+    /// if that velocity is clear of every VO for such a turn; `None`
+    /// otherwise, and the decision is the latch's.
     fn step_towards_goal(
         &self,
         state: &KinematicState,
