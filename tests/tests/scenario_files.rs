@@ -125,6 +125,16 @@ fn new_keys_name_themselves_when_bad() {
             "[avoidance]\nlevel_off_margin_m = 1e9",
             "avoidance.level_off_margin_m",
         ),
+        (
+            "[avoidance]",
+            "[avoidance]\nvertical_bound_m = -5.0",
+            "avoidance.vertical_bound_m",
+        ),
+        (
+            "[avoidance]",
+            "[avoidance]\nvertical_bound_m = 1e12",
+            "avoidance.vertical_bound_m",
+        ),
         ("", "[sensing]\nlatency_s = 1e9", "sensing.latency_s"),
         ("", "[sensing]\nrange_m = 0.0", "sensing.range_m"),
         (

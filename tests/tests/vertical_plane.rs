@@ -12,7 +12,9 @@
 //! into the cylinder, the vertical plane with the resume logic
 //! (`quatvo-vertical-resume`) switches at most twice and stays out. Where
 //! the latch holds a descent to the CPA, the level-off
-//! (`quatvo-vertical-level`, D56) ends it, and still stays out.
+//! (`quatvo-vertical-level`, D56) ends it, and still stays out; the
+//! vertical bound (`quatvo-bounded`, `quatvo-vertical-bounded`, D57) holds
+//! it to 200 m past where the avoidance began, and stays out too.
 
 use crate::common::{scenario_path, to_parry};
 use parry3d_f64::math::Pose;
@@ -156,6 +158,63 @@ fn the_level_off_ends_descents_the_latch_holds_to_the_cpa_and_stays_out_of_parry
             "{at}"
         );
         for f in [&held, &level] {
+            let d = f.min_separation_m.unwrap();
+            assert!(!f.nmac && d > sphere_m, "{at}: {d:.1} m");
+        }
+    }
+}
+
+/// Encounters of (c) whose unbounded descents are among the deepest of the
+/// 10⁴ run (docs/safety.md, "A vertical bound"): 7252, 9598 and 3162 with
+/// the four planes (`quatvo`, more than 380 m below the start), and 7252,
+/// 9598 and 2314 with the vertical plane and the resume logic
+/// (`quatvo-vertical-resume`, more than 420 m). With the vertical bound of
+/// 200 m (`quatvo-bounded` and `quatvo-vertical-bounded`, D57) each goes
+/// past the bound, which it is held to, and ends less than 240 m below
+/// the start, measured on the true states. None enters parry3d's NMAC
+/// `Cylinder` or the 155.42 m sphere in either arm.
+#[test]
+fn the_vertical_bound_holds_descents_to_200_m_past_the_avoidance_and_stays_out_of_parry3ds_nmac_cylinder()
+ {
+    let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
+    let sphere_m = NMAC_RADIUS_M.hypot(NMAC_HALF_HEIGHT_M);
+    let cases = [
+        (7252, Arm::Quatvo, Arm::QuatvoBounded, 380.0),
+        (9598, Arm::Quatvo, Arm::QuatvoBounded, 380.0),
+        (3162, Arm::Quatvo, Arm::QuatvoBounded, 380.0),
+        (
+            7252,
+            Arm::QuatvoVerticalResume,
+            Arm::QuatvoVerticalBounded,
+            420.0,
+        ),
+        (
+            9598,
+            Arm::QuatvoVerticalResume,
+            Arm::QuatvoVerticalBounded,
+            420.0,
+        ),
+        (
+            2314,
+            Arm::QuatvoVerticalResume,
+            Arm::QuatvoVerticalBounded,
+            420.0,
+        ),
+    ];
+    let bound_m = quatvo_campaign::ARM_VERTICAL_BOUND_M;
+    for (id, free, bounded, deep_m) in cases {
+        let held = fly(&c, id, free);
+        let kept = fly(&c, id, bounded);
+        let at = format!(
+            "{id} {bounded:?}: unbounded {:.1} m, bounded {:.1} m",
+            held.max_descent_m, kept.max_descent_m
+        );
+        assert!(held.max_descent_m > deep_m, "{at}");
+        assert!(
+            kept.max_descent_m > bound_m - 5.0 && kept.max_descent_m < bound_m + 40.0,
+            "{at}"
+        );
+        for f in [&held, &kept] {
             let d = f.min_separation_m.unwrap();
             assert!(!f.nmac && d > sphere_m, "{at}: {d:.1} m");
         }

@@ -201,6 +201,12 @@ impl Base {
                 raw.avoidance.level_off = arm == Arm::QuatvoVerticalResumeLevel;
             }
             Arm::QuatvoLevel => raw.avoidance.level_off = true,
+            Arm::QuatvoBounded => bounded(&mut raw),
+            Arm::QuatvoVerticalBounded => {
+                vertical(&mut raw);
+                raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
+                bounded(&mut raw);
+            }
             Arm::QuatvoVerticalLevel => {
                 vertical(&mut raw);
                 raw.avoidance.level_off = true;
@@ -235,6 +241,21 @@ fn vertical(raw: &mut ScenarioFile) {
     raw.avoidance.plane_mode = PlaneMode::Updated;
     raw.avoidance.planes_deg = vec![90.0];
 }
+
+/// The base's vertical bound, or [`ARM_VERTICAL_BOUND_M`] where it has
+/// none (D57).
+fn bounded(raw: &mut ScenarioFile) {
+    raw.avoidance
+        .vertical_bound_m
+        .get_or_insert(ARM_VERTICAL_BOUND_M);
+}
+
+/// The vertical bound of the arms `quatvo-bounded` and
+/// `quatvo-vertical-bounded` where the base gives none, m: on 10⁴
+/// encounters of (c), the smallest of 100, 150 and 200 m at which the
+/// bounded vertical arm had no more NMACs than the unbounded one
+/// (docs/deviations.md D57).
+pub const ARM_VERTICAL_BOUND_M: f64 = 200.0;
 
 /// The paper's method as printed (`scenarios/paper/sim1.toml`): the range
 /// gate d_safe alone, the instantaneous VO, skid-to-turn with the paper's

@@ -201,6 +201,12 @@ pub enum Arm {
     QuatvoVerticalLevel,
     /// [`Arm::QuatvoVerticalResume`] and [`Arm::QuatvoLevel`] together.
     QuatvoVerticalResumeLevel,
+    /// The base's avoidance with its height bounded
+    /// (`avoidance.vertical_bound_m`: the base's, or
+    /// [`crate::ARM_VERTICAL_BOUND_M`] where it has none; D57).
+    QuatvoBounded,
+    /// [`Arm::QuatvoVerticalResume`] and [`Arm::QuatvoBounded`] together.
+    QuatvoVerticalBounded,
     /// One fixed plane δ, rad.
     Fixed(f64),
     /// dodgy_3d's ORCA chooses the avoidance velocity, made fair: its
@@ -230,7 +236,7 @@ impl Arm {
     /// `quatvo-well-clear`, `quatvo-turn-buffer`, `quatvo-resume`,
     /// `quatvo-well-clear-resume`, `quatvo-vertical`, `quatvo-vertical-resume`,
     /// `quatvo-level`, `quatvo-vertical-level`, `quatvo-vertical-resume-level`,
-    /// `paper`, `fixed:<deg>`,
+    /// `quatvo-bounded`, `quatvo-vertical-bounded`, `paper`, `fixed:<deg>`,
     /// `orca`, `orca-plain`, `tcas-like`, `mvp`,
     /// `python:<module>:<function>`).
     pub fn parse(s: &str) -> Result<Self, String> {
@@ -247,6 +253,8 @@ impl Arm {
             "quatvo-level" => Ok(Arm::QuatvoLevel),
             "quatvo-vertical-level" => Ok(Arm::QuatvoVerticalLevel),
             "quatvo-vertical-resume-level" => Ok(Arm::QuatvoVerticalResumeLevel),
+            "quatvo-bounded" => Ok(Arm::QuatvoBounded),
+            "quatvo-vertical-bounded" => Ok(Arm::QuatvoVerticalBounded),
             "orca" => Ok(Arm::Orca),
             "orca-plain" => Ok(Arm::OrcaPlain),
             "paper" => Ok(Arm::Paper),
@@ -264,7 +272,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, quatvo-level, quatvo-vertical-level, quatvo-vertical-resume-level, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, quatvo-level, quatvo-vertical-level, quatvo-vertical-resume-level, quatvo-bounded, quatvo-vertical-bounded, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;

@@ -70,5 +70,6 @@ pub use campaign::{
     ArmSummary, Row, Summary, base_of, encounter_config, fly_range, fly_range_until, summarise,
 };
 pub use draw::{Draw, draw};
+pub use encounter::ARM_VERTICAL_BOUND_M;
 pub use file::{Arm, Campaign, CampaignError, CampaignFile, GeometrySection, IntrudersAvoid, Span};
 pub use provenance::{InputFile, Provenance};

@@ -196,6 +196,9 @@ impl Core {
         if let Some(a) = self.level_off(state, obstacles, &ac) {
             return Ok(a);
         }
+        if let Some(a) = self.hold(state, obstacles, &ac) {
+            return Ok(a);
+        }
         let decide = |alpha: f64| self.decide_at(&own, state, obstacles, alpha, &ac);
         let first = decide(0.0)?;
         if cfg.response.turn_rate_rad_s == 0.0 {
@@ -255,7 +258,7 @@ impl Core {
         } else {
             f64::INFINITY
         };
-        let target = turned_towards(v, goal, max_step)?;
+        let target = turned_towards(self.reference_velocity(state), goal, max_step)?;
         let step = v.angle_between(target);
         let own = Ownship::new(state.p_n, target).ok()?;
         let a = self.decide_at(&own, state, obstacles, step, ac).ok()?;
@@ -269,17 +272,19 @@ impl Core {
     /// weakens to "level off"), if that velocity is clear of every VO for
     /// a turn by the change of γ; `None` where γ is already within
     /// [`LEVEL_OFF_TOL_RAD`] of it, or that velocity is not clear, and the
-    /// decision is the latch's.
+    /// decision is the latch's. With a [`GuidanceConfig::vertical_bound_m`]
+    /// (crate::GuidanceConfig) and no `level_off`, the same beyond the
+    /// bound only, from the command held (D57).
     fn level_off(
         &self,
         state: &KinematicState,
         obstacles: &[ObstacleState],
         ac: &AvoidConfig<'_>,
     ) -> Option<Avoidance> {
-        if !self.config.level_off || !self.avoidance.active {
+        if !(self.config.level_off || self.beyond_bound(state)) || !self.avoidance.active {
             return None;
         }
-        let v = state.v_n;
+        let v = self.reference_velocity(state);
         let (speed, across) = (v.length(), glam::DVec2::new(v.x, v.y));
         let heading = across.try_normalize()?;
         let climb = |u: glam::DVec3| (-u.z / u.length()).clamp(-1.0, 1.0).asin();
@@ -301,6 +306,60 @@ impl Core {
         } else {
             avoid(&own, &intruders, ac).ok()?
         };
+        (a.outcome == AvoidOutcome::Clear).then_some(a)
+    }
+
+    /// Beyond a [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig),
+    /// the velocity a latched avoidance's decisions start from: its command
+    /// v_avo, at the present speed. Otherwise, or with no command to
+    /// hold, the present velocity.
+    fn reference_velocity(&self, state: &KinematicState) -> glam::DVec3 {
+        let v = state.v_n;
+        let held = self.avoidance.velocity_n.try_normalize();
+        match held {
+            Some(u) if self.holds_command(state) => u * v.length(),
+            _ => v,
+        }
+    }
+
+    /// Whether a command is held (D57): beyond the vertical bound, while a
+    /// latching mode logic avoids.
+    fn holds_command(&self, state: &KinematicState) -> bool {
+        self.avoidance.active && self.config.mode_logic.latches() && self.beyond_bound(state)
+    }
+
+    /// Whether the UAV's height has moved at least
+    /// [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig) from
+    /// where the avoidance began (false with no bound or no avoidance).
+    fn beyond_bound(&self, state: &KinematicState) -> bool {
+        let moved = |z: f64| (state.p_n.z - z).abs();
+        match (self.config.vertical_bound_m, self.entry_z_m) {
+            (Some(bound), Some(z)) => moved(z) >= bound,
+            _ => false,
+        }
+    }
+
+    /// Beyond a [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig),
+    /// while avoiding: the command v_avo held (at the present speed), if it is
+    /// clear of every VO for the turn to it from the present velocity;
+    /// `None` otherwise, and the decision is the latch's. So a command is
+    /// not given up for the plant's velocity on its way to it.
+    fn hold(
+        &self,
+        state: &KinematicState,
+        obstacles: &[ObstacleState],
+        ac: &AvoidConfig<'_>,
+    ) -> Option<Avoidance> {
+        if !self.holds_command(state) {
+            return None;
+        }
+        let held = self.reference_velocity(state);
+        let step = state.v_n.angle_between(held);
+        if !step.is_finite() {
+            return None;
+        }
+        let own = Ownship::new(state.p_n, held).ok()?;
+        let a = self.decide_at(&own, state, obstacles, step, ac).ok()?;
         (a.outcome == AvoidOutcome::Clear).then_some(a)
     }
 

@@ -243,6 +243,14 @@ pub struct GuidanceConfig {
     /// left for what the prediction does not know, such as an intruder's
     /// change of climb.
     pub level_off_margin_m: f64,
+    /// A bound on how far a resolution takes the UAV's height from where
+    /// the avoidance began, m (≥ 0; D57). Beyond it, a latched avoidance
+    /// holds its command v_avo while that is clear of every VO (instead of
+    /// taking up the present velocity, which the plant carries past the
+    /// command on its way there), its level-off and resume steps start
+    /// from that command, and it levels off as [`Self::level_off`] does
+    /// (by [`Self::level_off_margin_m`]). `None`: no bound, as before.
+    pub vertical_bound_m: Option<f64>,
 }
 
 /// A vertical cylinder about the intruder that the avoidance keeps the UAV
@@ -346,6 +354,13 @@ impl GuidanceConfig {
     fn validate_options(&self) -> Result<(), GuidanceError> {
         use quatvo_math::require::{bounded, in_open_range, non_negative, positive};
         let pi = core::f64::consts::PI;
+        if let Some(b) = self.vertical_bound_m {
+            param(
+                "vertical_bound_m",
+                "avoidance.vertical_bound_m",
+                non_negative(b).and_then(|_| bounded(&[b], 1e4)),
+            )?;
+        }
         if let Some(f) = &self.altitude_floor {
             param(
                 "altitude_floor.ground_z_m",

@@ -88,6 +88,10 @@ pub(crate) struct Core {
     pub(crate) extra: Vec<Box<dyn Subtask + Send>>,
     pub(crate) obstacle: Option<usize>,
     pub(crate) started_s: Option<f64>,
+    /// The UAV's NED z where the present avoidance began (kept while it
+    /// lasts, whatever the mode logic), m: the level-off's reference
+    /// height ([`GuidanceConfig::vertical_bound_m`]).
+    pub(crate) entry_z_m: Option<f64>,
     /// An avoidance past its obstacle that goes on until the way to the
     /// goal is clear ([`crate::ModeLogic::ResumeWhenClear`]): decided about
     /// the goal velocity ([`Self::goal_velocity`]).
@@ -328,10 +332,12 @@ impl Core {
         self.avoidance.active = false;
         self.obstacle = None;
         self.started_s = None;
+        self.entry_z_m = None;
     }
 
     pub(crate) fn start_avoidance(&mut self, t_s: f64, p_n: DVec3, v_avo_n: DVec3) {
         self.started_s = Some(t_s);
+        self.entry_z_m.get_or_insert(p_n.z);
         self.avoidance = AvoidanceTask {
             active: true,
             point_n: p_n + v_avo_n * self.config.period_s,

@@ -171,6 +171,15 @@ pub struct AvoidanceSection {
     /// 60; finite, 0 to 1,000).
     #[serde(default = "default_level_off_margin")]
     pub level_off_margin_m: f64,
+    /// A bound on how far a resolution takes the height from where the
+    /// avoidance began, m (finite, 0 to 10,000). Beyond it the avoidance
+    /// holds its command velocity while that is clear, instead of taking
+    /// up the present velocity (which lets a climb or a descent steepen
+    /// with the aircraft's overshoot), and levels off as `level_off` does
+    /// once level flight is clear. Default none: no bound
+    /// (docs/deviations.md D57).
+    #[serde(default)]
+    pub vertical_bound_m: Option<f64>,
 }
 
 /// `avoidance.intent`.
@@ -813,6 +822,7 @@ impl Default for AvoidanceSection {
             turn_buffer: false,
             level_off: false,
             level_off_margin_m: DEFAULT_LEVEL_OFF_MARGIN_M,
+            vertical_bound_m: None,
         }
     }
 }
@@ -1270,6 +1280,7 @@ impl ScenarioFile {
             turn_buffer: av.turn_buffer,
             level_off: av.level_off,
             level_off_margin_m: av.level_off_margin_m,
+            vertical_bound_m: av.vertical_bound_m,
         })
     }
 }

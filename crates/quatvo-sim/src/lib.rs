@@ -69,6 +69,7 @@
 //!     turn_buffer: false,
 //!     level_off: false,
 //!     level_off_margin_m: 0.0,
+//!     vertical_bound_m: None,
 //! };
 //! let uav = UavSpec {
 //!     name: "uav1".into(),

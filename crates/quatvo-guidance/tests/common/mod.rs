@@ -43,5 +43,6 @@ pub fn config(
         turn_buffer: false,
         level_off: false,
         level_off_margin_m: 0.0,
+        vertical_bound_m: None,
     }
 }
