@@ -252,9 +252,9 @@ fn bounded(raw: &mut ScenarioFile) {
 
 /// The vertical bound of the arms `quatvo-bounded` and
 /// `quatvo-vertical-bounded` where the base gives none, m: on 10⁴
-/// encounters of (c), the smallest of 100, 150 and 200 m at which the
-/// bounded vertical arm had no more NMACs than the unbounded one
-/// (docs/deviations.md D57).
+/// encounters of (c), the smallest of 100, 150 and 200 m beyond which
+/// D56's level-off, tried there alone, left the vertical plane with the
+/// resume logic no more NMACs than without it (docs/deviations.md D57).
 pub const ARM_VERTICAL_BOUND_M: f64 = 200.0;
 
 /// The paper's method as printed (`scenarios/paper/sim1.toml`): the range

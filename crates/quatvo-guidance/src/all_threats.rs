@@ -315,11 +315,13 @@ impl Core {
     /// hold, the present velocity.
     fn reference_velocity(&self, state: &KinematicState) -> glam::DVec3 {
         let v = state.v_n;
-        let held = self.avoidance.velocity_n.try_normalize();
-        match held {
-            Some(u) if self.holds_command(state) => u * v.length(),
-            _ => v,
+        if !self.holds_command(state) {
+            return v;
         }
+        self.avoidance
+            .velocity_n
+            .try_normalize()
+            .map_or(v, |u| u * v.length())
     }
 
     /// Whether a command is held (D57): beyond the vertical bound, while a

@@ -89,7 +89,7 @@ pub(crate) struct Core {
     pub(crate) obstacle: Option<usize>,
     pub(crate) started_s: Option<f64>,
     /// The UAV's NED z where the present avoidance began (kept while it
-    /// lasts, whatever the mode logic), m: the level-off's reference
+    /// lasts, whatever the mode logic), m: the vertical bound's reference
     /// height ([`GuidanceConfig::vertical_bound_m`]).
     pub(crate) entry_z_m: Option<f64>,
     /// An avoidance past its obstacle that goes on until the way to the
