@@ -274,7 +274,8 @@ impl Core {
     /// [`LEVEL_OFF_TOL_RAD`] of it, or that velocity is not clear, and the
     /// decision is the latch's. With a [`GuidanceConfig::vertical_bound_m`]
     /// (crate::GuidanceConfig) and no `level_off`, the same beyond the
-    /// bound only, from the command held (D57).
+    /// bound only, from the command held (D57); the turn whose delay the
+    /// clear test takes is then the plant's, from its present velocity.
     fn level_off(
         &self,
         state: &KinematicState,
@@ -297,10 +298,20 @@ impl Core {
         }
         let (s, c) = target.sin_cos();
         let level = glam::DVec3::new(heading.x * c, heading.y * c, -s) * speed;
+        // The turn is the plant's, from its present velocity: with a held
+        // command that may be steeper than the command, or turned from it.
+        let turn = if self.holds_command(state) {
+            state.v_n.angle_between(level)
+        } else {
+            step
+        };
+        if !turn.is_finite() {
+            return None;
+        }
         let own = Ownship::new(state.p_n, level).ok()?;
         let wc = self.config.well_clear.is_some();
         let margin = (wc, self.config.level_off_margin_m);
-        let intruders = self.intruders_at(state, obstacles, step, margin);
+        let intruders = self.intruders_at(state, obstacles, turn, margin);
         let a = if wc {
             avoid_if_free(&own, &intruders, ac).ok().flatten()?
         } else {
@@ -334,11 +345,32 @@ impl Core {
     /// [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig) from
     /// where the avoidance began (false with no bound or no avoidance).
     fn beyond_bound(&self, state: &KinematicState) -> bool {
-        let moved = |z: f64| (state.p_n.z - z).abs();
         match (self.config.vertical_bound_m, self.entry_z_m) {
-            (Some(bound), Some(z)) => moved(z) >= bound,
+            (Some(bound), Some(z)) => {
+                let moved = state.p_n.z - z;
+                moved.abs() + self.level_off_lead_m(state.v_n, moved) >= bound
+            }
             _ => false,
         }
+    }
+
+    /// How much further from where the avoidance began the height moves
+    /// while the UAV levels off from `v`: straight on for the response's
+    /// delay, then a pull-out at its turn rate ω, V(1 − cos γ)/ω, m; 0
+    /// while the height moves back.
+    fn level_off_lead_m(&self, v: glam::DVec3, moved_m: f64) -> f64 {
+        if v.z * moved_m <= 0.0 {
+            return 0.0;
+        }
+        let r = &self.config.response;
+        let (speed, down) = (v.length(), v.z.abs());
+        let pull_out = if r.turn_rate_rad_s > 0.0 {
+            let cos_gamma = (1.0 - (down / speed).powi(2)).max(0.0).sqrt();
+            speed * (1.0 - cos_gamma) / r.turn_rate_rad_s
+        } else {
+            0.0
+        };
+        down * r.delay_s + pull_out
     }
 
     /// Beyond a [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig),
