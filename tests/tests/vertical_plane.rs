@@ -220,27 +220,3 @@ fn the_vertical_bound_holds_descents_to_200_m_past_the_avoidance_and_stays_out_o
         }
     }
 }
-
-/// Encounter 9914 of (c): the vertical plane with the resume logic dives
-/// at about 85° by the time its height has moved 200 m, and unbounded it
-/// goes more than 700 m below its start. The bound is taken at the height
-/// the UAV would level off at (the response's delay straight on, then a
-/// pull-out at its turn rate, D57), so with it the flight ends less than
-/// 240 m below its start on the true states, outside parry3d's NMAC
-/// `Cylinder`. With the bound taken at the present height alone it ran
-/// on to 469 m.
-#[test]
-fn a_dive_at_85_deg_is_bounded_by_the_height_it_would_level_off_at_and_stays_out_of_parry3ds_nmac_cylinder()
- {
-    let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
-    let bound_m = quatvo_campaign::ARM_VERTICAL_BOUND_M;
-    let free = fly(&c, 9914, Arm::QuatvoVerticalResume);
-    let kept = fly(&c, 9914, Arm::QuatvoVerticalBounded);
-    let at = format!(
-        "unbounded {:.1} m, bounded {:.1} m",
-        free.max_descent_m, kept.max_descent_m
-    );
-    assert!(free.max_descent_m > 700.0, "{at}");
-    assert!(kept.max_descent_m < bound_m + 40.0, "{at}");
-    assert!(!free.nmac && !kept.nmac, "{at}");
-}

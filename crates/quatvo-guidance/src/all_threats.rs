@@ -345,32 +345,11 @@ impl Core {
     /// [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig) from
     /// where the avoidance began (false with no bound or no avoidance).
     fn beyond_bound(&self, state: &KinematicState) -> bool {
+        let moved = |z: f64| (state.p_n.z - z).abs();
         match (self.config.vertical_bound_m, self.entry_z_m) {
-            (Some(bound), Some(z)) => {
-                let moved = state.p_n.z - z;
-                moved.abs() + self.level_off_lead_m(state.v_n, moved) >= bound
-            }
+            (Some(bound), Some(z)) => moved(z) >= bound,
             _ => false,
         }
-    }
-
-    /// How much further from where the avoidance began the height moves
-    /// while the UAV levels off from `v`: straight on for the response's
-    /// delay, then a pull-out at its turn rate ω, V(1 − cos γ)/ω, m; 0
-    /// while the height moves back.
-    fn level_off_lead_m(&self, v: glam::DVec3, moved_m: f64) -> f64 {
-        if v.z * moved_m <= 0.0 {
-            return 0.0;
-        }
-        let r = &self.config.response;
-        let (speed, down) = (v.length(), v.z.abs());
-        let pull_out = if r.turn_rate_rad_s > 0.0 {
-            let cos_gamma = (1.0 - (down / speed).powi(2)).max(0.0).sqrt();
-            speed * (1.0 - cos_gamma) / r.turn_rate_rad_s
-        } else {
-            0.0
-        };
-        down * r.delay_s + pull_out
     }
 
     /// Beyond a [`GuidanceConfig::vertical_bound_m`](crate::GuidanceConfig),

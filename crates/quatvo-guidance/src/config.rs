@@ -244,9 +244,7 @@ pub struct GuidanceConfig {
     /// change of climb.
     pub level_off_margin_m: f64,
     /// A bound on how far a resolution takes the UAV's height from where
-    /// the avoidance began, m (≥ 0; D57). Beyond it (the height the UAV
-    /// would level off at: its present height, moved on by the response's
-    /// delay and a pull-out at its turn rate), a latched avoidance
+    /// the avoidance began, m (≥ 0; D57). Beyond it, a latched avoidance
     /// holds its command v_avo while that is clear of every VO (instead of
     /// taking up the present velocity, which the plant carries past the
     /// command on its way there), its level-off and resume steps start

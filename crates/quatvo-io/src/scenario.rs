@@ -172,9 +172,8 @@ pub struct AvoidanceSection {
     #[serde(default = "default_level_off_margin")]
     pub level_off_margin_m: f64,
     /// A bound on how far a resolution takes the height from where the
-    /// avoidance began, m (finite, 0 to 10,000). Beyond it (counting how
-    /// much further the height moves while the aircraft levels off) the
-    /// avoidance holds its command velocity while that is clear, instead of taking
+    /// avoidance began, m (finite, 0 to 10,000). Beyond it the avoidance
+    /// holds its command velocity while that is clear, instead of taking
     /// up the present velocity (which lets a climb or a descent steepen
     /// with the aircraft's overshoot), and levels off as `level_off` does
     /// once level flight is clear. Default none: no bound
