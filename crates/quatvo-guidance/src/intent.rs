@@ -115,14 +115,7 @@ mod tests {
     use super::*;
 
     fn obstacle(p_n: DVec3, v_n: DVec3) -> ObstacleState {
-        ObstacleState {
-            p_n,
-            v_n,
-            cooperative: false,
-            protected_radius_m: None,
-            uncertainty_m: 0.0,
-            turn_rate_rad_s: 0.0,
-        }
+        ObstacleState::exact(p_n, v_n)
     }
 
     /// A quarter circle at ω = 0.1 rad/s and 40 m/s ends R = 400 m ahead

@@ -49,6 +49,23 @@ pub struct ObstacleState {
     pub turn_rate_rad_s: f64,
 }
 
+impl ObstacleState {
+    /// A non-cooperative obstacle at `p_n` with velocity `v_n`, seen
+    /// exactly (Assumption 3), flying straight, with the configuration's
+    /// r_ps.
+    #[must_use]
+    pub fn exact(p_n: DVec3, v_n: DVec3) -> Self {
+        Self {
+            p_n,
+            v_n,
+            cooperative: false,
+            protected_radius_m: None,
+            uncertainty_m: 0.0,
+            turn_rate_rad_s: 0.0,
+        }
+    }
+}
+
 /// The plane the avoidance velocity came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlaneChoice {

@@ -6,10 +6,10 @@
 
 mod common;
 
-use common::R_PS;
-use glam::{DQuat, DVec3};
+use common::{R_PS, obstacle, own};
+use glam::DVec3;
 use quatvo_guidance::{
-    Guidance, GuidanceConfig, KinematicState, ObstacleState, PlanePolicy, Response, Responsibility,
+    Guidance, GuidanceConfig, ObstacleState, PlanePolicy, Response, Responsibility,
 };
 
 const RESPONSE: Response = Response {
@@ -25,25 +25,6 @@ fn config() -> GuidanceConfig {
     };
     c.vertical_bound_m = Some(200.0);
     c
-}
-
-fn state(p_n: DVec3, v_n: DVec3) -> KinematicState {
-    KinematicState {
-        p_n,
-        v_n,
-        q_nb: DQuat::IDENTITY,
-    }
-}
-
-fn obstacle(p_n: DVec3, v_n: DVec3) -> ObstacleState {
-    ObstacleState {
-        p_n,
-        v_n,
-        cooperative: false,
-        protected_radius_m: None,
-        uncertainty_m: 0.0,
-        turn_rate_rad_s: 0.0,
-    }
 }
 
 /// The closest approach of the delay-then-switch path from `p` at `v` to
@@ -76,7 +57,7 @@ fn brute_force_the_level_off_beyond_the_bound_takes_the_turn_from_the_present_di
     let v0 = DVec3::new(40.0, 0.0, 0.0);
     // Head-on, 40 m above: the vertical plane descends.
     let first = obstacle(DVec3::new(400.0, 0.0, -40.0), DVec3::new(-40.0, 0.0, 0.0));
-    let c0 = g.step(0.0, &state(DVec3::ZERO, v0), &[first]);
+    let c0 = g.step(0.0, &own(DVec3::ZERO, v0), &[first]);
     let held = c0.v_avo_n.expect("avoiding");
     let gamma_held = (-held.z / held.length()).asin();
     assert!(c0.avoiding && gamma_held < -1e-3, "{held}");
@@ -98,7 +79,7 @@ fn brute_force_the_level_off_beyond_the_bound_takes_the_turn_from_the_present_di
     );
     let level_miss = flown_miss_m(p, dive, level, &o);
     assert!(level_miss < R_PS - 10.0, "{level_miss}");
-    let c = g.step(0.5, &state(p, dive), &[o]);
+    let c = g.step(0.5, &own(p, dive), &[o]);
     let v_new = c.v_avo_n.expect("avoiding");
     let miss = flown_miss_m(p, dive, v_new, &o);
     eprintln!(

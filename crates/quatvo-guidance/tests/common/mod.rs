@@ -1,9 +1,10 @@
 //! Helpers shared by the guidance's integration tests.
 #![allow(dead_code)] // each test binary uses its own subset
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use quatvo_guidance::{
-    Decision, GuidanceConfig, LineOfSightFrame, ModeLogic, PlanePolicy, Response, Responsibility,
+    Decision, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic, ObstacleState,
+    PlanePolicy, Response, Responsibility,
 };
 
 /// r_ps of these tests, m.
@@ -45,4 +46,19 @@ pub fn config(
         level_off_margin_m: 0.0,
         vertical_bound_m: None,
     }
+}
+
+/// The UAV's kinematic state at `p_n` with velocity `v_n`, body frame
+/// level and aligned with n.
+pub fn own(p_n: DVec3, v_n: DVec3) -> KinematicState {
+    KinematicState {
+        p_n,
+        v_n,
+        q_nb: DQuat::IDENTITY,
+    }
+}
+
+/// A non-cooperative intruder seen exactly, flying straight.
+pub fn obstacle(p_n: DVec3, v_n: DVec3) -> ObstacleState {
+    ObstacleState::exact(p_n, v_n)
 }
