@@ -298,8 +298,8 @@ impl Core {
         }
         let (s, c) = target.sin_cos();
         let level = glam::DVec3::new(heading.x * c, heading.y * c, -s) * speed;
-        // The turn is the plant's, from its present velocity: with a held
-        // command that may be steeper than the command, or turned from it.
+        // The turn is the plant's, from its present velocity: with a
+        // command held, that velocity may be steeper than the command.
         let turn = if self.holds_command(state) {
             state.v_n.angle_between(level)
         } else {

@@ -4,9 +4,11 @@
 
 mod common;
 
-use common::{R_PS, obstacle, own};
+use common::{R_PS, own};
 use glam::DVec3;
-use quatvo_guidance::{Guidance, GuidanceConfig, ModeReason, Response, Responsibility};
+use quatvo_guidance::{
+    Guidance, GuidanceConfig, ModeReason, ObstacleState, Response, Responsibility,
+};
 
 fn config(lookahead_time_s: f64, response: Response) -> GuidanceConfig {
     let goal = DVec3::new(10_000.0, 0.0, 0.0);
@@ -22,7 +24,7 @@ fn entry_range_m(lookahead_s: f64, closing: f64) -> f64 {
     let p_o0 = DVec3::new(20_000.0, 0.0, 0.0);
     for k in 0..2000 {
         let t = f64::from(k) * 0.5;
-        let o = obstacle(p_o0 + v_o * t, v_o);
+        let o = ObstacleState::exact(p_o0 + v_o * t, v_o);
         let c = g.step(t, &own(v * t, v), &[o]);
         if c.reason == ModeReason::Entered {
             return c.distance_m.unwrap();
@@ -61,7 +63,7 @@ fn cpa_the_kinodynamic_choice_clears_the_delay_then_switch_path() {
     let v_o = DVec3::new(0.0, -60.0, 0.0);
     // On a collision course: both would meet at (240, 0) at t = 6 s.
     let p_o = DVec3::new(240.0, 360.0, 0.0);
-    let o = obstacle(p_o, v_o);
+    let o = ObstacleState::exact(p_o, v_o);
     let flown_miss = |resp: Response| {
         let mut g = Guidance::new(config(0.0, resp)).unwrap();
         let c = g.step(0.0, &own(p, v), &[o]);

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{R_PS, obstacle, own};
+use common::{R_PS, own};
 use glam::DVec3;
 use quatvo_guidance::{
     Guidance, GuidanceConfig, ObstacleState, PlanePolicy, Response, Responsibility,
@@ -56,7 +56,7 @@ fn brute_force_the_level_off_beyond_the_bound_takes_the_turn_from_the_present_di
     let mut g = Guidance::new(config()).unwrap();
     let v0 = DVec3::new(40.0, 0.0, 0.0);
     // Head-on, 40 m above: the vertical plane descends.
-    let first = obstacle(DVec3::new(400.0, 0.0, -40.0), DVec3::new(-40.0, 0.0, 0.0));
+    let first = ObstacleState::exact(DVec3::new(400.0, 0.0, -40.0), DVec3::new(-40.0, 0.0, 0.0));
     let c0 = g.step(0.0, &own(DVec3::ZERO, v0), &[first]);
     let held = c0.v_avo_n.expect("avoiding");
     let gamma_held = (-held.z / held.length()).asin();
@@ -73,7 +73,7 @@ fn brute_force_the_level_off_beyond_the_bound_takes_the_turn_from_the_present_di
     // dive's.
     let p = DVec3::new(20.0, 0.0, 250.0);
     let below_m = R_PS + 0.5 * (from_held + from_dive);
-    let o = obstacle(
+    let o = ObstacleState::exact(
         p + DVec3::new(200.0, 0.0, below_m),
         DVec3::new(30.0, 0.0, 0.0),
     );

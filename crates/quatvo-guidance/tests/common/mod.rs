@@ -3,8 +3,8 @@
 
 use glam::{DQuat, DVec3};
 use quatvo_guidance::{
-    Decision, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic, ObstacleState,
-    PlanePolicy, Response, Responsibility,
+    Decision, GuidanceConfig, KinematicState, LineOfSightFrame, ModeLogic, PlanePolicy, Response,
+    Responsibility,
 };
 
 /// r_ps of these tests, m.
@@ -56,9 +56,4 @@ pub fn own(p_n: DVec3, v_n: DVec3) -> KinematicState {
         v_n,
         q_nb: DQuat::IDENTITY,
     }
-}
-
-/// A non-cooperative intruder seen exactly, flying straight.
-pub fn obstacle(p_n: DVec3, v_n: DVec3) -> ObstacleState {
-    ObstacleState::exact(p_n, v_n)
 }
