@@ -28,9 +28,9 @@ fn config() -> GuidanceConfig {
 }
 
 /// The closest approach of the delay-then-switch path from `p` at `v` to
-/// `v_new` against `o`, sampled every millisecond over 120 s, m.
-fn flown_miss_m(p: DVec3, v: DVec3, v_new: DVec3, o: &ObstacleState) -> f64 {
-    let d = RESPONSE.delay_for_s(v.angle_between(v_new));
+/// `v_new` after `d` s against `o`, sampled every millisecond over
+/// 120 s, m.
+fn flown_miss_m(p: DVec3, v: DVec3, (v_new, d): (DVec3, f64), o: &ObstacleState) -> f64 {
     (0..=120_000)
         .map(|k| {
             let t = f64::from(k) * 1e-3;
@@ -45,9 +45,9 @@ fn flown_miss_m(p: DVec3, v: DVec3, v_new: DVec3, o: &ObstacleState) -> f64 {
 }
 
 /// Beyond the bound the UAV dives at 80°, steeper than its held command.
-/// Level flight is clear of an intruder below and ahead if the turn to
-/// it is taken from the held command, and not if it is taken from the
-/// dive, as the plant turns. The guidance's command, flown from the dive
+/// Level flight passes an intruder below and ahead by more than r_ps if
+/// the turn's delay is that of the turn from the held command, and by
+/// less if it is that of the turn from the dive, as the plant turns. The guidance's command, flown from the dive
 /// with the delay of its own turn, keeps r_ps; level flight so flown
 /// does not.
 #[test]
@@ -77,13 +77,18 @@ fn brute_force_the_level_off_beyond_the_bound_takes_the_turn_from_the_present_di
         p + DVec3::new(200.0, 0.0, below_m),
         DVec3::new(30.0, 0.0, 0.0),
     );
-    let level_miss = flown_miss_m(p, dive, level, &o);
+    let delay_s = |v_new: DVec3| RESPONSE.delay_for_s(dive.angle_between(v_new));
+    let as_modelled = (level, RESPONSE.delay_for_s(gamma_held.abs()));
+    let modelled_miss = flown_miss_m(p, dive, as_modelled, &o);
+    assert!(modelled_miss > R_PS + 10.0, "{modelled_miss}");
+    let level_miss = flown_miss_m(p, dive, (level, delay_s(level)), &o);
     assert!(level_miss < R_PS - 10.0, "{level_miss}");
     let c = g.step(0.5, &own(p, dive), &[o]);
     let v_new = c.v_avo_n.expect("avoiding");
-    let miss = flown_miss_m(p, dive, v_new, &o);
+    let miss = flown_miss_m(p, dive, (v_new, delay_s(v_new)), &o);
     eprintln!(
-        "held γ {:.1}°, command {v_new}, flown miss {miss:.1} m, level {level_miss:.1} m",
+        "held γ {:.1}°, command {v_new}, flown miss {miss:.1} m, level {level_miss:.1} m \
+         ({modelled_miss:.1} m with the held command's delay)",
         gamma_held.to_degrees()
     );
     assert!(miss >= R_PS * (1.0 - 1e-6), "{v_new}: {miss}");
