@@ -24,6 +24,27 @@ const BINOMIAL: [[f64; 7]; 7] = [
     [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0],
 ];
 
+/// `TO_BERNSTEIN[n][i][k]` = C(i, k)/C(n, k): the weight of the k-th power
+/// coefficient in the i-th Bernstein coefficient of degree n (zero for
+/// k > i), computed once, so that a change of basis costs no division.
+const TO_BERNSTEIN: [[[f64; 7]; 7]; 7] = {
+    let mut out = [[[0.0; 7]; 7]; 7];
+    let mut n = 0;
+    while n < 7 {
+        let mut i = 0;
+        while i <= n {
+            let mut k = 0;
+            while k <= i {
+                out[n][i][k] = BINOMIAL[i][k] / BINOMIAL[n][k];
+                k += 1;
+            }
+            i += 1;
+        }
+        n += 1;
+    }
+    out
+};
+
 /// Halvings before an undecided piece is given up (2⁻⁴⁰ of the interval).
 const MAX_DEPTH: u32 = 40;
 
@@ -106,10 +127,9 @@ fn bernstein_on(p: &[f64], from: f64, h: f64) -> Option<([f64; 7], [f64; 7], usi
         hk *= h;
     }
     let mut b = [0.0; 7];
-    for (i, bi) in b.iter_mut().enumerate().take(deg + 1) {
-        *bi = (0..=i)
-            .map(|k| BINOMIAL[i][k] / BINOMIAL[deg][k] * c[k])
-            .sum();
+    for (bi, w) in b.iter_mut().zip(&TO_BERNSTEIN[deg]).take(deg + 1) {
+        // The zero weights past k = i make a fixed-length sum, unrolled.
+        *bi = w.iter().zip(&c).map(|(w, c)| w * c).sum();
     }
     Some((b, c, deg))
 }

@@ -117,8 +117,15 @@ impl Cones {
             });
         }
         for i in intruders {
-            self.cones
-                .push(VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?);
+            let cone = VoCone::new(own.p_n, i.p_n, i.v_n, i.protected_radius_m)?;
+            // A sphere inside the intruder's volume adds nothing to the
+            // union of the VOs (the volume's VO holds the sphere's).
+            if !i
+                .volume
+                .is_some_and(|v| v.holds_sphere(i.protected_radius_m))
+            {
+                self.cones.push(cone);
+            }
         }
         // A canonical order, so that the walk (whose last digits can depend
         // on the order it meets the cones in) gives one answer for every

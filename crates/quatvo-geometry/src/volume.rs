@@ -54,6 +54,15 @@ impl ProtectedCylinder {
         self.radius_m.hypot(self.half_height_m)
     }
 
+    /// Whether a sphere of radius `radius_m` about the intruder lies inside
+    /// this volume with a margin of 0.1 % of its radius, far beyond the
+    /// sphere cone's tolerance (so that the volume's VO holds the sphere
+    /// cone's blocked set, boundary and all).
+    #[must_use]
+    pub fn holds_sphere(&self, radius_m: f64) -> bool {
+        radius_m * (1.0 + 1e-3) <= self.radius_m.min(self.half_height_m)
+    }
+
     /// The same volume grown by `margin_m` on every side (m, ≥ 0).
     #[must_use]
     pub fn grown(&self, margin_m: f64) -> Self {
