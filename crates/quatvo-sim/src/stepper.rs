@@ -293,7 +293,7 @@ impl Simulation {
             .collect::<Result<Vec<_>, _>>()?;
         let n = config.obstacles().len() + uavs.len();
         Ok(Self {
-            obstacle_states: Vec::with_capacity(config.obstacles().len()),
+            obstacle_states: config.obstacles().iter().map(|o| o.at(0.0)).collect(),
             obstacle_buf: Vec::with_capacity(n),
             index_buf: Vec::with_capacity(n),
             truth_buf: Vec::with_capacity(uavs.len()),
@@ -485,9 +485,11 @@ impl Simulation {
                 *next += period;
             }
         }
-        self.obstacle_states.clear();
-        let snapshot = self.config.obstacles().iter().map(|o| o.at(t));
-        self.obstacle_states.extend(snapshot);
+        // One state per obstacle from the start, overwritten in place.
+        let snapshot = self.obstacle_states.iter_mut();
+        for (state, o) in snapshot.zip(self.config.obstacles()) {
+            *state = o.at(t);
+        }
         // The gusts move at the control rate (their bandwidth is a few Hz
         // at most; the filters are discretised exactly for any step), held
         // over the plant steps between.

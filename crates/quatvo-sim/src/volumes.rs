@@ -218,15 +218,24 @@ impl Observer for VolumeLosses {
             return Ok(());
         }
         let (p, vel) = (v.state.p_n, v.state.v_n());
-        let obstacles = v.obstacle_states.iter().map(|o| Some((o.p_n, o.v_n)));
-        let uavs = (v.uav_positions_n.iter().zip(v.uav_velocities_n).enumerate())
-            .map(|(j, (q, w))| q.zip(*w).filter(|_| j != self.uav));
-        let mut lost = false;
-        for (q, w) in obstacles.chain(uavs).flatten() {
-            let (s, r) = (p - q, vel - w);
-            self.nmac |= self.volumes.nmac(s);
-            lost |= self.volumes.lowc(s, r);
+        // Two plain loops, not a chain of options: this runs at every
+        // plant step, and the iterator adaptors cost more than the tests.
+        let (mut nmac, mut lost) = (false, false);
+        let mut pair = |q: DVec3, w: DVec3| {
+            let s = p - q;
+            nmac |= self.volumes.nmac(s);
+            lost |= self.volumes.lowc(s, vel - w);
+        };
+        for o in v.obstacle_states {
+            pair(o.p_n, o.v_n);
         }
+        let uavs = v.uav_positions_n.iter().zip(v.uav_velocities_n);
+        for (j, (q, w)) in uavs.enumerate() {
+            if let (Some(q), Some(w), true) = (q, w, j != self.uav) {
+                pair(*q, *w);
+            }
+        }
+        self.nmac |= nmac;
         if lost {
             self.lowc_time_s += self.dt_s;
             self.first_lowc_s.get_or_insert(v.t_s);
