@@ -6,8 +6,12 @@
 //! `protect = "well-clear"` (the exact well-clear cylinder VO in every
 //! decision), beside the bare plant over that flight's own step count;
 //! and with the kinodynamic VO, without and with `turn_buffer` (D53),
-//! whose ratio is the turn buffer's cost. Each also prints the ratio of
-//! medians over 31 alternated pairs.
+//! whose ratio is the turn buffer's cost; and Simulation 1 as a new file
+//! flies it (the lines that state the paper's choices left out, so the
+//! look-ahead, the kinodynamic VO, the NMAC volume, the turning intent and
+//! the banked turns take their defaults), alone and with well clear: the
+//! cost of it all. Each also prints the ratio of medians over 31
+//! alternated pairs.
 //!
 //! `several_uavs`: the eight UAVs of `scenarios/examples/eight-uavs-antipodal.toml`
 //! for 40 s of simulated time (all of them avoiding each other from t = 0)
@@ -44,6 +48,13 @@ fn closed_loop(c: &mut Criterion) {
         1,
     );
     let tb = SimConfig::from_toml_str(&tb_text, "sim1.toml", Some(&dir)).unwrap();
+    // Simulation 1 as a new file flies it: the lines that state the
+    // paper's choices left out, so every such key takes its default; and
+    // those defaults with the most expensive volume, well clear.
+    let def_text = quatvo_benches::without_paper_choices(&text);
+    let def = SimConfig::from_toml_str(&def_text, "sim1.toml", Some(&dir)).unwrap();
+    let def_wc_text = quatvo_benches::defaults_well_clear(&text);
+    let def_wc = SimConfig::from_toml_str(&def_wc_text, "sim1.toml", Some(&dir)).unwrap();
     let mut group = c.benchmark_group("closed_loop");
     group.sample_size(20);
     let variants = [
@@ -51,6 +62,8 @@ fn closed_loop(c: &mut Criterion) {
         ("_well_clear", &wc),
         ("_kinodynamic", &kino),
         ("_turn_buffer", &tb),
+        ("_defaults", &def),
+        ("_defaults_well_clear", &def_wc),
     ];
     for (name, config) in variants {
         let steps = (run(config).unwrap().summary.sim_time_s / config.time().spec.plant_step_s)

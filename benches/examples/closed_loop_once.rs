@@ -8,11 +8,17 @@
 //! transcendental functions and the loop's memory traffic take different
 //! times per instruction.
 //!
+//! `run` and `stepper` take a variant after them, as the bench has
+//! them: `defaults` (Simulation 1 as a new file flies it, without the
+//! lines that state the paper's choices) or `defaults-well-clear` (those
+//! defaults with `protect = "well-clear"`).
+//!
 //! ```sh
 //! cargo build --release -p quatvo-benches --example closed_loop_once
 //! valgrind --tool=callgrind target/release/examples/closed_loop_once run    # prints its steps, N
 //! valgrind --tool=callgrind target/release/examples/closed_loop_once stepper
 //! valgrind --tool=callgrind target/release/examples/closed_loop_once bare N
+//! valgrind --tool=callgrind target/release/examples/closed_loop_once run defaults
 //! ```
 
 use quatvo_dynamics::{Controls, Plant};
@@ -26,6 +32,7 @@ fn main() -> ExitCode {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper");
     let config = std::fs::read_to_string(dir.join("sim1.toml"))
         .map_err(|e| e.to_string())
+        .and_then(|text| variant(&text))
         .and_then(|text| {
             SimConfig::from_toml_str(&text, "sim1.toml", Some(&dir)).map_err(|e| e.to_string())
         });
@@ -49,6 +56,23 @@ fn main() -> ExitCode {
             eprintln!("closed_loop_once: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Simulation 1's text for the variant named after `run` or `stepper`
+/// (none: the paper's file as it is).
+fn variant(text: &str) -> Result<String, String> {
+    let mode = std::env::args().nth(1);
+    let name = std::env::args()
+        .nth(2)
+        .filter(|_| mode.as_deref() != Some("bare"));
+    match name.as_deref() {
+        None => Ok(text.to_owned()),
+        Some("defaults") => Ok(quatvo_benches::without_paper_choices(text)),
+        Some("defaults-well-clear") => Ok(quatvo_benches::defaults_well_clear(text)),
+        Some(other) => Err(format!(
+            "`{other}` is not a variant: defaults or defaults-well-clear"
+        )),
     }
 }
 
