@@ -217,9 +217,12 @@ impl Observer for VolumeLosses {
         if v.uav != self.uav {
             return Ok(());
         }
-        let (p, vel) = (v.state.p_n, v.state.v_n());
-        // Two plain loops, not a chain of options: this runs at every
-        // plant step, and the iterator adaptors cost more than the tests.
+        let p = v.state.p_n;
+        // The step's traffic holds this UAV's velocity (`state.v_n()`).
+        let own = v.uav_velocities_n.get(self.uav).copied().flatten();
+        let vel = own.unwrap_or_else(|| v.state.v_n());
+        // Plain loops, not a chain of options: this runs at every plant
+        // step, and the iterator adaptors cost more than the tests.
         let (mut nmac, mut lost) = (false, false);
         let mut pair = |q: DVec3, w: DVec3| {
             let s = p - q;
@@ -229,10 +232,10 @@ impl Observer for VolumeLosses {
         for o in v.obstacle_states {
             pair(o.p_n, o.v_n);
         }
-        let uavs = v.uav_positions_n.iter().zip(v.uav_velocities_n);
-        for (j, (q, w)) in uavs.enumerate() {
-            if let (Some(q), Some(w), true) = (q, w, j != self.uav) {
-                pair(*q, *w);
+        let n = v.uav_positions_n.len().min(v.uav_velocities_n.len());
+        for j in (0..n).filter(|&j| j != self.uav) {
+            if let (Some(q), Some(w)) = (v.uav_positions_n[j], v.uav_velocities_n[j]) {
+                pair(q, w);
             }
         }
         self.nmac |= nmac;
