@@ -82,7 +82,8 @@ fn closed_loop(c: &mut Criterion) {
 
 /// Prints the medians of 31 alternated pairs (the closed loop of `s`,
 /// then the bare plant over `steps`) and their ratio, which a drift of
-/// the machine between criterion's two measurements cannot bias.
+/// the machine between criterion's two measurements cannot bias; and
+/// the median and quartiles of the 31 pairs' own ratios.
 fn alternated_loop_ratio(name: &str, s: &SimConfig, steps: usize) {
     let (mut looped, mut bare) = (Vec::new(), Vec::new());
     for _ in 0..31 {
@@ -93,15 +94,22 @@ fn alternated_loop_ratio(name: &str, s: &SimConfig, steps: usize) {
         bare_plant(s, steps);
         bare.push(t.elapsed().as_secs_f64());
     }
-    for v in [&mut looped, &mut bare] {
+    // Each pair's own ratio too: its two flights are a few ms apart, so
+    // a drift of the machine moves both; their quartiles show the noise.
+    let mut paired: Vec<f64> = looped.iter().zip(&bare).map(|(l, b)| l / b).collect();
+    for v in [&mut looped, &mut bare, &mut paired] {
         v.sort_by(f64::total_cmp);
     }
     let (l, b) = (looped[15], bare[15]);
     eprintln!(
-        "closed_loop{name} alternated: {:.2} ms / bare plant {:.2} ms, ratio {:.2} (goal <= 1.5)",
+        "closed_loop{name} alternated: {:.2} ms / bare plant {:.2} ms, ratio {:.2} (goal <= 1.5); \
+         pair by pair: median {:.2}, quartiles {:.2}-{:.2}",
         l * 1e3,
         b * 1e3,
-        l / b
+        l / b,
+        paired[15],
+        paired[7],
+        paired[23]
     );
 }
 
