@@ -11,7 +11,8 @@
 //! look-ahead, the kinodynamic VO, the NMAC volume, the turning intent and
 //! the banked turns take their defaults), alone and with well clear: the
 //! cost of it all. Each also prints the ratio of medians over 31
-//! alternated pairs.
+//! alternated pairs, and the median and quartiles of the pairs' own
+//! ratios.
 //!
 //! `several_uavs`: the eight UAVs of `scenarios/examples/eight-uavs-antipodal.toml`
 //! for 40 s of simulated time (all of them avoiding each other from t = 0)
