@@ -465,6 +465,23 @@ pub struct ArmSummary {
     pub p95_climb_above_start_m: f64,
     /// The greatest airspeed of any flight, m/s.
     pub max_airspeed_m_s: f64,
+    /// With the base's `[terrain]`, the flights that reached its ground
+    /// (their smallest height above it zero or less); `None` without
+    /// terrain, where nothing scores the ground.
+    pub ground_collisions: Option<u64>,
+    /// With terrain, the smallest height above the ground of any flight,
+    /// m; `None` without.
+    pub min_height_m: Option<f64>,
+}
+
+/// The flights' smallest heights above the ground, ascending, when the
+/// base has terrain (every flown row then has one); `None` without.
+fn ground_heights(mine: &[&&Row]) -> Option<Vec<f64>> {
+    let mut h: Vec<f64> = (mine.iter())
+        .filter_map(|r| r.outcome.excursion.min_height_m)
+        .collect();
+    h.sort_by(f64::total_cmp);
+    (!h.is_empty()).then_some(h)
 }
 
 /// The depth below the start that [`ArmSummary::descents_over_100_m`]
@@ -621,6 +638,7 @@ fn arm_summary(
     let descent = sorted_by(mine, |r| r.outcome.excursion.max_descent_m);
     let climb = sorted_by(mine, |r| r.outcome.excursion.max_climb_m);
     let airspeed = sorted_by(mine, |r| r.outcome.excursion.max_airspeed_m_s);
+    let heights = ground_heights(mine);
     let share = |k: usize| k as f64 / n.max(1) as f64;
     ArmSummary {
         los: los.count,
@@ -661,5 +679,9 @@ fn arm_summary(
         descents_over_100_m: descent.iter().filter(|d| **d > DEEP_DESCENT_M).count() as u64,
         p95_climb_above_start_m: p95(&climb),
         max_airspeed_m_s: airspeed.last().copied().unwrap_or(0.0),
+        ground_collisions: heights
+            .as_ref()
+            .map(|h| h.iter().filter(|h| **h <= 0.0).count() as u64),
+        min_height_m: heights.and_then(|h| h.first().copied()),
     }
 }

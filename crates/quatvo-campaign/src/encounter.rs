@@ -691,6 +691,10 @@ pub struct Excursion {
     pub max_descent_m: f64,
     /// The greatest airspeed (relative to the air, gusts included), m/s.
     pub max_airspeed_m_s: f64,
+    /// With the base's `[terrain]`, the smallest height above its ground,
+    /// m (zero or less: the flight reached the ground), as the simulator's
+    /// separation observer takes it; `None` without terrain.
+    pub min_height_m: Option<f64>,
 }
 
 impl Excursion {
@@ -702,6 +706,12 @@ impl Excursion {
         self.max_descent_m = self.max_descent_m.max(-up);
         let air = quatvo_dynamics::air_velocity_b(x, wind_n).length();
         self.max_airspeed_m_s = self.max_airspeed_m_s.max(air);
+    }
+
+    /// Whether the flight reached the ground (`None` without terrain).
+    #[must_use]
+    pub fn ground_collision(&self) -> Option<bool> {
+        self.min_height_m.map(|h| h <= 0.0)
     }
 }
 
@@ -732,6 +742,7 @@ impl Outcome {
             max_climb_m: 0.0,
             max_descent_m: 0.0,
             max_airspeed_m_s: 0.0,
+            min_height_m: None,
         },
     };
 }
@@ -882,7 +893,10 @@ fn outcome(metrics: &Metrics, watch: &Watch, end_p: DVec3, goal: DVec3, t_c: f64
         lowc: s.lowc,
         lowc_time_s: s.lowc_time_s,
         first_alert_before_cpa_s: s.avoidance_intervals_s.first().map(|i| t_c - i[0]),
-        excursion: watch.excursion,
+        excursion: Excursion {
+            min_height_m: metrics.min_height_m(0),
+            ..watch.excursion
+        },
     }
 }
 

@@ -151,12 +151,35 @@ fn excursions_table(m: &mut String, s: &Summary) {
             a.max_airspeed_m_s
         );
     }
+    let grounded = s.arms.values().any(|a| a.ground_collisions.is_some());
+    if grounded {
+        ground_table(m, s);
+    }
+    let scored = if grounded {
+        "The base's `[terrain]` scores them against its ground (the table above)."
+    } else {
+        "The base models no ground, so no metric above scores them."
+    };
     let _ = writeln!(
         m,
         "\nExcursions: the ownship's height from its start and its airspeed, on the true \
          state at every plant step of the flight as flown (to arrival, the early end or \
-         the duration). The bases model no ground, so no metric above scores them.\n"
+         the duration). {scored}\n"
     );
+}
+
+/// With terrain: per arm, the flights that reached the ground and the
+/// smallest height above it.
+fn ground_table(m: &mut String, s: &Summary) {
+    let _ = writeln!(
+        m,
+        "\n| arm | ground collisions | smallest height above the ground (m) |\n|---|---|---|"
+    );
+    for (name, a) in &s.arms {
+        if let (Some(n), Some(h)) = (a.ground_collisions, a.min_height_m) {
+            let _ = writeln!(m, "| {name} | {n} | {h:.1} |");
+        }
+    }
 }
 
 fn cdf(area: &DrawingArea<SVGBackend<'_>, Shift>, s: &Summary, rows: &[Row], r_ps: f64) -> Res<()> {

@@ -12,7 +12,7 @@ use arrow_schema::{DataType, Field, Schema};
 use std::sync::Arc;
 
 /// The columns, in order: name and type.
-pub const COLUMNS: [(&str, DataType); 42] = [
+pub const COLUMNS: [(&str, DataType); 44] = [
     ("id", DataType::UInt64),
     ("seed", DataType::UInt64),
     ("arm", DataType::Utf8),
@@ -53,6 +53,8 @@ pub const COLUMNS: [(&str, DataType); 42] = [
     ("max_climb_above_start_m", DataType::Float64),
     ("max_descent_below_start_m", DataType::Float64),
     ("max_airspeed_m_s", DataType::Float64),
+    ("min_height_m", DataType::Float64),
+    ("ground_collision", DataType::Boolean),
     ("table_id", DataType::UInt64),
     ("error", DataType::Utf8),
 ];
@@ -161,6 +163,8 @@ pub fn batch(rows: &[Row], campaign_seed: u64) -> Result<RecordBatch, String> {
         f1(&|r| o(r).excursion.max_climb_m),
         f1(&|r| o(r).excursion.max_descent_m),
         f1(&|r| o(r).excursion.max_airspeed_m_s),
+        fo(&|r| o(r).excursion.min_height_m),
+        bo(&|r| o(r).excursion.ground_collision()),
         Arc::new(UInt64Array::from(
             rows.iter().map(|r| r.draw.table_id).collect::<Vec<_>>(),
         )),
@@ -279,6 +283,7 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
     let margin = f("avoidable_margin_m")?;
     let (nmac, lowc) = (bo("nmac")?, bo("lowc")?);
     let (lowc_time, first_alert) = (f("lowc_time_s")?, f("first_alert_before_cpa_s")?);
+    let height = f("min_height_m")?;
     let opt_f = |a: &Float64Array, i: usize| a.is_valid(i).then(|| a.value(i));
     Ok((0..b.num_rows())
         .map(|i| Row {
@@ -329,6 +334,7 @@ fn batch_rows(b: &RecordBatch) -> Result<Vec<Row>, String> {
                     max_climb_m: o[11].value(i),
                     max_descent_m: o[12].value(i),
                     max_airspeed_m_s: o[13].value(i),
+                    min_height_m: opt_f(height, i),
                 },
             },
             extra_time_s: o[9].value(i),

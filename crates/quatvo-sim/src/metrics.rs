@@ -258,6 +258,14 @@ impl Metrics {
         uavs
     }
 
+    /// With terrain, UAV `uav`'s own smallest height above the ground so
+    /// far, m (the summary's `min_height_m` is over every UAV); `None`
+    /// without terrain or for no such UAV.
+    #[must_use]
+    pub fn min_height_m(&self, uav: usize) -> Option<f64> {
+        self.uavs.get(uav)?.separation.min_height_m()
+    }
+
     /// The summary so far (complete after the last step): the first UAV's,
     /// with the separation and conflict keys over every pair.
     #[must_use]
