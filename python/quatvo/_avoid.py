@@ -81,6 +81,8 @@ def avoid(
     planes_rad: Optional[Sequence[float]] = None,
     alpha_max_rad: Optional[float] = None,
     s_frame_n: Optional[ArrayLike] = None,
+    floor_z_n_m: Optional[float] = None,
+    floor_horizon_s: float = 25.0,
 ) -> Avoidance:
     """The avoidance velocity of an ownship against every intruder.
 
@@ -109,6 +111,13 @@ def avoid(
         The s-frame: rows x_s, y_s, z_s in the n-frame, x_s along ``v_own_n``
         (a policy's ``s_frame_n``, the frame the built-in decisions solve in);
         default the wings-level one.
+    floor_z_n_m : float, optional
+        A floor (NED z, m: the ground's z less the floor's height above it)
+        that no candidate's straight path may reach within
+        ``floor_horizon_s``, as a scenario's ``[terrain]`` gives the
+        decision (docs/deviations.md D58); default none.
+    floor_horizon_s : float, default 25
+        That horizon, s (> 0).
 
     Returns
     -------
@@ -155,6 +164,8 @@ def avoid(
         alpha_max,
         bool(refine),
         frame,
+        None if floor_z_n_m is None else float(floor_z_n_m),
+        float(floor_horizon_s),
     )
     return Avoidance(**d)
 

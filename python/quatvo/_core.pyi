@@ -89,6 +89,8 @@ def avoid(
     alpha_max_rad: float,
     refine: bool,
     s_frame_n: Optional[npt.NDArray[np.float64]] = None,
+    floor_z_n_m: Optional[float] = None,
+    floor_horizon_s: float = 25.0,
 ) -> dict[str, Any]:
     """One avoidance decision: m, m/s, NED; planes and α_max in radians."""
 

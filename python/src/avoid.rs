@@ -93,15 +93,35 @@ fn s_frame(a: &PyReadonlyArray2<'_, f64>, v_n: DVec3) -> PyResult<quatvo_geometr
     })
 }
 
+/// The floor of `floor_z_n_m` and `floor_horizon_s`, checked by
+/// [`quatvo_geometry::Floor::validate`] with the Python names.
+fn floor(z_n_m: Option<f64>, horizon_s: f64) -> PyResult<Option<quatvo_geometry::Floor>> {
+    let Some(z_n_m) = z_n_m else {
+        return Ok(None);
+    };
+    let f = quatvo_geometry::Floor { z_n_m, horizon_s };
+    f.validate().map_err(|e| {
+        let name = if e.to_string().contains("horizon") {
+            "floor_horizon_s"
+        } else {
+            "floor_z_n_m"
+        };
+        PyValueError::new_err(format!("`{name}`: {e}"))
+    })?;
+    Ok(Some(f))
+}
+
 /// One avoidance decision (the geometry's `avoid`): positions in m and
 /// velocities in m/s in the n-frame (NED), radii in m, the planes and the
 /// turn limit in radians; `s_frame_n` (rows x_s, y_s, z_s) the s-frame, or
 /// `None` for the wings-level one. Returns `velocity_n` (m/s), `delta_rad`,
 /// `alpha_rad`, `outcome` ("clear", "free" or "least_bad"), `source` (the
 /// plane set of a free choice) and `time_to_conflict_s` (of a least-bad
-/// one). Bad arguments raise `ValueError` naming the argument.
+/// one). `floor_z_n_m` (NED z, m) with `floor_horizon_s` (s) is a floor
+/// no candidate may reach within the horizon (D58); `None`: none. Bad
+/// arguments raise `ValueError` naming the argument.
 #[pyfunction]
-#[pyo3(signature = (p_own_n, v_own_n, p_intruders_n, v_intruders_n, protected_radius_m, planes_rad, alpha_max_rad, refine, s_frame_n=None))]
+#[pyo3(signature = (p_own_n, v_own_n, p_intruders_n, v_intruders_n, protected_radius_m, planes_rad, alpha_max_rad, refine, s_frame_n=None, floor_z_n_m=None, floor_horizon_s=25.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn avoid<'py>(
     py: Python<'py>,
@@ -114,6 +134,8 @@ pub fn avoid<'py>(
     alpha_max_rad: f64,
     refine: bool,
     s_frame_n: Option<PyReadonlyArray2<'py, f64>>,
+    floor_z_n_m: Option<f64>,
+    floor_horizon_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut own = Ownship::new(vec3("p_own_n", &p_own_n)?, vec3("v_own_n", &v_own_n)?)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -126,6 +148,7 @@ pub fn avoid<'py>(
         planes_rad: &planes,
         alpha_max_rad,
         refine,
+        floor: floor(floor_z_n_m, floor_horizon_s)?,
     };
     let a = quatvo_geometry::avoid(&own, &list, &cfg)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -140,3 +140,38 @@ def test_an_s_frame_is_used_as_given_and_a_bad_one_is_named():
         quatvo.avoid(p, v, pi, vi, 100.0, s_frame_n=np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]))
     with pytest.raises(ValueError, match="not both"):
         quatvo.avoid(p, v, pi, vi, 100.0, planes_deg=[0.0], planes_rad=[0.0])
+
+
+def sinks_past(floor_z, horizon_s, p_z, v):
+    """Whether the straight path from NED z `p_z` at `v` goes lower than
+    the floor within the horizon, on 1,000 samples (D58's definition)."""
+    t = np.linspace(0.0, horizon_s, 1001)[1:]
+    return bool(np.any(p_z + v[2] * t > max(floor_z, p_z)))
+
+
+def test_a_floor_keeps_the_choice_from_reaching_it_by_its_sampled_path():
+    # Descending at about 24 degrees, an intruder head-on whose CPA, 20 s
+    # ahead on the straight path, is 20 m above it: without a floor the
+    # choice still descends steeply; a floor 60 m below (2.4 m/s allowed
+    # over 25 s) holds it to that.
+    p_own, v_own = np.array([0.0, 0.0, -100.0]), np.array([36.7, 0.0, 16.3])
+    p_obs, v_obs = np.array([[1534.0, 0.0, 206.0]]), np.array([[-40.0, 0.0, 0.0]])
+    assert in_vo(p_own, v_own, p_obs[0], v_obs[0], 100.0)
+    free = quatvo.avoid(p_own, v_own, p_obs, v_obs, 100.0)
+    assert free.outcome == "free"
+    assert sinks_past(-40.0, 25.0, -100.0, free.velocity_n)
+    a = quatvo.avoid(p_own, v_own, p_obs, v_obs, 100.0, floor_z_n_m=-40.0, floor_horizon_s=25.0)
+    assert a.outcome == "free"
+    assert not sinks_past(-40.0, 25.0 * (1 - 1e-6), -100.0, a.velocity_n)
+    assert not in_vo(p_own, a.velocity_n, p_obs[0], v_obs[0], 100.0)
+    assert abs(np.linalg.norm(a.velocity_n) - np.linalg.norm(v_own)) < 1e-9
+
+
+@pytest.mark.parametrize("kw, name", [
+    ({"floor_z_n_m": float("nan")}, "floor_z_n_m"),
+    ({"floor_z_n_m": 0.0, "floor_horizon_s": 0.0}, "floor_horizon_s"),
+    ({"floor_z_n_m": 0.0, "floor_horizon_s": float("inf")}, "floor_horizon_s"),
+])
+def test_a_bad_floor_is_refused_by_name(kw, name):
+    with pytest.raises(ValueError, match=name):
+        quatvo.avoid([0, 0, 0], [40, 0, 0], [[1000, 0, 0]], [[-40, 0, 0]], 100.0, **kw)

@@ -6,7 +6,9 @@
 //! row's end time never exceed the columns, and fall short of them by at
 //! most what the recorded vertical speed (or acceleration) covers in one
 //! record interval. The vertical arm's flights descend far enough that a
-//! zero column would fail.
+//! zero column would fail. With `[terrain]` in the base, `min_height_m`
+//! and `ground_collision` are checked the same way against the ground
+//! (the recorder's heights above it), on flights that reach it.
 
 use crate::common::scenario_path;
 use quatvo_campaign::{Arm, Campaign, encounter_config, fly_range};
@@ -58,6 +60,89 @@ fn the_excursion_columns_bound_the_recorders_samples_within_one_record_interval(
         assert!(bounds(e.max_climb_m, up, vz * dt), "{at}");
         assert!(bounds(e.max_airspeed_m_s, speed, 2.0 * accel * dt), "{at}");
         deepest = deepest.max(e.max_descent_m);
+        // The base models no ground: nothing scores one.
+        assert_eq!((e.min_height_m, e.ground_collision()), (None, None), "{at}");
     }
     assert!(deepest > 50.0, "no flight descended: {deepest} m");
+}
+
+/// Set (c)'s campaign file on its base with a flat ground at the NED
+/// origin's altitude (the ownship starts 100 m above it) and the
+/// decision's floor horizon `horizon_s` (0: the floor's climb alone), in
+/// `dir`.
+fn manoeuvring_over_ground(dir: &std::path::Path, horizon_s: f64) -> Campaign {
+    let base = std::fs::read_to_string(scenario_path("campaigns/base-head-on.toml")).unwrap();
+    let file = std::fs::read_to_string(scenario_path("campaigns/manoeuvring.toml")).unwrap();
+    let grounded =
+        format!("{base}\n[terrain]\nground_altitude_m = 0.0\nfloor_horizon_s = {horizon_s:?}\n");
+    std::fs::write(dir.join("base-head-on.toml"), grounded).unwrap();
+    std::fs::write(dir.join("manoeuvring.toml"), file).unwrap();
+    let mut c = Campaign::from_path(&dir.join("manoeuvring.toml")).unwrap();
+    c.arms = vec![Arm::None, Arm::Quatvo, Arm::QuatvoVerticalBounded];
+    c.file.arms = vec![
+        "none".into(),
+        "quatvo".into(),
+        "quatvo-vertical-bounded".into(),
+    ];
+    c
+}
+
+/// Encounters 64 and 74 of set (c), flown over a ground 100 m below the
+/// start with the floor's climb alone: the four planes and the bounded
+/// vertical plane dive 102–125 m there, so both a collision and a clear
+/// flight are checked.
+#[test]
+fn the_ground_columns_bound_the_recorders_heights_above_the_ground_within_one_record_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = manoeuvring_over_ground(dir.path(), 0.0);
+    let mut rows = fly_range(&c, 64..65, &|| {}).unwrap();
+    rows.extend(fly_range(&c, 74..75, &|| {}).unwrap());
+    let (mut hit, mut missed) = (0, 0);
+    for r in &rows {
+        let arm = Arm::parse(&r.arm).unwrap();
+        let (s, dt) = recorded(&c, r.draw.index, arm, r.outcome.end_time_s);
+        // The ground is the plane z = 0: the height above it is −z.
+        let lowest = s.iter().map(|x| -x.p_n.z).fold(f64::INFINITY, f64::min);
+        let vz = s.iter().map(|x| x.v_n.z.abs()).fold(0.0, f64::max);
+        let e = r.outcome.excursion;
+        let h = e.min_height_m.expect("a base with terrain has a height");
+        let at = format!("{} {}: {h} against {lowest}", r.arm, r.draw.index);
+        assert!(h <= lowest + 1e-9 && lowest <= h + vz * dt + 1e-9, "{at}");
+        assert_eq!(e.ground_collision(), Some(h <= 0.0), "{at}");
+        if lowest < 0.0 {
+            hit += 1;
+        } else if h > 0.0 {
+            missed += 1;
+        }
+    }
+    assert!(hit >= 2 && missed >= 2, "{hit} collisions, {missed} clear");
+}
+
+/// The same encounters and 46 with the floor in the decision (D58, its
+/// default horizon of 25 s): no flight goes below the floor by the
+/// recorder's heights, where with the floor's climb alone the four
+/// planes and the bounded vertical plane reach the ground. In 46 the four
+/// planes find no free velocity and take the least bad, which dived to
+/// 5.7 m while the sweep ranked the floor as one more conflict, not as
+/// hard (D58).
+#[test]
+fn the_floor_in_the_decision_keeps_the_dives_of_set_c_off_the_ground_by_the_recorders_heights() {
+    let dir = tempfile::tempdir().unwrap();
+    let lowest = |horizon_s: f64| {
+        let c = manoeuvring_over_ground(dir.path(), horizon_s);
+        let mut lows = Vec::new();
+        for id in [46, 64, 74] {
+            for arm in [Arm::Quatvo, Arm::QuatvoVerticalBounded] {
+                let (s, _) = recorded(&c, id, arm, f64::INFINITY);
+                lows.push(s.iter().map(|x| -x.p_n.z).fold(f64::INFINITY, f64::min));
+            }
+        }
+        lows
+    };
+    let (alone, kept) = (lowest(0.0), lowest(25.0));
+    eprintln!("lowest heights (m): climb alone {alone:?}, in the decision {kept:?}");
+    assert!(alone.iter().filter(|h| **h < 0.0).count() >= 2, "{alone:?}");
+    // Above the floor itself (30 m, `floor_height_m`'s default), not only
+    // the ground: 46 went to 5.7 m before the least bad and the hold kept it.
+    assert!(kept.iter().all(|h| *h > 30.0), "{kept:?}");
 }

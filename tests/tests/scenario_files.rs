@@ -135,6 +135,16 @@ fn new_keys_name_themselves_when_bad() {
             "[avoidance]\nvertical_bound_m = 1e12",
             "avoidance.vertical_bound_m",
         ),
+        (
+            "",
+            "[terrain]\nground_altitude_m = 0.0\nfloor_horizon_s = -1.0",
+            "terrain.floor_horizon_s",
+        ),
+        (
+            "",
+            "[terrain]\nground_altitude_m = 0.0\nfloor_horizon_s = 1e9",
+            "terrain.floor_horizon_s",
+        ),
         ("", "[sensing]\nlatency_s = 1e9", "sensing.latency_s"),
         ("", "[sensing]\nrange_m = 0.0", "sensing.range_m"),
         (

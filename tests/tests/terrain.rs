@@ -17,6 +17,7 @@ fn dive(floor_height: f64) -> quatvo_sim::RunResult {
         ground_altitude_m: 0.0,
         floor_height_m: floor_height,
         floor_climb_deg_per_m: 0.5,
+        floor_horizon_s: 25.0,
     });
     run(&SimConfig::from_file(&raw, "dive", None).unwrap()).unwrap()
 }

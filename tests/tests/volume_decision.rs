@@ -5,7 +5,8 @@
 //! sphere, its intersection test of the relative path for the cylinder),
 //! and along every configured plane no sampled α of smaller |α| is free by
 //! the same queries (away from grazing paths and the tie rule's 10⁻⁹ rad). When the configured planes
-//! have no free α, no sample of theirs is free.
+//! have no free α, no sample of theirs is free. The same with a floor in
+//! the decision, judged by sampling the straight path (1,000 cases).
 
 use crate::common::{parry_path_meets_cylinder, to_parry};
 use glam::DVec3;
@@ -14,8 +15,8 @@ use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::Ball;
 use proptest::prelude::*;
 use quatvo_geometry::{
-    AvoidConfig, AvoidOutcome, AvoidancePlane, Intruder, Ownship, PAPER_PLANES_RAD, PlaneSource,
-    ProtectedCylinder, SFrame, TIE_RAD, VolumeVo, avoid,
+    AvoidConfig, AvoidOutcome, Avoidance, AvoidancePlane, Floor, Intruder, Ownship,
+    PAPER_PLANES_RAD, PlaneSource, ProtectedCylinder, SFrame, TIE_RAD, VolumeVo, avoid,
 };
 
 /// Whether the UAV at the origin, moving at `w` relative to an intruder
@@ -112,6 +113,36 @@ fn smaller_free_turn(
     None
 }
 
+/// The velocity of heading `heading` and climb angle `climb` (rad, up)
+/// at `speed` (m/s), NED.
+fn velocity_n(heading: f64, climb: f64, speed: f64) -> DVec3 {
+    DVec3::new(
+        heading.cos() * climb.cos(),
+        heading.sin() * climb.cos(),
+        -climb.sin(),
+    ) * speed
+}
+
+/// The |α| below which no sampled turn may be free, for the choice `a`
+/// (`inside`: it meets a shape shrunk by 10⁻⁵, which a clear or free
+/// choice must not); `None` for a clear choice, which has nothing below.
+fn search_bound(a: &Avoidance, inside: bool, alpha_max: f64) -> Result<Option<f64>, TestCaseError> {
+    match a.outcome {
+        AvoidOutcome::Clear => {
+            prop_assert!(!inside, "kept a blocked velocity");
+            Ok(None)
+        }
+        AvoidOutcome::Free { source } => {
+            prop_assert!(!inside, "chose a blocked velocity ({:?})", source);
+            Ok(Some(match source {
+                PlaneSource::Configured => a.alpha_rad.abs() - TIE_RAD - 1e-9,
+                _ => alpha_max,
+            }))
+        }
+        AvoidOutcome::LeastBad { .. } => Ok(Some(alpha_max)),
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
@@ -122,11 +153,7 @@ proptest! {
         climb in -0.3f64..0.3,
         speed in 15.0f64..60.0,
     ) {
-        let v_uav = DVec3::new(
-            heading.cos() * climb.cos(),
-            heading.sin() * climb.cos(),
-            -climb.sin(),
-        ) * speed;
+        let v_uav = velocity_n(heading, climb, speed);
         let intruders: Vec<Intruder> = drawn.iter().map(|x| intruder(x, v_uav)).collect();
         let own = Ownship::new(DVec3::ZERO, v_uav).unwrap();
         let cfg = AvoidConfig::default();
@@ -138,19 +165,8 @@ proptest! {
         // parry3d's own tolerance decides: it must miss every shape shrunk
         // by 10⁻⁵ (relative).
         let inside = intruders.iter().any(|i| meets(i, a.velocity_n - i.v_n, 1.0 - 1e-5));
-        let bound = match a.outcome {
-            AvoidOutcome::Clear => {
-                prop_assert!(!inside, "kept a blocked velocity");
-                return Ok(());
-            }
-            AvoidOutcome::Free { source } => {
-                prop_assert!(!inside, "chose a blocked velocity ({:?})", source);
-                match source {
-                    PlaneSource::Configured => a.alpha_rad.abs() - TIE_RAD - 1e-9,
-                    _ => cfg.alpha_max_rad,
-                }
-            }
-            AvoidOutcome::LeastBad { .. } => cfg.alpha_max_rad,
+        let Some(bound) = search_bound(&a, inside, cfg.alpha_max_rad)? else {
+            return Ok(());
         };
         let found = smaller_free_turn(v_uav, bound, |v| parry_free(&intruders, v));
         prop_assert!(found.is_none(), "(δ, α) {:?} is free but {:?} was chosen", found, a);
@@ -234,6 +250,66 @@ proptest! {
             AvoidOutcome::LeastBad { .. } => cfg.alpha_max_rad,
         };
         let found = smaller_free_turn(v_uav, bound, |v| well_clear_free(&intruders, v));
+        prop_assert!(found.is_none(), "(δ, α) {:?} is free but {:?} was chosen", found, a);
+    }
+}
+
+/// Whether the straight path of a UAV at the origin at velocity `v` goes
+/// lower within `horizon_s` than a floor at NED z `floor_z` (or, below
+/// that floor, lower than it starts), on 1,000 samples of the path: the
+/// floor's definition (docs/deviations.md D58), independent of the
+/// half-space it is derived into.
+fn path_sinks_past(floor_z: f64, horizon_s: f64, v: DVec3) -> bool {
+    let deepest = floor_z.max(0.0);
+    (1..=1000).any(|k| v.z * horizon_s * f64::from(k) / 1000.0 > deepest)
+}
+
+/// [`parry_free`] with a floor too: `None` when a floor 10⁻⁷ of its
+/// horizon nearer or farther would decide otherwise.
+fn floor_free(intruders: &[Intruder], floor: Floor, v: DVec3) -> Option<bool> {
+    let held = |k: f64| path_sinks_past(floor.z_n_m, floor.horizon_s * k, v);
+    if held(1.0 + 1e-7) != held(1.0 - 1e-7) {
+        return None;
+    }
+    parry_free(intruders, v).map(|free| free && !held(1.0))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// As the first, with a floor in the decision (D58): 30 m above the
+    /// UAV to 300 m below it, with a horizon of 5–40 s, for a UAV that
+    /// descends at up to 30° or climbs at up to 15°. The floor's
+    /// half-space joins the walk and the pruning; the brute force judges
+    /// it by sampling the straight path.
+    #[test]
+    fn the_decision_with_a_floor_is_the_smallest_free_turn_of_a_brute_force_search_of_the_path(
+        drawn in prop::collection::vec(intruder_numbers(), 1..=2),
+        (gap, horizon) in (-30.0f64..300.0, 5.0f64..40.0),
+        heading in -std::f64::consts::PI..std::f64::consts::PI,
+        climb in -0.52f64..0.26,
+        speed in 15.0f64..60.0,
+    ) {
+        let v_uav = velocity_n(heading, climb, speed);
+        let intruders: Vec<Intruder> = drawn.iter().map(|x| intruder(x, v_uav)).collect();
+        let own = Ownship::new(DVec3::ZERO, v_uav).unwrap();
+        let floor = Floor { z_n_m: gap, horizon_s: horizon };
+        let cfg = AvoidConfig { floor: Some(floor), ..AvoidConfig::default() };
+        let a = avoid(&own, &intruders, &cfg)
+            .map_err(|e| TestCaseError::fail(format!("avoid refused: {e}")))?;
+        let inside = intruders.iter().any(|i| meets(i, a.velocity_n - i.v_n, 1.0 - 1e-5))
+            || path_sinks_past(floor.z_n_m, floor.horizon_s * (1.0 - 1e-5), a.velocity_n);
+        let Some(bound) = search_bound(&a, inside, cfg.alpha_max_rad)? else {
+            return Ok(());
+        };
+        if matches!(a.outcome, AvoidOutcome::LeastBad { .. }) {
+            // The floor is hard: the least bad keeps it if any sample does.
+            let keeps = |v: DVec3| Some(!path_sinks_past(floor.z_n_m, floor.horizon_s, v));
+            let kept = smaller_free_turn(v_uav, cfg.alpha_max_rad, keeps);
+            let sinks = path_sinks_past(floor.z_n_m, floor.horizon_s * (1.0 - 1e-5), a.velocity_n);
+            prop_assert!(kept.is_none() || !sinks, "least bad {:?} sinks, {:?} keeps the floor", a, kept);
+        }
+        let found = smaller_free_turn(v_uav, bound, |v| floor_free(&intruders, floor, v));
         prop_assert!(found.is_none(), "(δ, α) {:?} is free but {:?} was chosen", found, a);
     }
 }

@@ -3,6 +3,7 @@
 //! choice is the smallest |α| that is free in any plane (the paper's rule,
 //! over the union). When no plane has a free α within ±α_max, the least-bad
 //! choice is the candidate with the largest time to the first conflict.
+//! A [`Floor`] in the settings is one more VO, a half-space of descents.
 //!
 //! Conventions: n-frame (NED), m and m/s, angles in rad. No allocation:
 //! up to [`MAX_INTRUDERS`] intruders, beyond that a typed error. The result
@@ -11,6 +12,7 @@
 use crate::cones::MAX_INTRUDERS;
 use crate::cones::{Cones, Intruder, Ownship};
 use crate::error::{GeometryError, check_vec};
+use crate::floor::Floor;
 use crate::plane::{AvoidancePlane, PAPER_PLANES_RAD, REFINED_PLANES_RAD};
 use crate::search::{MAX_PLANES, best_free};
 use crate::select::PlaneSource;
@@ -33,15 +35,18 @@ pub struct AvoidConfig<'a> {
     /// Whether the refined plane set is tried when no configured plane has
     /// a free α (false keeps a fixed plane fixed).
     pub refine: bool,
+    /// A floor no candidate may reach within its horizon (`None`: none).
+    pub floor: Option<Floor>,
 }
 
 impl Default for AvoidConfig<'static> {
-    /// The paper's planes, α_max = 90° (Table 1), refinement on.
+    /// The paper's planes, α_max = 90° (Table 1), refinement on, no floor.
     fn default() -> Self {
         Self {
             planes_rad: &PAPER_PLANES_RAD,
             alpha_max_rad: core::f64::consts::FRAC_PI_2,
             refine: true,
+            floor: None,
         }
     }
 }
@@ -79,31 +84,35 @@ pub struct Avoidance {
     pub outcome: AvoidOutcome,
 }
 
-/// The candidate with the largest time to the first conflict
-/// (`time_to_conflict`), swept at [`LEAST_BAD_STEP_RAD`] over `planes`
-/// (ties to smaller |α|, then the earlier plane): `(δ, α, time)`.
+/// The candidate with the largest time to the first conflict, swept at
+/// [`LEAST_BAD_STEP_RAD`] over `planes` (ties to smaller |α|, then the
+/// earlier plane): `(δ, α, time)`. `rank` gives each velocity whether it
+/// keeps the floor and its time to the first conflict; a candidate that
+/// keeps the floor beats every one that does not (D58: the floor is
+/// hard, as TCAS inhibits a descent near the ground whatever it costs).
 fn least_bad(
-    time_to_conflict: impl Fn(DVec3) -> f64,
+    rank: impl Fn(DVec3) -> (bool, f64),
     own: &Ownship,
     planes: &[f64],
     alpha_max: f64,
 ) -> (f64, f64, f64) {
     let speed = own.v_n.length();
     let steps = (alpha_max / LEAST_BAD_STEP_RAD).floor() as i64;
-    let mut best = (0.0, 0.0, time_to_conflict(own.v_n));
+    let (keeps, t) = rank(own.v_n);
+    let mut best = (0.0, 0.0, t, keeps);
     for &d in planes {
         let plane = AvoidancePlane::new(&own.frame, d);
         for k in 0..=steps + 1 {
             let mag = (k as f64 * LEAST_BAD_STEP_RAD).min(alpha_max);
             for a in [mag, -mag] {
-                let t = time_to_conflict(plane.velocity(a, speed));
-                if t > best.2 {
-                    best = (d, a, t);
+                let (keeps, t) = rank(plane.velocity(a, speed));
+                if (keeps, t) > (best.3, best.2) {
+                    best = (d, a, t, keeps);
                 }
             }
         }
     }
-    best
+    (best.0, best.1, best.2)
 }
 
 /// Checks the decision's inputs (see [`avoid`]'s errors).
@@ -121,6 +130,9 @@ fn check_inputs(own: &Ownship, cfg: &AvoidConfig<'_>) -> Result<(), GeometryErro
         });
     }
     const _: () = assert!(MAX_PLANES == 32, "the message below says 32");
+    if let Some(f) = &cfg.floor {
+        f.validate()?;
+    }
     if cfg.planes_rad.len() > MAX_PLANES {
         return Err(GeometryError::InvalidArgument {
             name: "planes_rad",
@@ -186,8 +198,11 @@ pub fn avoid(
             } else {
                 cfg.planes_rad
             };
-            let ttc = |v| obstacles.time_to_conflict(v);
-            let (delta, alpha, t) = least_bad(ttc, own, planes, cfg.alpha_max_rad);
+            let rank = |v| {
+                let keeps = obstacles.floor.is_none_or(|f| !f.blocks(v));
+                (keeps, obstacles.time_to_conflict(v))
+            };
+            let (delta, alpha, t) = least_bad(rank, own, planes, cfg.alpha_max_rad);
             Avoidance {
                 velocity_n: AvoidancePlane::new(&own.frame, delta)
                     .velocity(alpha, own.v_n.length()),
@@ -228,10 +243,13 @@ fn decide<T>(
     let obstacles = Obstacles {
         cones: &cones,
         volumes: &volumes,
+        floor: cfg.floor.map(|f| f.vo(own.p_n.z)),
     };
     let speed = own.v_n.length();
+    // Spheres alone: [`crate::search`]'s decision.
+    let spheres_only = volumes.is_empty() && obstacles.floor.is_none();
     // Clear when no VO blocks x̂_s·speed (v_UAV to the last digit).
-    let clear = if volumes.is_empty() {
+    let clear = if spheres_only {
         cones.leads().is_empty()
     } else {
         !obstacles.blocks(own.frame.x * speed)
@@ -251,7 +269,7 @@ fn decide<T>(
     ]
     .into_iter()
     .find_map(|(planes, source)| {
-        let free = if volumes.is_empty() {
+        let free = if spheres_only {
             best_free(&cones, &own.frame, speed, planes, cfg.alpha_max_rad)
         } else {
             best_free_union(&obstacles, &own.frame, speed, planes, cfg.alpha_max_rad)

@@ -16,13 +16,16 @@
 //!   piece of the circle when it holds the three corners of a triangle
 //!   about the piece: the piece's ends and the point where the circle's
 //!   tangents there meet (for unit directions u₀, u₁ under a half-turn
-//!   apart, (u₀ + u₁)/(1 + u₀·u₁) times the speed).
+//!   apart, (u₀ + u₁)/(1 + u₀·u₁) times the speed);
+//! - a floor's half-space ([`crate::floor`]), convex too, by the same
+//!   three corners.
 //!
 //! `false` means only "not shown". Conventions: n-frame, m/s;
 //! t = tan(α/2). No allocation.
 
 use crate::circles::BoundaryQuartic;
 use crate::cones::{Cones, MAX_INTRUDERS};
+use crate::floor::FloorVo;
 use crate::plane::AvoidancePlane;
 use crate::velocity::direction_t;
 use crate::volume::{ProtectedCylinder, VolumeVo};
@@ -39,6 +42,7 @@ pub(crate) struct Cover<'a> {
     /// The sphere cones that block α = 0, with their boundary quartics.
     leads: &'a [SphereLead],
     volumes: &'a [VolumeVo],
+    floor: Option<FloorVo>,
 }
 
 /// A sphere cone that blocks α = 0: its boundary quartic in the plane,
@@ -69,10 +73,11 @@ pub(crate) fn sphere_leads(
 
 impl<'a> Cover<'a> {
     /// For the candidate circle of `plane` at `speed`, with the sphere
-    /// `leads` ([`sphere_leads`]) and the `volumes`.
+    /// `leads` ([`sphere_leads`]), the `volumes` and the floor's
+    /// half-space.
     pub(crate) fn new(
         leads: &'a [SphereLead],
-        volumes: &'a [VolumeVo],
+        (volumes, floor): (&'a [VolumeVo], Option<FloorVo>),
         plane: &'a AvoidancePlane,
         speed: f64,
     ) -> Self {
@@ -81,6 +86,7 @@ impl<'a> Cover<'a> {
             speed,
             leads,
             volumes,
+            floor,
         }
     }
 
@@ -114,6 +120,9 @@ impl<'a> Cover<'a> {
             return false;
         };
         let corners = [u0, u1, apex].map(|u| u * self.speed);
+        if (self.floor).is_some_and(|f| corners.iter().all(|&v| f.blocks(v))) {
+            return true;
+        }
         self.volumes.iter().any(|vo| {
             let plain = VolumeVo {
                 volume: ProtectedCylinder {

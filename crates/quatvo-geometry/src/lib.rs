@@ -6,8 +6,9 @@
 //! (eqs. 12, 17–19), avoidance velocities in a plane (eqs. 22–23, Fig. 5),
 //! plane selection (Algorithm 1, lines 7–15), one decision against several
 //! intruders over the union of their VOs ([`avoid`]), the exact VO of a
-//! vertical cylinder or of DO-365 well clear ([`VolumeVo`]) and the
-//! safe-distance bound (eq. 24).
+//! vertical cylinder or of DO-365 well clear ([`VolumeVo`]), a floor no
+//! candidate may reach within a horizon ([`Floor`]) and the safe-distance
+//! bound (eq. 24).
 //!
 //! **Knows nothing about:** aircraft, attitude dynamics, time stepping,
 //! files.
@@ -55,6 +56,7 @@ mod cones;
 mod cover;
 mod error;
 mod exit;
+mod floor;
 pub mod plane;
 mod poly;
 mod search;
@@ -70,6 +72,7 @@ pub use bound::{SafeDistanceBound, safe_distance_bound};
 pub use cone::VoCone;
 pub use cones::{Intruder, MAX_INTRUDERS, Ownship, TIE_RAD};
 pub use error::{GeometryError, MAX_COORDINATE};
+pub use floor::Floor;
 pub use plane::{AvoidancePlane, PAPER_PLANES_RAD, REFINED_PLANES_RAD, SFrame};
 pub use search::MAX_PLANES;
 pub use section::{ConicSection, ConicShape, classify, section_point};

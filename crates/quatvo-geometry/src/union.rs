@@ -1,8 +1,9 @@
 //! The decision when some intruder keeps a [`ProtectedCylinder`]
 //! (`Intruder::volume`): in each half-plane a walk from α = 0 past every
 //! blocked piece that holds α, a sphere's arc (by [`crate::search`]'s fast
-//! exit, or its quartic's roots isolated in full where that fails) or a
-//! volume's piece ([`VolumeVo::exit`]), until none holds it. The choice is
+//! exit, or its quartic's roots isolated in full where that fails), a
+//! volume's piece ([`VolumeVo::exit`]) or a floor's
+//! ([`crate::floor::FloorVo::exit`]), until none holds it. The choice is
 //! the paper's rule over the half-planes, as in [`crate::search`]: the
 //! smallest |α|, ties within [`TIE_RAD`] to the earliest plane, and in it
 //! +α. The search is also that module's: half-planes in the order of
@@ -10,13 +11,14 @@
 //! (held out past the best |α| so far: a sphere's Bernstein bound, or
 //! [`crate::cover`]'s pieces, each held by a sphere or by a cylinder's
 //! convex VO) or walked only as far as the best |α| so far (plus
-//! 1.5·[`TIE_RAD`]). Used only when a volume is given.
+//! 1.5·[`TIE_RAD`]). Used only when a volume or a floor is given.
 //!
 //! Conventions: n-frame, m/s, rad. No allocation.
 
 use crate::cone::VoCone;
 use crate::cones::{Cones, MAX_INTRUDERS, TIE_RAD, margin_gradient};
 use crate::cover::{Cover, sphere_leads};
+use crate::floor::FloorVo;
 use crate::plane::{AvoidancePlane, SFrame};
 use crate::search::{MAX_PLANES, beaten, fast_exit, order_of, side};
 use crate::velocity::{
@@ -26,12 +28,14 @@ use crate::volume::{MAX_POLYS, VolumeVo};
 use arrayvec::ArrayVec;
 use glam::DVec3;
 
-/// The intruders' volume VOs, and the spheres' cones.
+/// The intruders' volume VOs, the spheres' cones, and a floor's.
 pub(crate) struct Obstacles<'a> {
     /// Every intruder's sphere cone.
     pub(crate) cones: &'a Cones,
     /// The volumes of the intruders that keep one.
     pub(crate) volumes: &'a [VolumeVo],
+    /// The floor's half-space, when the decision keeps one.
+    pub(crate) floor: Option<FloorVo>,
 }
 
 impl Obstacles<'_> {
@@ -43,6 +47,7 @@ impl Obstacles<'_> {
                 .volumes
                 .iter()
                 .any(|vo| vo.first_violation_s(v).is_some())
+            || self.floor.is_some_and(|f| f.blocks(v))
     }
 
     /// Time to the first conflict at `v`, s (∞ if none).
@@ -50,6 +55,7 @@ impl Obstacles<'_> {
         self.volumes
             .iter()
             .filter_map(|vo| vo.first_violation_s(v))
+            .chain(self.floor.and_then(|f| f.time_to_conflict(v)))
             .fold(self.cones.time_to_conflict(v), f64::min)
     }
 }
@@ -127,7 +133,7 @@ fn shown_beaten(
     if b != open {
         let mut leads = ArrayVec::new();
         sphere_leads(obstacles.cones, plane, &mut leads);
-        let cover = Cover::new(&leads, obstacles.volumes, plane, speed);
+        let cover = Cover::new(&leads, (obstacles.volumes, obstacles.floor), plane, speed);
         for ((s, o), t) in b.iter_mut().zip(open).zip([t_end, -t_end]) {
             *s = *s || (o && cover.holds(0.0, t));
         }
@@ -191,8 +197,9 @@ fn first_free(
     // The obstacle that moved t last: known to be left at t.
     let mut left = usize::MAX;
     let cones = obstacles.cones.len();
+    let floor = cones + obstacles.volumes.len();
     // Every pass moves t past at least one piece; bounded for safety.
-    for _ in 0..4 * (cones + obstacles.volumes.len() * 6 * MAX_POLYS) + 8 {
+    for _ in 0..4 * (floor + 1 + obstacles.volumes.len() * 6 * MAX_POLYS) + 8 {
         let mut moved = false;
         for (i, c) in obstacles.cones.iter().enumerate() {
             let v = direction_t(plane, t).0 * speed;
@@ -221,6 +228,13 @@ fn first_free(
                 if end != t {
                     (t, left, moved) = (end, cones + k, true);
                 }
+            }
+        }
+        if let Some(f) = obstacles.floor {
+            let v = direction_t(plane, t).0 * speed;
+            if floor != left && f.blocks(v) {
+                let end = f.exit(plane, speed, t, dir, t_max)?;
+                (t, left, moved) = (end, floor, true);
             }
         }
         if !moved {

@@ -139,7 +139,7 @@ proptest! {
     #[test]
     fn the_answer_is_outside_every_vo_and_minimal((v, intruders) in scene(), alpha_max in 0.3..3.0f64) {
         let own = Ownship::new(DVec3::ZERO, v).unwrap();
-        let cfg = AvoidConfig { planes_rad: &PAPER_PLANES_RAD, alpha_max_rad: alpha_max, refine: true };
+        let cfg = AvoidConfig { planes_rad: &PAPER_PLANES_RAD, alpha_max_rad: alpha_max, refine: true, floor: None };
         let a = avoid(&own, &intruders, &cfg).unwrap();
         prop_assert!(a.velocity_n.is_finite() && a.alpha_rad.abs() <= alpha_max);
         prop_assert!((a.velocity_n.length() - v.length()).abs() < 1e-9 * v.length());
@@ -182,7 +182,7 @@ proptest! {
         intruders.truncate(3);
         intruders.push(Intruder { p_n: v.normalize() * (k * r), v_n: DVec3::ZERO, protected_radius_m: r , volume: None});
         let own = Ownship::new(DVec3::ZERO, v).unwrap();
-        let cfg = AvoidConfig { planes_rad: &PAPER_PLANES_RAD, alpha_max_rad: alpha_max, refine: true };
+        let cfg = AvoidConfig { planes_rad: &PAPER_PLANES_RAD, alpha_max_rad: alpha_max, refine: true, floor: None };
         let a = avoid(&own, &intruders, &cfg).unwrap();
         let AvoidOutcome::LeastBad { time_to_conflict_s } = a.outcome else {
             return Err(TestCaseError::fail(format!("expected least-bad, got {a:?}")));

@@ -189,6 +189,7 @@ impl Core {
             planes_rad: planes,
             alpha_max_rad: cfg.alpha_max_rad,
             refine,
+            floor: cfg.altitude_floor.and_then(|f| f.decision_floor()),
         };
         if let Some(a) = self.step_towards_goal(state, obstacles, &ac) {
             return Ok(a);

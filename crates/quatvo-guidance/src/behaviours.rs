@@ -91,6 +91,22 @@ pub struct AltitudeFloor {
     pub floor_height_m: f64,
     /// Climb angle per metre below the floor, degrees per m.
     pub climb_deg_per_m: f64,
+    /// The all-threats decision's horizon for the floor, s: no candidate
+    /// velocity whose straight path reaches the floor within it
+    /// ([`quatvo_geometry::Floor`]); 0: the decision ignores the floor,
+    /// which this subtask's climb alone keeps.
+    pub decision_horizon_s: f64,
+}
+
+impl AltitudeFloor {
+    /// The floor as the decision keeps it, if it does.
+    #[must_use]
+    pub fn decision_floor(&self) -> Option<quatvo_geometry::Floor> {
+        (self.decision_horizon_s > 0.0).then_some(quatvo_geometry::Floor {
+            z_n_m: self.ground_z_m - self.floor_height_m,
+            horizon_s: self.decision_horizon_s,
+        })
+    }
 }
 
 /// The steepest climb an [`AltitudeFloor`] asks for, rad (20°).

@@ -377,6 +377,12 @@ impl GuidanceConfig {
                 "terrain.floor_climb_deg_per_m",
                 positive(f.climb_deg_per_m).and_then(|_| bounded(&[f.climb_deg_per_m], 90.0)),
             )?;
+            param(
+                "altitude_floor.decision_horizon_s",
+                "terrain.floor_horizon_s",
+                non_negative(f.decision_horizon_s)
+                    .and_then(|_| bounded(&[f.decision_horizon_s], 1e4)),
+            )?;
         }
         if let Some(b) = &self.bank_to_turn {
             param(

@@ -294,6 +294,16 @@ pub struct TerrainSection {
     /// 20° in all).
     #[serde(default = "default_floor_climb")]
     pub floor_climb_deg_per_m: f64,
+    /// The decision keeps every candidate velocity from reaching the floor
+    /// within this time, s (default 25: DAIDALUS's DO-365 alerting time,
+    /// the look-ahead's default); 0: it ignores the floor, and the floor's
+    /// climb alone keeps it (D58).
+    #[serde(default = "default_floor_horizon")]
+    pub floor_horizon_s: f64,
+}
+
+fn default_floor_horizon() -> f64 {
+    DEFAULT_LOOKAHEAD_TIME_S
 }
 
 fn default_floor_height() -> f64 {
@@ -1255,6 +1265,7 @@ impl ScenarioFile {
                 ground_z_m: -t.ground_altitude_m,
                 floor_height_m: t.floor_height_m,
                 climb_deg_per_m: t.floor_climb_deg_per_m,
+                decision_horizon_s: t.floor_horizon_s,
             }),
             bank_to_turn: g.bank_to_turn.then(|| BankToTurn {
                 max_bank_rad: g.max_bank_deg.to_radians(),

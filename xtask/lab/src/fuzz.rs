@@ -146,6 +146,7 @@ fn avoid_case(
         planes_rad: &PAPER_PLANES_RAD,
         alpha_max_rad: alpha_max,
         refine: true,
+        floor: None,
     };
     let Ok(a) = avoid(&own, &list, &cfg) else {
         return (false, false);
