@@ -153,8 +153,9 @@ impl AirspaceRun {
                 let horizon_s = g.lookahead_time_s.max(10.0);
                 Box::new(crate::orca::Orca::plain(horizon_s, g.period_s)) as Box<_>
             })),
-            Arm::TcasLike => Some(Arc::new(|_: &quatvo_guidance::GuidanceConfig| {
-                Box::new(crate::vertical::VerticalRule::default()) as Box<_>
+            Arm::TcasLike => Some(Arc::new(|g: &quatvo_guidance::GuidanceConfig| {
+                let floor = g.altitude_floor.and_then(|f| f.decision_floor());
+                Box::new(crate::vertical::VerticalRule::with_floor(floor)) as Box<_>
             })),
             _ => None,
         }

@@ -842,7 +842,9 @@ pub(crate) fn source_for(
     Ok(match arm {
         Arm::Orca => Some(Box::new(crate::orca::Orca::fair(g, horizon_s))),
         Arm::OrcaPlain => Some(Box::new(crate::orca::Orca::plain(horizon_s, g.period_s))),
-        Arm::TcasLike => Some(Box::new(crate::vertical::VerticalRule::default())),
+        Arm::TcasLike => Some(Box::new(crate::vertical::VerticalRule::with_floor(
+            g.altitude_floor.and_then(|f| f.decision_floor()),
+        ))),
         Arm::External => Some(external_source(base, name, g, external)?),
         _ => None,
     })

@@ -6,6 +6,12 @@
 //! heading and speed, until the threat is gone; the sense is kept through
 //! the encounter, as TCAS keeps its resolution advisory. The rate is a
 //! TCAS II climb advisory's, 1,500 ft/min.
+//!
+//! Near the ground it inhibits descents, as TCAS II does (Descend RAs
+//! below 1,100 ft): with a floor (the scenario's `[terrain]`, the same
+//! [`quatvo_geometry::Floor`] quatvo's decision keeps, D58), it climbs
+//! where the descent at its rate would reach the floor within the floor's
+//! horizon, and a descent under way is slowed to what the floor allows.
 
 use glam::DVec3;
 use quatvo_guidance::{KinematicState, ObstacleState, VelocitySource};
@@ -18,6 +24,8 @@ pub const TCAS_RATE_M_S: f64 = 7.62;
 pub struct VerticalRule {
     /// The vertical rate flown, m/s.
     pub rate_m_s: f64,
+    /// The floor whose descents it inhibits (`None`: no ground).
+    pub floor: Option<quatvo_geometry::Floor>,
     /// The sense chosen (−1: climb, +1: descend, NED), kept once chosen.
     sense: Option<f64>,
 }
@@ -26,7 +34,19 @@ impl Default for VerticalRule {
     fn default() -> Self {
         Self {
             rate_m_s: TCAS_RATE_M_S,
+            floor: None,
             sense: None,
+        }
+    }
+}
+
+impl VerticalRule {
+    /// The rule with the descent inhibit of `floor`.
+    #[must_use]
+    pub fn with_floor(floor: Option<quatvo_geometry::Floor>) -> Self {
+        Self {
+            floor,
+            ..Self::default()
         }
     }
 }
@@ -58,12 +78,14 @@ impl VelocitySource for VerticalRule {
             .iter()
             .map(|(o, _)| cpa(state, o))
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
-        // Above (positive height): descend; below or level: climb.
-        let sense = *self
-            .sense
-            .get_or_insert(if first.1 > 0.0 { 1.0 } else { -1.0 });
-        let horizontal = DVec3::new(state.v_n.x, state.v_n.y, 0.0).try_normalize()?;
+        let allowed = (self.floor).map_or(f64::INFINITY, |f| f.max_descent_m_s(state.p_n.z));
         let rate = self.rate_m_s.min(speed);
+        // Above (positive height): descend, unless the floor inhibits it;
+        // below or level: climb.
+        let down = first.1 > 0.0 && rate <= allowed;
+        let sense = *self.sense.get_or_insert(if down { 1.0 } else { -1.0 });
+        let horizontal = DVec3::new(state.v_n.x, state.v_n.y, 0.0).try_normalize()?;
+        let rate = if sense > 0.0 { rate.min(allowed) } else { rate };
         let level = (speed * speed - rate * rate).max(0.0).sqrt();
         Some(horizontal * level + DVec3::new(0.0, 0.0, sense * rate))
     }
@@ -105,5 +127,42 @@ mod tests {
         let mut fresh = VerticalRule::default();
         let down = fresh.velocity(&state, &[(intruder(20.0), 100.0)]).unwrap();
         assert!((down.z - 7.62).abs() < 1e-12, "descend: {down}");
+    }
+
+    /// With a floor 100 m below and a horizon of 25 s (4 m/s allowed, under
+    /// the rate of 7.62 m/s), an intruder above makes it climb; 500 m below
+    /// (20 m/s), descend. A descent under way 50 m above the floor slows to
+    /// 2 m/s, whose straight path reaches the floor in exactly 25 s.
+    #[test]
+    fn near_the_floor_it_climbs_instead_and_a_descent_slows_to_the_floors_allowance() {
+        let at = |z: f64| KinematicState {
+            p_n: DVec3::new(0.0, 0.0, z),
+            v_n: DVec3::new(40.0, 0.0, 0.0),
+            q_nb: DQuat::IDENTITY,
+        };
+        let floor = quatvo_geometry::Floor {
+            z_n_m: 0.0,
+            horizon_s: 25.0,
+        };
+        let above = |z: f64| ObstacleState {
+            p_n: DVec3::new(1000.0, 0.0, z - 20.0),
+            ..intruder(0.0)
+        };
+        let mut near = VerticalRule::with_floor(Some(floor));
+        let v = near
+            .velocity(&at(-100.0), &[(above(-100.0), 100.0)])
+            .unwrap();
+        assert!((v.z + 7.62).abs() < 1e-12, "climb: {v}");
+        let mut far = VerticalRule::with_floor(Some(floor));
+        let v = far
+            .velocity(&at(-500.0), &[(above(-500.0), 100.0)])
+            .unwrap();
+        assert!((v.z - 7.62).abs() < 1e-12, "descend: {v}");
+        let v = far.velocity(&at(-50.0), &[(above(-50.0), 100.0)]).unwrap();
+        assert!(
+            (v.z - 2.0).abs() < 1e-12 && (v.length() - 40.0).abs() < 1e-12,
+            "{v}"
+        );
+        assert!((50.0 / v.z - 25.0).abs() < 1e-9);
     }
 }
