@@ -8,13 +8,14 @@
 //! Issue 22: `avoid` against 1 intruder whose protected volume is a
 //! cylinder (the exact VO, `VolumeVo`): the NMAC cylinder, and DO-365 well
 //! clear with its τ_mod for the same encounter 40 s out. Goal: within 12×
-//! ORCA at 1 intruder.
+//! ORCA at 1 intruder. D58: the NMAC case again with a floor in the
+//! decision, 60 m below the UAV within 25 s.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use quatvo_geometry::{
-    AvoidConfig, Intruder, Ownship, PAPER_PLANES_RAD, ProtectedCylinder, SFrame, VoCone, VolumeVo,
-    avoid, select_avoidance,
+    AvoidConfig, Floor, Intruder, Ownship, PAPER_PLANES_RAD, ProtectedCylinder, SFrame, VoCone,
+    VolumeVo, avoid, select_avoidance,
 };
 use std::borrow::Cow;
 use std::hint::black_box;
@@ -187,6 +188,19 @@ fn avoidance(c: &mut Criterion) {
             b.iter(|| avoid(black_box(&own), black_box(&list), &AvoidConfig::default()).unwrap())
         });
     }
+    // The NMAC case with a floor 60 m below the UAV and the default
+    // horizon of 25 s (D58): one more VO, a half-space of descents.
+    let (own, list) = with_volume(&e, NMAC, 10.0);
+    let floored = AvoidConfig {
+        floor: Some(Floor {
+            z_n_m: e.p_uav.z + 60.0,
+            horizon_s: 25.0,
+        }),
+        ..AvoidConfig::default()
+    };
+    group.bench_function("quatvo_avoid_1_intruder_nmac_cylinder_floor", |b| {
+        b.iter(|| avoid(black_box(&own), black_box(&list), &floored).unwrap())
+    });
     let opts = dodgy_3d::AvoidanceOptions { time_horizon: 10.0 };
     for n in [1usize, 10, 50] {
         let (me, others) = dodgy_agents(&e, n);

@@ -1,6 +1,7 @@
 //! `avoid` for the `avoidance` bench's encounter, `N` times, for an
 //! instruction counter: against its intruder's sphere (`sphere`), the NMAC
-//! cylinder 10 s out (`nmac`) or DO-365 well clear 40 s out
+//! cylinder 10 s out (`nmac`), the same with a floor 60 m below the UAV
+//! within 25 s (`nmac_floor`, D58) or DO-365 well clear 40 s out
 //! (`well_clear`). `valgrind --tool=callgrind` counts the instructions of
 //! each exactly, whatever else the machine is doing, so a change to the
 //! search can be weighed before criterion's noisier medians
@@ -13,7 +14,7 @@
 //! ```
 
 use glam::DVec3;
-use quatvo_geometry::{AvoidConfig, Intruder, Ownship, ProtectedCylinder, avoid};
+use quatvo_geometry::{AvoidConfig, Floor, Intruder, Ownship, ProtectedCylinder, avoid};
 use std::hint::black_box;
 use std::process::ExitCode;
 
@@ -27,7 +28,7 @@ fn main() -> ExitCode {
     let v_obs = DVec3::new(0.0, -40.0, 0.0);
     let (volume, t_s) = match mode.as_deref() {
         Some("sphere") => (None, 10.0),
-        Some("nmac") => (Some(ProtectedCylinder::new(152.4, 30.48)), 10.0),
+        Some("nmac" | "nmac_floor") => (Some(ProtectedCylinder::new(152.4, 30.48)), 10.0),
         Some("well_clear") => (
             Some(ProtectedCylinder {
                 radius_m: 1219.2,
@@ -37,7 +38,7 @@ fn main() -> ExitCode {
             40.0,
         ),
         _ => {
-            eprintln!("usage: avoid_once sphere|nmac|well_clear N");
+            eprintln!("usage: avoid_once sphere|nmac|nmac_floor|well_clear N");
             return ExitCode::FAILURE;
         }
     };
@@ -54,13 +55,16 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     };
     let list = [intruder];
+    let cfg = AvoidConfig {
+        floor: (mode.as_deref() == Some("nmac_floor")).then_some(Floor {
+            z_n_m: p_uav.z + 60.0,
+            horizon_s: 25.0,
+        }),
+        ..AvoidConfig::default()
+    };
     let mut last = None;
     for _ in 0..n {
-        last = Some(avoid(
-            black_box(&own),
-            black_box(&list),
-            &AvoidConfig::default(),
-        ));
+        last = Some(avoid(black_box(&own), black_box(&list), &cfg));
     }
     match last {
         Some(Ok(a)) => {
