@@ -101,10 +101,12 @@ fn floor(z_n_m: Option<f64>, horizon_s: f64) -> PyResult<Option<quatvo_geometry:
     };
     let f = quatvo_geometry::Floor { z_n_m, horizon_s };
     f.validate().map_err(|e| {
-        let name = if e.to_string().contains("horizon") {
-            "floor_horizon_s"
-        } else {
-            "floor_z_n_m"
+        let name = match e {
+            quatvo_geometry::GeometryError::InvalidArgument {
+                name: "floor.horizon_s",
+                ..
+            } => "floor_horizon_s",
+            _ => "floor_z_n_m",
         };
         PyValueError::new_err(format!("`{name}`: {e}"))
     })?;
