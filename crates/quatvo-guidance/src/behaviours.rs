@@ -197,7 +197,10 @@ impl Subtask for BankToTurn {
         let u = above.q_n * DVec3::X;
         let v = ctx.v_n;
         let nose = ctx.q_nb * DVec3::X;
-        if v.x.hypot(v.y) < 1.0 || u.x.hypot(u.y) < 1e-6 || nose.x.hypot(nose.y) < 1e-6 {
+        // Squared, not `hypot`: three libm calls fewer at every control step
+        // for guards against a vertical or stopped frame.
+        let h2 = |a: DVec3| a.x * a.x + a.y * a.y;
+        if h2(v) < 1.0 || h2(u) < 1e-12 || h2(nose) < 1e-12 {
             return TaskOutput::IDENTITY;
         }
         let psi_v = v.y.atan2(v.x);
@@ -208,7 +211,7 @@ impl Subtask for BankToTurn {
         // The frame turns about the vertical (n's z, down) at the rate of a
         // coordinated turn at the bank flown now, g·tan φ / V: the heading
         // follows the roll as it builds up and decays.
-        let roll = quatvo_math::euler_zyx(ctx.q_nb).roll_rad;
+        let roll = quatvo_math::roll_zyx_rad(ctx.q_nb);
         let limit = self.max_bank_rad;
         let w = self.gravity_m_s2 * roll.clamp(-limit, limit).tan() / v.length();
         let w_d = q_nd.inverse() * DVec3::new(0.0, 0.0, w);

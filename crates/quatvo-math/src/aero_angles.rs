@@ -1,7 +1,7 @@
 //! Angle of attack and sideslip from body velocity, and Euler angles for
 //! reporting.
 
-use glam::{DQuat, DVec3, EulerRot};
+use glam::{DMat3, DQuat, DVec3, EulerRot};
 
 /// Angle of attack and sideslip, radians (Beard & McLain §2.4 definitions).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,8 +49,9 @@ pub struct EulerZyx {
     pub yaw_rad: f64,
 }
 
-/// Euler angles of `q_nb` (body FRD to NED), for reports only: nothing in the
-/// loop uses them, so their singularity at θ = ±90° does no harm.
+/// Euler angles of `q_nb` (body FRD to NED), for reports. Only the roll
+/// reaches the loop ([`roll_zyx_rad`]), whose singularity at θ = ±90° gives
+/// 0 there.
 #[inline]
 #[must_use]
 pub fn euler_zyx(q_nb: DQuat) -> EulerZyx {
@@ -59,6 +60,25 @@ pub fn euler_zyx(q_nb: DQuat) -> EulerZyx {
         roll_rad: roll,
         pitch_rad: pitch,
         yaw_rad: yaw,
+    }
+}
+
+/// The roll φ of [`euler_zyx`] alone, bit for bit the same, without the
+/// yaw and pitch it also takes (two inverse functions fewer; the bank-to-turn
+/// task needs φ at every control step). As glam extracts z-y-x angles from
+/// the attitude matrix R of `q_nb`: φ = atan2(R₃₂, R₃₃) while
+/// cos θ = √(R₃₃² + R₃₂²) > 16ε, else 0 (gimbal lock, where glam puts the
+/// whole rotation about z into the yaw).
+#[inline]
+#[must_use]
+pub fn roll_zyx_rad(q_nb: DQuat) -> f64 {
+    let m = DMat3::from_quat(q_nb);
+    let (r32, r33) = (m.y_axis.z, m.z_axis.z);
+    let cos_theta = (r33 * r33 + r32 * r32).sqrt();
+    if cos_theta > 16.0 * f64::EPSILON {
+        r32.atan2(r33)
+    } else {
+        0.0
     }
 }
 
@@ -77,6 +97,45 @@ mod tests {
     #[test]
     fn zero_speed_gives_zero_angles() {
         assert_eq!(aero_angles(DVec3::ZERO), AeroAngles::default());
+    }
+
+    /// The oracle is glam's own `to_euler(ZYX)`: the roll alone is the same
+    /// bits on 10⁵ seeded quaternions, every attitude at gimbal lock
+    /// (θ = ±90°, where glam takes φ = 0) and beside it, and the
+    /// non-finite ones.
+    #[test]
+    fn the_roll_alone_is_glams_zyx_roll_bit_for_bit() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut qs: Vec<DQuat> = (0..100_000)
+            .map(|_| DQuat::from_xyzw(next(), next(), next(), next()).normalize())
+            .collect();
+        for k in 0..64 {
+            let (yaw, roll) = (f64::from(k) * 0.1 - 3.2, f64::from(k) * -0.05 + 1.6);
+            for pitch in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2] {
+                for d in [0.0, 1e-17, 1e-15, 5e-15, 1e-14, 1e-13, 1e-12, 1e-8, -1e-15, -1e-13] {
+                    qs.push(DQuat::from_euler(EulerRot::ZYX, yaw, pitch + d, roll));
+                }
+            }
+        }
+        qs.extend([
+            DQuat::from_xyzw(f64::NAN, 0.0, 0.0, 1.0),
+            DQuat::from_xyzw(0.0, f64::INFINITY, 0.0, 1.0),
+            DQuat::IDENTITY,
+        ]);
+        for q in qs {
+            let want = euler_zyx(q).roll_rad;
+            let got = roll_zyx_rad(q);
+            assert!(
+                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                "{q:?}: {got} against glam's {want}"
+            );
+        }
     }
 
     #[test]

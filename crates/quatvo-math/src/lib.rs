@@ -33,7 +33,7 @@ pub mod require;
 mod rotation;
 mod skew;
 
-pub use aero_angles::{AeroAngles, EulerZyx, aero_angles, euler_zyx};
+pub use aero_angles::{AeroAngles, EulerZyx, aero_angles, euler_zyx, roll_zyx_rad};
 pub use angle::wrap_pi;
 pub use arc::{ArcError, shortest_arc, shortest_arc_from_x};
 pub use error_kinematics::{Mat4x3, attitude_error, attitude_error_matrix, quat_derivative};
