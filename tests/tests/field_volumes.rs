@@ -10,7 +10,7 @@
 
 use quatvo_io::LoadScenario as _;
 use quatvo_io::ScenarioFile;
-use quatvo_io::scenario::ObstacleSection;
+use quatvo_io::scenario::{AircraftSection, GoalSection, ObstacleSection, UavSection};
 use quatvo_sim::{SimConfig, Summary, run};
 
 const CPA_S: f64 = 60.0;
@@ -83,6 +83,68 @@ fn the_time_in_loss_of_well_clear_matches_daidaluss_definition_in_closed_form() 
             "{east} m: {} s against {expected} s",
             s.lowc_time_s
         );
+    }
+}
+
+/// The pass of [`pass`] with the intruder a second UAV instead of an
+/// obstacle: flying south at the same speed from the same start, to a goal
+/// past the ownship's start; avoidance off for both.
+fn uav_pass(east_m: f64, up_m: f64) -> Summary {
+    let mut s = ScenarioFile {
+        name: "uav-pass".into(),
+        ..ScenarioFile::default()
+    };
+    s.avoidance.enabled = false;
+    s.time.duration_s = 100.0;
+    s.goal.position_n_m = [6000.0, 0.0, -100.0];
+    s.time.plant_step_s = 0.01;
+    let start = [2.0 * SPEED_M_S * CPA_S, east_m, -100.0 - up_m];
+    s.uavs.push(UavSection {
+        name: "intruder".into(),
+        aircraft: AircraftSection {
+            position_n_m: start,
+            // Scalar first: 180° about down, so its nose points south.
+            attitude: [0.0, 0.0, 0.0, 1.0],
+            ..s.aircraft.clone()
+        },
+        goal: GoalSection {
+            position_n_m: [start[0] - 6000.0, start[1], start[2]],
+            ..s.goal.clone()
+        },
+    });
+    run(&SimConfig::from_file(&s, "<test>", None).unwrap())
+        .unwrap()
+        .summary
+}
+
+/// Each UAV of a pair is scored against the other, once per pair
+/// (`Metrics`): both UAVs' lines carry the by-hand verdicts of the
+/// obstacle test above and the closed-form time in loss of well clear,
+/// the same for both to the bit (the pair's tests are symmetric).
+#[test]
+fn both_uavs_of_a_pass_get_the_by_hand_verdicts_and_the_closed_form_time() {
+    let cases = [
+        (100.0, 0.0, true, true),
+        (0.0, 40.0, false, true),
+        (1000.0, 0.0, false, true),
+        (1300.0, 0.0, false, false),
+    ];
+    for (east, up, nmac, lowc) in cases {
+        let s = uav_pass(east, up);
+        assert_eq!(s.uavs.len(), 2);
+        for u in &s.uavs {
+            assert_eq!((u.nmac, u.lowc), (nmac, lowc), "{east} m, {up} m: {u:?}");
+        }
+        let (a, b) = (&s.uavs[0], &s.uavs[1]);
+        assert_eq!(a.lowc_time_s.to_bits(), b.lowc_time_s.to_bits());
+        if up == 0.0 && lowc {
+            let expected = lowc_time_closed_form(east, 2.0 * SPEED_M_S, 1219.2, 35.0);
+            assert!(
+                (a.lowc_time_s - expected).abs() < 0.02,
+                "{east} m: {} s against {expected} s",
+                a.lowc_time_s
+            );
+        }
     }
 }
 

@@ -200,6 +200,9 @@ pub struct Metrics {
     pairs: Vec<PairSeparation>,
     /// The plant step whose pairs were last taken.
     pairs_step: Option<u64>,
+    /// The field's volumes, every UAV's (one `[separation]` per run), for
+    /// the pairs' NMAC and loss of well clear.
+    volumes: crate::FieldVolumes,
 }
 
 impl Metrics {
@@ -220,24 +223,36 @@ impl Metrics {
         }
         for m in &mut uavs {
             m.separation.take_pairs_elsewhere();
+            m.volumes.take_pairs_elsewhere();
         }
         Self {
             uavs,
             pairs,
             pairs_step: None,
+            volumes: *config.volumes(),
         }
     }
 
-    /// Every pair of flying UAVs' separation at the step of `v`.
+    /// Every pair of flying UAVs' separation at the step of `v`, and their
+    /// NMAC and loss of well clear, handed to both UAVs' [`VolumeLosses`].
     fn take_pairs(&mut self, v: &StepView<'_>) {
+        // The stepper gives a flying UAV both (a hand-built view without a
+        // velocity has that UAV's separations, not its volumes).
         let p = |i: usize| v.uav_positions_n.get(i).copied().flatten();
+        let w = |i: usize| v.uav_velocities_n.get(i).copied().flatten();
+        let n = self.uavs.len();
         let mut pairs = self.pairs.iter_mut();
-        for a in 0..self.uavs.len() {
-            let row = pairs.by_ref().take(self.uavs.len() - 1 - a);
+        for a in 0..n {
+            let row = pairs.by_ref().take(n - 1 - a);
             let Some(p_a) = p(a) else { continue };
             for (pair, b) in row.zip(a + 1..) {
-                if let Some(p_b) = p(b) {
-                    pair.note((p_a - p_b).length(), v.t_s);
+                let Some(p_b) = p(b) else { continue };
+                let s = p_a - p_b;
+                pair.note(s.length(), v.t_s);
+                if let (Some(w_a), Some(w_b)) = (w(a), w(b)) {
+                    let (nmac, lost) = (self.volumes.nmac(s), self.volumes.lowc(s, w_a - w_b));
+                    self.uavs[a].volumes.note_pair(nmac, lost);
+                    self.uavs[b].volumes.note_pair(nmac, lost);
                 }
             }
         }

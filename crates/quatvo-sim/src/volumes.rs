@@ -171,6 +171,12 @@ pub struct VolumeLosses {
     nmac: bool,
     lowc_time_s: f64,
     first_lowc_s: Option<f64>,
+    /// The other UAVs are taken once per pair by [`crate::Metrics`], which
+    /// hands this UAV its pairs' losses of the step ([`Self::note_pair`])
+    /// before its view.
+    pairs_elsewhere: bool,
+    /// This step's NMAC and loss of well clear from those pairs.
+    pair_step: (bool, bool),
 }
 
 impl VolumeLosses {
@@ -184,7 +190,23 @@ impl VolumeLosses {
             nmac: false,
             lowc_time_s: 0.0,
             first_lowc_s: None,
+            pairs_elsewhere: false,
+            pair_step: (false, false),
         }
+    }
+
+    /// Leave the other UAVs to the caller's pairs ([`Self::note_pair`]).
+    pub(crate) fn take_pairs_elsewhere(&mut self) {
+        self.pairs_elsewhere = true;
+    }
+
+    /// One pair's NMAC and loss of well clear at the coming step. A pair's
+    /// tests are the same bits from either side: (−s, −v) is exact, and
+    /// every test of [`FieldVolumes`] takes |s_z|, |s_h|², s·v, |v_h|² and
+    /// the sign of s_z·v_z, or −s_z/v_z, each unchanged by it.
+    pub(crate) fn note_pair(&mut self, nmac: bool, lost: bool) {
+        self.pair_step.0 |= nmac;
+        self.pair_step.1 |= lost;
     }
 
     /// Whether any pair was ever a near mid-air collision.
@@ -232,10 +254,16 @@ impl Observer for VolumeLosses {
         for o in v.obstacle_states {
             pair(o.p_n, o.v_n);
         }
-        let n = v.uav_positions_n.len().min(v.uav_velocities_n.len());
-        for j in (0..n).filter(|&j| j != self.uav) {
-            if let (Some(q), Some(w)) = (v.uav_positions_n[j], v.uav_velocities_n[j]) {
-                pair(q, w);
+        if self.pairs_elsewhere {
+            let (n, l) = std::mem::take(&mut self.pair_step);
+            nmac |= n;
+            lost |= l;
+        } else {
+            let n = v.uav_positions_n.len().min(v.uav_velocities_n.len());
+            for j in (0..n).filter(|&j| j != self.uav) {
+                if let (Some(q), Some(w)) = (v.uav_positions_n[j], v.uav_velocities_n[j]) {
+                    pair(q, w);
+                }
             }
         }
         self.nmac |= nmac;
