@@ -118,7 +118,9 @@ mod tests {
         for k in 0..64 {
             let (yaw, roll) = (f64::from(k) * 0.1 - 3.2, f64::from(k) * -0.05 + 1.6);
             for pitch in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2] {
-                for d in [0.0, 1e-17, 1e-15, 5e-15, 1e-14, 1e-13, 1e-12, 1e-8, -1e-15, -1e-13] {
+                for d in [
+                    0.0, 1e-17, 1e-15, 5e-15, 1e-14, 1e-13, 1e-12, 1e-8, -1e-15, -1e-13,
+                ] {
                     qs.push(DQuat::from_euler(EulerRot::ZYX, yaw, pitch + d, roll));
                 }
             }
