@@ -28,9 +28,11 @@ from scipy.stats import beta
 # The arms quatvo's NMACs are compared with on the same encounters: the
 # baselines and ablations, quatvo with the turn buffer (D53), with the
 # resume logic (D54), in the vertical plane alone (D55), levelling off
-# (D56) and with the vertical bound (D57).
+# (D56), with the vertical bound (D57) and with its planes while an
+# intruder turns (D59's ablation).
 BASELINES = [
-    "quatvo-straight", "quatvo-turn-buffer", "quatvo-resume", "quatvo-vertical",
+    "quatvo-straight", "quatvo-turn-buffer", "quatvo-planes-when-turning",
+    "quatvo-resume", "quatvo-vertical",
     "quatvo-vertical-resume", "quatvo-vertical-level", "quatvo-vertical-resume-level",
     "quatvo-bounded", "quatvo-vertical-bounded",
     "paper", "fixed:45", "orca", "orca-plain", "tcas-like", "mvp",

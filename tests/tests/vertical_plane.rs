@@ -14,7 +14,10 @@
 //! the latch holds a descent to the CPA, the level-off
 //! (`quatvo-vertical-level`, D56) ends it, and still stays out; the
 //! vertical bound (`quatvo-bounded`, `quatvo-vertical-bounded`, D57) holds
-//! it to 200 m past where the avoidance began, and stays out too.
+//! it to 200 m past where the avoidance began, and stays out too. The
+//! four planes are the arm `quatvo-planes-when-turning` since D59, whose
+//! default (`quatvo`) takes the vertical plane while the intruder turns:
+//! on the grazing draws it stays out of the cylinder as well.
 
 use crate::common::{scenario_path, to_parry};
 use parry3d_f64::math::Pose;
@@ -90,8 +93,12 @@ fn manoeuvring_encounters_that_graze_the_nmac_cylinder_clear_it_by_climbing_or_d
  {
     let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
     for id in [104, 161, 187, 227, 1119, 1661] {
-        let four = fly(&c, id, Arm::Quatvo);
+        // The four planes searched even while the intruder turns, as before
+        // D59 (which takes the vertical plane then, and stays out too).
+        let four = fly(&c, id, Arm::QuatvoPlanesWhenTurning);
         assert!(four.nmac, "{id}: the four planes stay out of the cylinder");
+        let default = fly(&c, id, Arm::Quatvo);
+        assert!(!default.nmac, "{id}: D59's default enters the cylinder");
         let vertical = fly(&c, id, Arm::QuatvoVertical);
         assert!(
             !vertical.nmac,

@@ -191,6 +191,7 @@ impl Base {
                 raw.avoidance.protect = quatvo_io::scenario::ProtectKey::WellClear;
             }
             Arm::QuatvoTurnBuffer => raw.avoidance.turn_buffer = true,
+            Arm::QuatvoPlanesWhenTurning => raw.avoidance.vertical_when_turning = false,
             Arm::QuatvoResume => {
                 raw.avoidance.mode_logic = quatvo_io::scenario::ModeLogicKey::ResumeWhenClear;
             }

@@ -182,6 +182,10 @@ pub enum Arm {
     /// gap from the kinodynamic model (`avoidance.turn_buffer = true`,
     /// D53).
     QuatvoTurnBuffer,
+    /// The base's avoidance searching its planes even while an intruder
+    /// turns (`avoidance.vertical_when_turning = false`, D59): quatvo's
+    /// default before D59.
+    QuatvoPlanesWhenTurning,
     /// The base's avoidance ending only once the way to the goal is clear
     /// (`avoidance.mode_logic = "resume-when-clear"`, D54).
     QuatvoResume,
@@ -233,7 +237,8 @@ pub enum Arm {
 
 impl Arm {
     /// Parses an arm's name (`none`, `quatvo`, `quatvo-straight`,
-    /// `quatvo-well-clear`, `quatvo-turn-buffer`, `quatvo-resume`,
+    /// `quatvo-well-clear`, `quatvo-turn-buffer`,
+    /// `quatvo-planes-when-turning`, `quatvo-resume`,
     /// `quatvo-well-clear-resume`, `quatvo-vertical`, `quatvo-vertical-resume`,
     /// `quatvo-level`, `quatvo-vertical-level`, `quatvo-vertical-resume-level`,
     /// `quatvo-bounded`, `quatvo-vertical-bounded`, `paper`, `fixed:<deg>`,
@@ -246,6 +251,7 @@ impl Arm {
             "quatvo-straight" => Ok(Arm::QuatvoStraight),
             "quatvo-well-clear" => Ok(Arm::QuatvoWellClear),
             "quatvo-turn-buffer" => Ok(Arm::QuatvoTurnBuffer),
+            "quatvo-planes-when-turning" => Ok(Arm::QuatvoPlanesWhenTurning),
             "quatvo-resume" => Ok(Arm::QuatvoResume),
             "quatvo-well-clear-resume" => Ok(Arm::QuatvoWellClearResume),
             "quatvo-vertical" => Ok(Arm::QuatvoVertical),
@@ -272,7 +278,7 @@ impl Arm {
                     .filter(|d| d.is_finite() && d.abs() <= 360.0)
                     .ok_or_else(|| {
                         format!(
-                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, quatvo-level, quatvo-vertical-level, quatvo-vertical-resume-level, quatvo-bounded, quatvo-vertical-bounded, paper, orca, orca-plain, \
+                            "`{s}` is not an arm: none, quatvo, quatvo-straight, quatvo-well-clear, quatvo-turn-buffer, quatvo-planes-when-turning, quatvo-resume, quatvo-well-clear-resume, quatvo-vertical, quatvo-vertical-resume, quatvo-level, quatvo-vertical-level, quatvo-vertical-resume-level, quatvo-bounded, quatvo-vertical-bounded, paper, orca, orca-plain, \
                              tcas-like, mvp, fixed:<deg> with |deg| ≤ 360, or python:<module>:<function>"
                         )
                     })?;

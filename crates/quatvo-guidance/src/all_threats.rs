@@ -18,6 +18,10 @@ use quatvo_geometry::{
 /// must be for the level-off to leave the decision to the latch, rad (0.5°).
 pub const LEVEL_OFF_TOL_RAD: f64 = 0.5 * core::f64::consts::PI / 180.0;
 
+/// The vertical plane alone (δ = 90°), searched while an intruder in range
+/// turns ([`GuidanceConfig::vertical_when_turning`](crate::GuidanceConfig)).
+const VERTICAL_PLANE_RAD: [f64; 1] = [core::f64::consts::FRAC_PI_2];
+
 /// What an avoidance step gives: the plane used (if any) and whether the
 /// UAV is inside a protected sphere.
 pub(crate) type Avoided = (Option<PlaneChoice>, bool);
@@ -179,6 +183,9 @@ impl Core {
         };
         let fixed;
         let (planes, refine): (&[f64], bool) = match &cfg.plane_policy {
+            PlanePolicy::Updated { .. } if self.turning_in_range(state, obstacles) => {
+                (&VERTICAL_PLANE_RAD, true)
+            }
             PlanePolicy::Updated { planes_rad } => (planes_rad, true),
             PlanePolicy::Fixed { delta_rad } => {
                 fixed = [*delta_rad];
@@ -211,6 +218,20 @@ impl Core {
             |a| matches!(a.outcome, AvoidOutcome::LeastBad { .. }),
             |alpha| decide(alpha).ok(),
         ))
+    }
+
+    /// Whether [`GuidanceConfig::vertical_when_turning`](crate::GuidanceConfig)
+    /// holds and an intruder within its threat range turns as intent
+    /// takes a turn: non-cooperative, at least
+    /// [`MIN_TURN_RATE_RAD_S`](crate::MIN_TURN_RATE_RAD_S). A cooperative intruder's
+    /// turn is its own avoidance, and the two are not coordinated in the
+    /// vertical.
+    fn turning_in_range(&self, state: &KinematicState, obstacles: &[ObstacleState]) -> bool {
+        let (p, v) = (state.p_n, state.v_n);
+        self.config.vertical_when_turning
+            && obstacles
+                .iter()
+                .any(|o| crate::intent::turning(o) && (o.p_n - p).length() <= self.gate_m(v, o))
     }
 
     /// Whether `o`, within its threat range at `v_goal`, still holds the

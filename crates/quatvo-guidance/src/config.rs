@@ -251,6 +251,15 @@ pub struct GuidanceConfig {
     /// from that command, and it levels off as [`Self::level_off`] does
     /// (by [`Self::level_off_margin_m`]). `None`: no bound, as before.
     pub vertical_bound_m: Option<f64>,
+    /// Whether, while a non-cooperative intruder within its threat range is
+    /// seen turning (its [`crate::ObstacleState::turn_rate_rad_s`] at least
+    /// [`MIN_TURN_RATE_RAD_S`](crate::MIN_TURN_RATE_RAD_S), as [`crate::Intent::Turn`]
+    /// takes a turn), the decision searches the vertical plane alone
+    /// (δ = 90°) instead of the updated planes (D59). A horizontal escape
+    /// from a turning intruder rests on the prediction of its turn; a climb
+    /// or a descent does not. With a fixed plane (the paper's), nothing
+    /// changes (false: the planes as configured, as before).
+    pub vertical_when_turning: bool,
 }
 
 /// A vertical cylinder about the intruder that the avoidance keeps the UAV

@@ -160,6 +160,14 @@ pub struct AvoidanceSection {
     /// `kinodynamic`). Default false (docs/deviations.md D53).
     #[serde(default)]
     pub turn_buffer: bool,
+    /// Whether, while a non-cooperative intruder within its threat range
+    /// is seen turning (its track's turn rate at least 0.5°/s, after the
+    /// noise gate; only with `intent = "turn"`; never another UAV), the
+    /// decision searches the vertical plane alone instead of `planes_deg`
+    /// (with `plane_mode = "updated"`). Default true (docs/deviations.md
+    /// D59).
+    #[serde(default = "default_true")]
+    pub vertical_when_turning: bool,
     /// Whether, while avoiding, a climb or a descent levels off as soon as
     /// flying level (or at the goal's flight-path angle, if that is
     /// nearer) is clear of every VO, instead of being held until the
@@ -830,6 +838,7 @@ impl Default for AvoidanceSection {
             protect: ProtectKey::default(),
             intent: IntentKey::default(),
             turn_buffer: false,
+            vertical_when_turning: true,
             level_off: false,
             level_off_margin_m: DEFAULT_LEVEL_OFF_MARGIN_M,
             vertical_bound_m: None,
@@ -1289,6 +1298,7 @@ impl ScenarioFile {
                 IntentKey::Straight => quatvo_guidance::Intent::Straight,
             },
             turn_buffer: av.turn_buffer,
+            vertical_when_turning: av.vertical_when_turning,
             level_off: av.level_off,
             level_off_margin_m: av.level_off_margin_m,
             vertical_bound_m: av.vertical_bound_m,

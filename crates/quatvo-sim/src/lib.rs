@@ -70,6 +70,7 @@
 //!     level_off: false,
 //!     level_off_margin_m: 0.0,
 //!     vertical_bound_m: None,
+//!     vertical_when_turning: false,
 //! };
 //! let uav = UavSpec {
 //!     name: "uav1".into(),

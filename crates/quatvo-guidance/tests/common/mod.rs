@@ -45,6 +45,7 @@ pub fn config(
         level_off: false,
         level_off_margin_m: 0.0,
         vertical_bound_m: None,
+        vertical_when_turning: false,
     }
 }
 
