@@ -105,13 +105,9 @@ mod tests {
     /// non-finite ones.
     #[test]
     fn the_roll_alone_is_glams_zyx_roll_bit_for_bit() {
-        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut next = || rng.random_range(-1.0..1.0);
         let mut qs: Vec<DQuat> = (0..100_000)
             .map(|_| DQuat::from_xyzw(next(), next(), next(), next()).normalize())
             .collect();
