@@ -19,6 +19,15 @@ const SPEED_M_S: f64 = 40.0;
 /// The pass: the intruder `east_m` to the east and `up_m` above the
 /// ownship's track at the CPA, head-on; avoidance off.
 fn pass(east_m: f64, up_m: f64) -> Summary {
+    fly_pass(east_m, up_m, |s, start| {
+        s.obstacles
+            .push(ObstacleSection::constant(start, [-SPEED_M_S, 0.0, 0.0]));
+    })
+}
+
+/// The unequipped ownship flying north at 40 m/s against the intruder that
+/// `add` puts at `start`, where flying south at 40 m/s it meets the pass.
+fn fly_pass(east_m: f64, up_m: f64, add: impl FnOnce(&mut ScenarioFile, [f64; 3])) -> Summary {
     let mut s = ScenarioFile {
         name: "pass".into(),
         ..ScenarioFile::default()
@@ -27,11 +36,7 @@ fn pass(east_m: f64, up_m: f64) -> Summary {
     s.time.duration_s = 100.0;
     s.goal.position_n_m = [6000.0, 0.0, -100.0];
     s.time.plant_step_s = 0.01;
-    let meet = SPEED_M_S * CPA_S;
-    s.obstacles.push(ObstacleSection::constant(
-        [meet + SPEED_M_S * CPA_S, east_m, -100.0 - up_m],
-        [-SPEED_M_S, 0.0, 0.0],
-    ));
+    add(&mut s, [2.0 * SPEED_M_S * CPA_S, east_m, -100.0 - up_m]);
     run(&SimConfig::from_file(&s, "<test>", None).unwrap())
         .unwrap()
         .summary
@@ -90,31 +95,22 @@ fn the_time_in_loss_of_well_clear_matches_daidaluss_definition_in_closed_form() 
 /// obstacle: flying south at the same speed from the same start, to a goal
 /// past the ownship's start; avoidance off for both.
 fn uav_pass(east_m: f64, up_m: f64) -> Summary {
-    let mut s = ScenarioFile {
-        name: "uav-pass".into(),
-        ..ScenarioFile::default()
-    };
-    s.avoidance.enabled = false;
-    s.time.duration_s = 100.0;
-    s.goal.position_n_m = [6000.0, 0.0, -100.0];
-    s.time.plant_step_s = 0.01;
-    let start = [2.0 * SPEED_M_S * CPA_S, east_m, -100.0 - up_m];
-    s.uavs.push(UavSection {
-        name: "intruder".into(),
-        aircraft: AircraftSection {
-            position_n_m: start,
-            // Scalar first: 180° about down, so its nose points south.
-            attitude: [0.0, 0.0, 0.0, 1.0],
-            ..s.aircraft.clone()
-        },
-        goal: GoalSection {
-            position_n_m: [start[0] - 6000.0, start[1], start[2]],
-            ..s.goal.clone()
-        },
-    });
-    run(&SimConfig::from_file(&s, "<test>", None).unwrap())
-        .unwrap()
-        .summary
+    fly_pass(east_m, up_m, |s, start| {
+        let uav = UavSection {
+            name: "intruder".into(),
+            aircraft: AircraftSection {
+                position_n_m: start,
+                // Scalar first: 180° about down, so its nose points south.
+                attitude: [0.0, 0.0, 0.0, 1.0],
+                ..s.aircraft.clone()
+            },
+            goal: GoalSection {
+                position_n_m: [start[0] - 6000.0, start[1], start[2]],
+                ..s.goal.clone()
+            },
+        };
+        s.uavs.push(uav);
+    })
 }
 
 /// Each UAV of a pair is scored against the other, once per pair
