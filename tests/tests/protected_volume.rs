@@ -457,6 +457,7 @@ fn well_clear_pair(
             protected_radius_m: None,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         };
         let c = g.step(0.0, &own, &[other]);
         assert!(c.avoiding, "UAV {k} alerts");

@@ -207,6 +207,7 @@ mod tests {
             protected_radius_m: None,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         };
         let mut orca = Orca::plain(25.0, 0.5);
         let v = orca.velocity(&state, &[(o, 100.0)]).unwrap();
@@ -256,6 +257,7 @@ mod tests {
             protected_radius_m: None,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         };
         let mut fair = Orca {
             goal_n: Some(DVec3::new(0.0, 5000.0, 0.0)),

@@ -104,6 +104,7 @@ mod tests {
             protected_radius_m: None,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         }
     }
 

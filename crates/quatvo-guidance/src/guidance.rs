@@ -196,10 +196,10 @@ impl Guidance {
         state: &KinematicState,
         obstacles: &[ObstacleState],
     ) -> GuidanceCommand {
-        // With no turning intruder the prediction is the obstacles
+        // With no manoeuvring intruder the prediction is the obstacles
         // themselves: no copy (an airspace's flights are all cooperative).
         let straight = self.core.config.intent == Intent::Straight;
-        if straight || !obstacles.iter().any(crate::intent::turning) {
+        if straight || !obstacles.iter().any(crate::intent::manoeuvring) {
             return self.policy.step(&mut self.core, t_s, state, obstacles);
         }
         let horizon_s = self.core.config.lookahead_time_s.max(10.0);

@@ -1,6 +1,8 @@
 //! Intent from the track: the velocity the decision takes for an intruder
-//! whose track turns ([`Intent::Turn`], [`ObstacleState::turn_rate_rad_s`],
-//! which the simulator's tracks estimate).
+//! whose track turns or changes its climb rate ([`Intent::Turn`],
+//! [`ObstacleState::turn_rate_rad_s`] and
+//! [`ObstacleState::climb_accel_m_s2`], which the simulator's tracks
+//! estimate).
 //!
 //! A velocity obstacle takes the intruder on a straight line. One that
 //! turns at ω is, after a time τ, at the end of an arc: the chord from
@@ -13,14 +15,21 @@
 //! R = V/ω: the prediction is exact at the closest approach and close
 //! near it, where the collision is decided.
 //!
+//! The climb rate changes at the track's rate a (D60): the height after
+//! τ is `c·τ + a·τ²/2` for the present climb rate c, except that a change
+//! towards level stops at level (a level-off does not become a dive). So
+//! an intruder that only changes its climb rate has a chord too, with the
+//! horizontal part straight.
+//!
 //! Only non-cooperative intruders: a UAV running this guidance turns to
 //! avoid and turns back, which a constant turn would mispredict. A turn
-//! slower than [`MIN_TURN_RATE_RAD_S`] is taken as straight (the track's
-//! estimate says so), so a straight intruder, seen exactly, keeps the
-//! straight-line VO bit for bit.
+//! slower than [`MIN_TURN_RATE_RAD_S`] is taken as straight, and a
+//! climb-rate change smaller than [`MIN_CLIMB_ACCEL_M_S2`] as none (the
+//! track's estimate says so), so a straight, steady intruder, seen
+//! exactly, keeps the straight-line VO bit for bit.
 //!
-//! Frames: n (NED); the turn is about the n-frame z axis (a coordinated,
-//! level turn at the intruder's present climb rate).
+//! Frames: n (NED); the turn is about the n-frame z axis (a coordinated
+//! turn), and climbs are positive up.
 
 use crate::state::ObstacleState;
 use glam::DVec3;
@@ -40,13 +49,30 @@ pub enum Intent {
 /// standard-rate turn).
 pub const MIN_TURN_RATE_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
 
-/// Where an intruder at `p` with velocity `v`, turning at `rate` about the
-/// vertical, is after `t` (s), relative to `p`.
+/// The smallest climb-rate change taken as one, m/s² (0.1 m/s², about
+/// 0.01 g: a climb rate changed by 1 m/s in 10 s).
+pub const MIN_CLIMB_ACCEL_M_S2: f64 = 0.1;
+
+/// Where an intruder at `p` with velocity `v`, turning at `rate` (rad/s)
+/// about the vertical, is after `t` (s), relative to `p`; the climb goes
+/// on as it is.
 fn arc_offset(v: DVec3, rate: f64, t: f64) -> DVec3 {
+    if rate == 0.0 {
+        return v * t;
+    }
     let (s, c) = (rate * t).sin_cos();
-    // ∫₀ᵗ R(ωs)·v_h ds for the horizontal part; the climb goes on.
+    // ∫₀ᵗ R(ωs)·v_h ds for the horizontal part.
     let (a, b) = (s / rate, (1.0 - c) / rate);
     DVec3::new(a * v.x - b * v.y, b * v.x + a * v.y, v.z * t)
+}
+
+/// How far (m, up) an intruder climbing at `climb` (m/s, up) rises in `t`
+/// (s) while its climb rate changes at `accel` (m/s², up): `climb·t +
+/// accel·t²/2`, with a change towards level stopping at level.
+fn climb_offset_m(climb: f64, accel: f64, t: f64) -> f64 {
+    let levels_off = climb * accel < 0.0;
+    let t = if levels_off { t.min(-climb / accel) } else { t };
+    climb * t + 0.5 * accel * t * t
 }
 
 /// The straight-line time of the closest approach of the ownship (`p`,
@@ -61,29 +87,41 @@ fn cpa_time_s(p: DVec3, v: DVec3, q: DVec3, w: DVec3) -> f64 {
     }
 }
 
-/// The velocity the decision takes for an intruder `o` turning at `rate`,
-/// seen from the ownship at `p` flying `v`, over at most `horizon_s`: the
-/// chord velocity to its place at the closest approach (three passes of
-/// the fixed point from the straight line's time; the time at most the
-/// horizon and half a circle, and at least 1 s).
+/// The velocity the decision takes for an intruder `o` turning at `rate`
+/// (rad/s) while its climb rate changes at `o.climb_accel_m_s2`, seen
+/// from the ownship at `p` flying `v`, over at most `horizon_s`: the chord
+/// velocity to its place at the closest approach (three passes of the
+/// fixed point from the straight line's time; the time at most the
+/// horizon and, turning, half a circle, and at least 1 s). With neither,
+/// its velocity.
 #[must_use]
 pub fn chord_velocity(p: DVec3, v: DVec3, o: &ObstacleState, rate: f64, horizon_s: f64) -> DVec3 {
-    if rate == 0.0 {
+    let accel = o.climb_accel_m_s2;
+    if rate == 0.0 && accel == 0.0 {
         return o.v_n;
     }
-    let most = horizon_s.min(core::f64::consts::PI / rate.abs()).max(1.0);
+    let half_circle = if rate == 0.0 {
+        f64::INFINITY
+    } else {
+        core::f64::consts::PI / rate.abs()
+    };
+    let most = horizon_s.min(half_circle).max(1.0);
     let mut w = o.v_n;
     for _ in 0..3 {
         let tau = cpa_time_s(p, v, o.p_n, w).clamp(1.0, most);
-        w = arc_offset(o.v_n, rate, tau) / tau;
+        let mut d = arc_offset(o.v_n, rate, tau);
+        if accel != 0.0 {
+            d.z = -climb_offset_m(-o.v_n.z, accel, tau);
+        }
+        w = d / tau;
     }
     w
 }
 
 /// `obstacles` as the decision takes them under [`Intent::Turn`]: a
-/// turning, non-cooperative one with its chord velocity
-/// ([`chord_velocity`]), every other as it is. Writes into `out` (cleared
-/// first).
+/// manoeuvring, non-cooperative one ([`manoeuvring`]) with its chord
+/// velocity ([`chord_velocity`]), every other as it is. Writes into `out`
+/// (cleared first).
 pub(crate) fn predicted(
     (p, v): (DVec3, DVec3),
     obstacles: &[ObstacleState],
@@ -92,22 +130,45 @@ pub(crate) fn predicted(
 ) {
     out.clear();
     out.extend(obstacles.iter().map(|o| {
-        if !turning(o) {
+        if !manoeuvring(o) {
             return *o;
         }
+        let rate = if turning(o) { o.turn_rate_rad_s } else { 0.0 };
+        let accel = if changes_climb(o) {
+            o.climb_accel_m_s2
+        } else {
+            0.0
+        };
+        let taken = ObstacleState {
+            climb_accel_m_s2: accel,
+            ..*o
+        };
         ObstacleState {
-            v_n: chord_velocity(p, v, o, o.turn_rate_rad_s, horizon_s),
+            v_n: chord_velocity(p, v, &taken, rate, horizon_s),
             ..*o
         }
     }));
 }
 
-/// Whether [`Intent::Turn`] takes `o` off its straight line: a
-/// non-cooperative intruder whose track turns at least
-/// [`MIN_TURN_RATE_RAD_S`].
+/// Whether [`Intent::Turn`] takes `o` as turning: a non-cooperative
+/// intruder whose track turns at least [`MIN_TURN_RATE_RAD_S`].
 pub(crate) fn turning(o: &ObstacleState) -> bool {
     let rate = o.turn_rate_rad_s;
     !o.cooperative && rate.is_finite() && rate.abs() >= MIN_TURN_RATE_RAD_S
+}
+
+/// Whether [`Intent::Turn`] takes `o`'s climb rate as changing: a
+/// non-cooperative intruder whose track's climb rate changes by at least
+/// [`MIN_CLIMB_ACCEL_M_S2`].
+pub(crate) fn changes_climb(o: &ObstacleState) -> bool {
+    let a = o.climb_accel_m_s2;
+    !o.cooperative && a.is_finite() && a.abs() >= MIN_CLIMB_ACCEL_M_S2
+}
+
+/// Whether [`Intent::Turn`] takes `o` off its straight line: it turns
+/// ([`turning`]) or changes its climb rate ([`changes_climb`]).
+pub(crate) fn manoeuvring(o: &ObstacleState) -> bool {
+    turning(o) || changes_climb(o)
 }
 
 #[cfg(test)]
@@ -152,5 +213,54 @@ mod tests {
             "{}",
             on_arc.distance(on_chord)
         );
+    }
+
+    /// By hand, s = c·t + a·t²/2: climbing at 2 m/s and gaining 0.5 m/s²,
+    /// 45 m in 10 s; descending at 4 m/s and levelling off at 0.5 m/s², level
+    /// after 8 s and 16 m lower from then on (−32 + 16); a change away
+    /// from level goes on (−4·10 − 25 = −65 m).
+    #[test]
+    fn a_climb_change_follows_constant_acceleration_and_a_level_off_stops_level() {
+        assert!((climb_offset_m(2.0, 0.5, 10.0) - 45.0).abs() < 1e-12);
+        assert!((climb_offset_m(-4.0, 0.5, 8.0) + 16.0).abs() < 1e-12);
+        assert!((climb_offset_m(-4.0, 0.5, 20.0) + 16.0).abs() < 1e-12);
+        assert!((climb_offset_m(-4.0, -0.5, 10.0) + 65.0).abs() < 1e-12);
+        assert_eq!(climb_offset_m(3.0, 0.0, 10.0), 30.0);
+    }
+
+    /// An intruder that levels off while it turns, flown by small steps
+    /// (1 ms: its course turning at ω and its climb rate moving towards 0
+    /// at a, then held), is where the chord puts it at the closest
+    /// approach against the chord, to 0.5 m; without the climb change the
+    /// chord misses that place by tens of metres.
+    #[test]
+    fn the_chord_meets_a_levelling_off_intruder_flown_by_small_steps() {
+        let (p, v) = (DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0));
+        let (rate, accel) = (0.03, 1.0);
+        let mut o = obstacle(
+            DVec3::new(1500.0, -200.0, 60.0),
+            DVec3::new(-35.0, 10.0, 6.0),
+        );
+        o.climb_accel_m_s2 = accel;
+        let w = chord_velocity(p, v, &o, rate, 60.0);
+        let tau = cpa_time_s(p, v, o.p_n, w);
+        let (mut q, mut u, dt) = (o.p_n, o.v_n, 1e-3);
+        let steps = (tau / dt).round() as usize;
+        for _ in 0..steps {
+            let (s, c) = (rate * dt).sin_cos();
+            let climb = (-u.z + accel * dt).min(0.0);
+            u = DVec3::new(c * u.x - s * u.y, s * u.x + c * u.y, -climb);
+            q += u * dt;
+        }
+        let on_chord = o.p_n + w * steps as f64 * dt;
+        assert!(q.distance(on_chord) < 0.5, "{}", q.distance(on_chord));
+        let level = {
+            let mut s = o;
+            s.climb_accel_m_s2 = 0.0;
+            s
+        };
+        let w0 = chord_velocity(p, v, &level, rate, 60.0);
+        let off = (o.p_n + w0 * cpa_time_s(p, v, o.p_n, w0)).z - q.z;
+        assert!(off.abs() > 20.0, "{off}");
     }
 }

@@ -47,6 +47,10 @@ pub struct ObstacleState {
     /// from above); 0 for a straight or unknown one. Used under
     /// [`crate::Intent::Turn`].
     pub turn_rate_rad_s: f64,
+    /// Its track's climb-rate change, m/s² (positive: the climb rate
+    /// grows, or a descent slows); 0 for a steady or unknown one. Used
+    /// under [`crate::Intent::Turn`] (D60).
+    pub climb_accel_m_s2: f64,
 }
 
 impl ObstacleState {
@@ -62,6 +66,7 @@ impl ObstacleState {
             protected_radius_m: None,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         }
     }
 }

@@ -35,6 +35,7 @@ fn v_avo(frame: PlaneFrame) -> DVec3 {
         protected_radius_m: None,
         uncertainty_m: 0.0,
         turn_rate_rad_s: 0.0,
+        climb_accel_m_s2: 0.0,
     };
     let mut g = Guidance::new(c).unwrap();
     let cmd = g.step(0.0, &own, &[intruder]);

@@ -44,6 +44,7 @@ fn decide(resp: Responsibility) -> (DVec3, DVec3, [DVec3; 4]) {
         protected_radius_m: None,
         uncertainty_m: 0.0,
         turn_rate_rad_s: 0.0,
+        climb_accel_m_s2: 0.0,
     };
     let ca = ga.step(0.0, &a, &[seen(&b)]);
     let cb = gb.step(0.0, &b, &[seen(&a)]);

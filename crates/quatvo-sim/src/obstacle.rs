@@ -203,6 +203,7 @@ impl ObstacleTrack {
             protected_radius_m: self.protected_radius_m,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         }
     }
 }

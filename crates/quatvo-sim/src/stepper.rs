@@ -681,6 +681,7 @@ pub(crate) fn uav_as_intruder(k: &KinematicState) -> ObstacleState {
         protected_radius_m: None,
         uncertainty_m: 0.0,
         turn_rate_rad_s: 0.0,
+        climb_accel_m_s2: 0.0,
     }
 }
 

@@ -1,12 +1,15 @@
-//! Each intruder's turn rate, from its track: the course change of the
-//! velocity the guidance sees, over the oldest of the velocities kept that
-//! is at least [`TURN_BASELINE_S`] old, divided by the time between them.
-//! With exact sensing a constant-rate turn gives its rate exactly; a
-//! straight track gives 0. A noisy track's rate counts only when it stands
-//! out of its own noise: above [`TURN_GATE_SIGMAS`] times the 1σ a
-//! straight track's rate would have, √2·σ_v/(V_h·Δt) for the filter's
-//! velocity error σ_v (each velocity's course is off by about σ_v/V_h). Under `avoidance.intent = "turn"` the guidance
-//! takes a turning track's chord velocity (`quatvo_guidance::Intent`).
+//! Each intruder's turn rate and climb-rate change, from its track: the
+//! course change and the climb-rate change of the velocity the guidance
+//! sees, over the oldest of the velocities kept that is at least
+//! [`TURN_BASELINE_S`] old, divided by the time between them. With exact
+//! sensing a constant-rate turn gives its rate exactly, and a constant
+//! climb-rate change its rate; a straight, steady track gives 0 for both.
+//! A noisy track's rate counts only when it stands out of its own noise:
+//! above [`TURN_GATE_SIGMAS`] times the 1σ a straight track's would have,
+//! √2·σ_v/(V_h·Δt) for the turn and √2·σ_v/Δt for the climb, for the
+//! filter's velocity error σ_v per axis (each velocity's course is off by
+//! about σ_v/V_h). Under `avoidance.intent = "turn"` the guidance takes a
+//! manoeuvring track's chord velocity (`quatvo_guidance::Intent`).
 //!
 //! Tracks are keyed by the intruder's place in the traffic (obstacles,
 //! then UAVs), so an intruder that leaves the sensor's range and comes back
@@ -35,7 +38,8 @@ pub struct TurnRates {
 
 impl TurnRates {
     /// Records the intruders `states` (traffic indices `index`) seen at
-    /// `t_s`, and sets each one's `turn_rate_rad_s`; `sigma_v(k)` is the 1σ
+    /// `t_s`, and sets each one's `turn_rate_rad_s` and
+    /// `climb_accel_m_s2`; `sigma_v(k)` is the 1σ
     /// of intruder `k`'s velocity error, m/s (0 when exact).
     pub fn update(
         &mut self,
@@ -54,7 +58,33 @@ impl TurnRates {
             }
             h.push((t_s, o.v_n));
             o.turn_rate_rad_s = rate_rad_s(h, sigma_v(k));
+            o.climb_accel_m_s2 = climb_accel_m_s2(h, sigma_v(k));
         }
+    }
+}
+
+/// The velocities of `h` (newest last) the rates are taken over: the
+/// oldest at least [`TURN_BASELINE_S`] before the newest (or the oldest
+/// kept), the newest, and the time between them, s; `None` without two
+/// of them apart in time.
+fn baseline(h: &[(f64, DVec3)]) -> Option<(DVec3, DVec3, f64)> {
+    let &(t1, v1) = h.last()?;
+    let from = h
+        .iter()
+        .rev()
+        .find(|(t, _)| t1 - t >= TURN_BASELINE_S - 1e-9);
+    let &(t0, v0) = from.or(h.first())?;
+    let dt = t1 - t0;
+    (dt > 0.0).then_some((v0, v1, dt))
+}
+
+/// `rate` if it is finite and stands above [`TURN_GATE_SIGMAS`] times
+/// `noise`, its 1σ on a straight, steady track; 0 otherwise.
+fn gated(rate: f64, noise: f64) -> f64 {
+    if rate.is_finite() && rate.abs() > TURN_GATE_SIGMAS * noise {
+        rate
+    } else {
+        0.0
     }
 }
 
@@ -62,29 +92,29 @@ impl TurnRates {
 /// of them, below 1 m/s horizontally, or within [`TURN_GATE_SIGMAS`] of
 /// the noise of velocities `sigma_v` (m/s) off.
 fn rate_rad_s(h: &[(f64, DVec3)], sigma_v: f64) -> f64 {
-    let Some(&(t1, v1)) = h.last() else {
+    let Some((v0, v1, dt)) = baseline(h) else {
         return 0.0;
     };
-    let from = h
-        .iter()
-        .rev()
-        .find(|(t, _)| t1 - t >= TURN_BASELINE_S - 1e-9);
-    let Some(&(t0, v0)) = from.or(h.first()) else {
-        return 0.0;
-    };
-    let dt = t1 - t0;
-    if !(dt > 0.0) || v0.x.hypot(v0.y) < 1.0 || v1.x.hypot(v1.y) < 1.0 {
+    if v0.x.hypot(v0.y) < 1.0 || v1.x.hypot(v1.y) < 1.0 {
         return 0.0;
     }
     let turned = (v0.x * v1.y - v0.y * v1.x).atan2(v0.x * v1.x + v0.y * v1.y);
-    let rate = turned / dt;
     let speed = v0.x.hypot(v0.y).min(v1.x.hypot(v1.y));
-    let noise = core::f64::consts::SQRT_2 * sigma_v / (speed * dt);
-    if rate.is_finite() && rate.abs() > TURN_GATE_SIGMAS * noise {
-        rate
-    } else {
-        0.0
-    }
+    gated(
+        turned / dt,
+        core::f64::consts::SQRT_2 * sigma_v / (speed * dt),
+    )
+}
+
+/// The climb-rate change of the velocities `h` (newest last), m/s²
+/// (positive: the climb rate grows); 0 without two of them or within
+/// [`TURN_GATE_SIGMAS`] of the noise of velocities `sigma_v` (m/s) off.
+fn climb_accel_m_s2(h: &[(f64, DVec3)], sigma_v: f64) -> f64 {
+    let Some((v0, v1, dt)) = baseline(h) else {
+        return 0.0;
+    };
+    // n is NED: the climb rate is −v_z.
+    gated((v0.z - v1.z) / dt, core::f64::consts::SQRT_2 * sigma_v / dt)
 }
 
 #[cfg(test)]
@@ -99,6 +129,7 @@ mod tests {
             protected_radius_m: None,
             uncertainty_m: 0.0,
             turn_rate_rad_s: 0.0,
+            climb_accel_m_s2: 0.0,
         }
     }
 
@@ -152,6 +183,58 @@ mod tests {
             }
             let share = hits as f64 / 1998.0;
             assert!(share >= want, "rate {rate}: {share}");
+        }
+    }
+
+    /// Velocities sampled every 0.5 s from a constant climb-rate change
+    /// (the climb rate c₀ + a·t, NED's v_z = −(c₀ + a·t)) give a back;
+    /// a steady climb gives 0, and so does a turn at a steady climb.
+    #[test]
+    fn the_climb_rate_change_of_a_sampled_track_is_its_rate() {
+        for a in [0.4, -0.25, 2.0] {
+            let mut t = TurnRates::default();
+            let mut last = [seen(DVec3::X), seen(DVec3::X)];
+            for k in 0..6 {
+                let s = 0.5 * f64::from(k);
+                let (sn, cs) = (0.05 * s).sin_cos();
+                last = [
+                    seen(DVec3::new(30.0, 0.0, -(-3.0 + a * s))),
+                    seen(DVec3::new(30.0 * cs, 30.0 * sn, -2.0)),
+                ];
+                t.update(s, &mut last, &[1, 0], |_| 0.0);
+            }
+            assert!((last[0].climb_accel_m_s2 - a).abs() < 1e-12, "{a}");
+            assert_eq!(last[0].turn_rate_rad_s, 0.0);
+            assert_eq!(last[1].climb_accel_m_s2, 0.0);
+        }
+    }
+
+    /// Under vertical velocity noise of σ = 0.3 m/s, sampled every 0.5 s
+    /// (seeded, independent per sample), a steady climb's change stays 0
+    /// in at least 99 % of 2,000 steps, and a change of 2.5 m/s² (above the
+    /// gate's 3·√2·0.3 = 1.27 m/s² over the 1 s baseline) is still seen in
+    /// at least 95 %. (The estimate is a difference of two velocities, so
+    /// the climb rate's size does not enter it.)
+    #[test]
+    fn vertical_noise_is_gated_and_a_real_climb_change_still_seen() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let noise = Normal::new(0.0, 0.3).unwrap();
+        for (a, want) in [(0.0_f64, 0.99), (2.5, 0.95)] {
+            let mut t = TurnRates::default();
+            let mut hits = 0;
+            for k in 0..2000 {
+                let s = 0.5 * f64::from(k);
+                let v = DVec3::new(40.0, 0.0, -(a * s) + noise.sample(&mut rng));
+                let mut one = [seen(v)];
+                t.update(s, &mut one, &[0], |_| 0.3);
+                let got = one[0].climb_accel_m_s2;
+                let right = if a == 0.0 { got == 0.0 } else { got != 0.0 };
+                hits += usize::from(k >= 2 && right);
+            }
+            let share = hits as f64 / 1998.0;
+            assert!(share >= want, "a {a}: {share}");
         }
     }
 }
