@@ -7,9 +7,9 @@
 //! point query on its `Cylinder` at every plant step of the true states,
 //! and the resolution is a climb or a descent: the course stays within a
 //! degree of the unequipped flight's at every step while the height moves
-//! by more than 15 m (21–223 m on these draws; the four planes' flights
-//! turn by 1.5–54°). And where the vertical plane with the latch chatters
-//! into the cylinder, the vertical plane with the resume logic
+//! by more than 15 m (the four planes' flights turn instead). And where
+//! the vertical plane with the latch chatters into the cylinder, the
+//! vertical plane with the resume logic
 //! (`quatvo-vertical-resume`) switches at most twice and stays out. Where
 //! the latch holds a descent to the CPA, the level-off
 //! (`quatvo-vertical-level`, D56) ends it, and still stays out; the
@@ -92,7 +92,7 @@ fn course_gap_rad(a: &Flown, b: &Flown) -> f64 {
 fn manoeuvring_encounters_that_graze_the_nmac_cylinder_clear_it_by_climbing_or_descending_by_parry3d()
  {
     let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
-    for id in [104, 161, 187, 227, 1119, 1661] {
+    for id in [161, 187, 865, 1119, 1661, 1818] {
         // The four planes searched even while the intruder turns, as before
         // D59 (which takes the vertical plane then, and stays out too).
         let four = fly(&c, id, Arm::QuatvoPlanesWhenTurning);
@@ -115,8 +115,8 @@ fn manoeuvring_encounters_that_graze_the_nmac_cylinder_clear_it_by_climbing_or_d
     }
 }
 
-/// Encounters 865, 4148, 9495 and 9728 of (c), where the vertical plane
-/// with the latch chatters (8–28 switches in the 10⁴ run) and enters the
+/// Encounters 4148, 6091, 9495 and 9728 of (c), where the vertical plane
+/// with the latch chatters (22–32 switches in the 10⁴ run) and enters the
 /// NMAC cylinder: with the resume logic as well (`quatvo-vertical-resume`,
 /// D54 and D55) each switches at most twice and never enters it, by
 /// parry3d's point query at every plant step.
@@ -124,7 +124,7 @@ fn manoeuvring_encounters_that_graze_the_nmac_cylinder_clear_it_by_climbing_or_d
 fn the_vertical_plane_with_the_resume_logic_clears_manoeuvring_encounters_where_the_latch_chatters_into_the_nmac_cylinder_by_parry3d()
  {
     let c = Campaign::from_path(&scenario_path("campaigns/manoeuvring.toml")).unwrap();
-    for id in [865, 4148, 9495, 9728] {
+    for id in [4148, 6091, 9495, 9728] {
         let latched = fly(&c, id, Arm::QuatvoVertical);
         assert!(
             latched.nmac && latched.switches > 2,

@@ -17,7 +17,9 @@
 //!
 //! The climb rate changes at the track's rate a (D60): the height after
 //! τ is `c·τ + a·τ²/2` for the present climb rate c, except that a change
-//! towards level stops at level (a level-off does not become a dive). So
+//! towards level stops at level (a level-off does not become a dive), and
+//! any change stops once the climb rate has moved by
+//! [`MAX_CLIMB_CHANGE_M_S`]. So
 //! an intruder that only changes its climb rate has a chord too, with the
 //! horizontal part straight.
 //!
@@ -53,6 +55,11 @@ pub const MIN_TURN_RATE_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
 /// 0.01 g: a climb rate changed by 1 m/s in 10 s).
 pub const MIN_CLIMB_ACCEL_M_S2: f64 = 0.1;
 
+/// The most a predicted climb rate changes, m/s (10 m/s, about
+/// 2,000 ft/min: a level-off or a climb or descent begun, not the
+/// extrapolation of a noisy track's spike).
+pub const MAX_CLIMB_CHANGE_M_S: f64 = 10.0;
+
 /// Where an intruder at `p` with velocity `v`, turning at `rate` (rad/s)
 /// about the vertical, is after `t` (s), relative to `p`; the climb goes
 /// on as it is.
@@ -68,11 +75,18 @@ fn arc_offset(v: DVec3, rate: f64, t: f64) -> DVec3 {
 
 /// How far (m, up) an intruder climbing at `climb` (m/s, up) rises in `t`
 /// (s) while its climb rate changes at `accel` (m/s², up): `climb·t +
-/// accel·t²/2`, with a change towards level stopping at level.
+/// accel·t²/2` until the change stops, then at the climb rate reached. A
+/// change towards level stops at level, and any change once the climb
+/// rate has moved by [`MAX_CLIMB_CHANGE_M_S`].
 fn climb_offset_m(climb: f64, accel: f64, t: f64) -> f64 {
     let levels_off = climb * accel < 0.0;
-    let t = if levels_off { t.min(-climb / accel) } else { t };
-    climb * t + 0.5 * accel * t * t
+    let most = if levels_off {
+        -climb / accel
+    } else {
+        MAX_CLIMB_CHANGE_M_S / accel.abs()
+    };
+    let ts = t.min(most);
+    climb * ts + 0.5 * accel * ts * ts + (climb + accel * ts) * (t - ts)
 }
 
 /// The straight-line time of the closest approach of the ownship (`p`,
@@ -218,14 +232,17 @@ mod tests {
     /// By hand, s = c·t + a·t²/2: climbing at 2 m/s and gaining 0.5 m/s²,
     /// 45 m in 10 s; descending at 4 m/s and levelling off at 0.5 m/s², level
     /// after 8 s and 16 m lower from then on (−32 + 16); a change away
-    /// from level goes on (−4·10 − 25 = −65 m).
+    /// from level goes on (−4·10 − 25 = −65 m) up to 10 m/s of change.
     #[test]
-    fn a_climb_change_follows_constant_acceleration_and_a_level_off_stops_level() {
+    fn a_climb_change_follows_constant_acceleration_and_stops_at_level_or_after_10_m_s() {
         assert!((climb_offset_m(2.0, 0.5, 10.0) - 45.0).abs() < 1e-12);
         assert!((climb_offset_m(-4.0, 0.5, 8.0) + 16.0).abs() < 1e-12);
         assert!((climb_offset_m(-4.0, 0.5, 20.0) + 16.0).abs() < 1e-12);
         assert!((climb_offset_m(-4.0, -0.5, 10.0) + 65.0).abs() < 1e-12);
         assert_eq!(climb_offset_m(3.0, 0.0, 10.0), 30.0);
+        // From level at 1 m/s², the change stops at 10 m/s after 10 s:
+        // 50 m, then 10 s more at 10 m/s, 150 m in all.
+        assert!((climb_offset_m(0.0, 1.0, 20.0) - 150.0).abs() < 1e-12);
     }
 
     /// An intruder that levels off while it turns, flown by small steps

@@ -48,7 +48,9 @@ pub use config::{
 };
 pub use error::GuidanceError;
 pub use guidance::Guidance;
-pub use intent::{Intent, MIN_CLIMB_ACCEL_M_S2, MIN_TURN_RATE_RAD_S, chord_velocity};
+pub use intent::{
+    Intent, MAX_CLIMB_CHANGE_M_S, MIN_CLIMB_ACCEL_M_S2, MIN_TURN_RATE_RAD_S, chord_velocity,
+};
 pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
 pub use mvp::{Mvp, MvpSettings};
 pub use shared::{RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD, decision_frame};
