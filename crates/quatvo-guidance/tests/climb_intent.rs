@@ -80,43 +80,30 @@ fn brute_force_the_escape_from_a_levelling_off_intruder_keeps_r_ps_from_its_flow
     assert!(miss >= R_PS - 0.5, "{miss} m");
 }
 
+/// Whether two commands avoid with the same velocity, to the bit.
+fn same_velocity_bits(a: &GuidanceCommand, b: &GuidanceCommand) -> bool {
+    let bits = |c: &GuidanceCommand| c.v_avo_n.map(|v| v.to_array().map(f64::to_bits));
+    a.avoiding && b.avoiding && bits(a) == bits(b)
+}
+
 /// A change below the gate, a cooperative intruder's, or the straight
 /// intent: the command is the straight line's, to the bit.
 #[test]
 fn a_small_change_a_cooperative_one_or_the_straight_intent_changes_no_bit_of_the_command() {
     let base = decide(Intent::Turn, &[levelling_off(0.0)]);
     let small = levelling_off(0.9 * quatvo_guidance::MIN_CLIMB_ACCEL_M_S2);
-    let cooperative = ObstacleState {
-        cooperative: true,
-        ..levelling_off(2.0)
-    };
+    assert!(same_velocity_bits(&base, &decide(Intent::Turn, &[small])));
     let straight_intent = decide(Intent::Straight, &[levelling_off(2.0)]);
-    for got in [decide(Intent::Turn, &[small]), straight_intent] {
-        let (a, b) = (
-            base.v_avo_n.expect("avoiding"),
-            got.v_avo_n.expect("avoiding"),
-        );
-        assert_eq!(
-            a.to_array().map(f64::to_bits),
-            b.to_array().map(f64::to_bits)
-        );
-    }
+    assert!(same_velocity_bits(&base, &straight_intent));
     // The cooperative one is its own avoidance: the same as when it is
     // steady and cooperative.
-    let steady_coop = ObstacleState {
+    let coop = |a: f64| ObstacleState {
         cooperative: true,
-        ..levelling_off(0.0)
+        ..levelling_off(a)
     };
-    let (a, b) = (
-        decide(Intent::Turn, &[steady_coop])
-            .v_avo_n
-            .expect("avoiding"),
-        decide(Intent::Turn, &[cooperative])
-            .v_avo_n
-            .expect("avoiding"),
-    );
-    assert_eq!(
-        a.to_array().map(f64::to_bits),
-        b.to_array().map(f64::to_bits)
-    );
+    let steady = decide(Intent::Turn, &[coop(0.0)]);
+    assert!(same_velocity_bits(
+        &steady,
+        &decide(Intent::Turn, &[coop(2.0)])
+    ));
 }

@@ -155,6 +155,32 @@ mod tests {
         }
     }
 
+    /// The share of 1,998 guidance steps (every 0.5 s, the first two left
+    /// out) at which `read` of a track of `velocity(t)` plus independent
+    /// seeded Gaussian noise of σ = 0.3 m/s on `axes` is right: 0 when
+    /// `moving` is false, nonzero when it is true.
+    fn share_right(
+        rng: &mut rand_chacha::ChaCha8Rng,
+        velocity: impl Fn(f64) -> DVec3,
+        axes: DVec3,
+        read: fn(&ObstacleState) -> f64,
+        moving: bool,
+    ) -> f64 {
+        use rand_distr::{Distribution, Normal};
+        let noise = Normal::new(0.0, 0.3).unwrap();
+        let mut t = TurnRates::default();
+        let mut hits = 0;
+        for k in 0..2000 {
+            let s = 0.5 * f64::from(k);
+            let e = DVec3::new(noise.sample(rng), noise.sample(rng), noise.sample(rng));
+            let mut one = [seen(velocity(s) + e * axes)];
+            t.update(s, &mut one, &[0], |_| 0.3);
+            let got = read(&one[0]);
+            hits += usize::from(k >= 2 && (got != 0.0) == moving);
+        }
+        hits as f64 / 1998.0
+    }
+
     /// Under velocity noise of σ = 0.3 m/s at 40 m/s, sampled every 0.5 s
     /// (seeded Gaussian noise, independent per sample: harsher than a
     /// filter's, whose errors are correlated), a straight track's rate
@@ -163,25 +189,15 @@ mod tests {
     #[test]
     fn noise_is_gated_and_a_real_turn_still_seen() {
         use rand::SeedableRng;
-        use rand_distr::{Distribution, Normal};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let noise = Normal::new(0.0, 0.3).unwrap();
         for (rate, want) in [(0.0_f64, 0.99), (6.0_f64.to_radians(), 0.95)] {
-            let mut t = TurnRates::default();
-            let mut hits = 0;
-            for k in 0..2000 {
-                let s = 0.5 * f64::from(k);
+            let circle = |s: f64| {
                 let (sn, cs) = (rate * s).sin_cos();
-                let mut v = DVec3::new(40.0 * cs, 40.0 * sn, 0.0);
-                v.x += noise.sample(&mut rng);
-                v.y += noise.sample(&mut rng);
-                let mut one = [seen(v)];
-                t.update(s, &mut one, &[0], |_| 0.3);
-                let got = one[0].turn_rate_rad_s;
-                let right = if rate == 0.0 { got == 0.0 } else { got != 0.0 };
-                hits += usize::from(k >= 2 && right);
-            }
-            let share = hits as f64 / 1998.0;
+                DVec3::new(40.0 * cs, 40.0 * sn, 0.0)
+            };
+            let horizontal = DVec3::new(1.0, 1.0, 0.0);
+            let read = |o: &ObstacleState| o.turn_rate_rad_s;
+            let share = share_right(&mut rng, circle, horizontal, read, rate != 0.0);
             assert!(share >= want, "rate {rate}: {share}");
         }
     }
@@ -218,22 +234,11 @@ mod tests {
     #[test]
     fn vertical_noise_is_gated_and_a_real_climb_change_still_seen() {
         use rand::SeedableRng;
-        use rand_distr::{Distribution, Normal};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let noise = Normal::new(0.0, 0.3).unwrap();
         for (a, want) in [(0.0_f64, 0.99), (2.5, 0.95)] {
-            let mut t = TurnRates::default();
-            let mut hits = 0;
-            for k in 0..2000 {
-                let s = 0.5 * f64::from(k);
-                let v = DVec3::new(40.0, 0.0, -(a * s) + noise.sample(&mut rng));
-                let mut one = [seen(v)];
-                t.update(s, &mut one, &[0], |_| 0.3);
-                let got = one[0].climb_accel_m_s2;
-                let right = if a == 0.0 { got == 0.0 } else { got != 0.0 };
-                hits += usize::from(k >= 2 && right);
-            }
-            let share = hits as f64 / 1998.0;
+            let climbing = |s: f64| DVec3::new(40.0, 0.0, -(a * s));
+            let read = |o: &ObstacleState| o.climb_accel_m_s2;
+            let share = share_right(&mut rng, climbing, DVec3::Z, read, a != 0.0);
             assert!(share >= want, "a {a}: {share}");
         }
     }
