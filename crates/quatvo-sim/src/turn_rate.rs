@@ -57,8 +57,15 @@ impl TurnRates {
                 h.remove(0);
             }
             h.push((t_s, o.v_n));
-            o.turn_rate_rad_s = rate_rad_s(h, sigma_v(k));
-            o.climb_accel_m_s2 = climb_accel_m_s2(h, sigma_v(k));
+            let (rate, accel) = baseline(h).map_or((0.0, 0.0), |(v0, v1, dt)| {
+                let sigma = sigma_v(k);
+                (
+                    rate_rad_s(v0, v1, dt, sigma),
+                    climb_accel_m_s2(v0, v1, dt, sigma),
+                )
+            });
+            o.turn_rate_rad_s = rate;
+            o.climb_accel_m_s2 = accel;
         }
     }
 }
@@ -88,13 +95,10 @@ fn gated(rate: f64, noise: f64) -> f64 {
     }
 }
 
-/// The turn rate of the velocities `h` (newest last), rad/s; 0 without two
-/// of them, below 1 m/s horizontally, or within [`TURN_GATE_SIGMAS`] of
-/// the noise of velocities `sigma_v` (m/s) off.
-fn rate_rad_s(h: &[(f64, DVec3)], sigma_v: f64) -> f64 {
-    let Some((v0, v1, dt)) = baseline(h) else {
-        return 0.0;
-    };
+/// The turn rate from velocity `v0` to `v1`, `dt` (s) later, rad/s; 0
+/// below 1 m/s horizontally, or within [`TURN_GATE_SIGMAS`] of the noise
+/// of velocities `sigma_v` (m/s) off.
+fn rate_rad_s(v0: DVec3, v1: DVec3, dt: f64, sigma_v: f64) -> f64 {
     if v0.x.hypot(v0.y) < 1.0 || v1.x.hypot(v1.y) < 1.0 {
         return 0.0;
     }
@@ -106,13 +110,10 @@ fn rate_rad_s(h: &[(f64, DVec3)], sigma_v: f64) -> f64 {
     )
 }
 
-/// The climb-rate change of the velocities `h` (newest last), m/s²
-/// (positive: the climb rate grows); 0 without two of them or within
-/// [`TURN_GATE_SIGMAS`] of the noise of velocities `sigma_v` (m/s) off.
-fn climb_accel_m_s2(h: &[(f64, DVec3)], sigma_v: f64) -> f64 {
-    let Some((v0, v1, dt)) = baseline(h) else {
-        return 0.0;
-    };
+/// The climb-rate change from velocity `v0` to `v1`, `dt` (s) later,
+/// m/s² (positive: the climb rate grows); 0 within [`TURN_GATE_SIGMAS`] of
+/// the noise of velocities `sigma_v` (m/s) off.
+fn climb_accel_m_s2(v0: DVec3, v1: DVec3, dt: f64, sigma_v: f64) -> f64 {
     // n is NED: the climb rate is −v_z.
     gated((v0.z - v1.z) / dt, core::f64::consts::SQRT_2 * sigma_v / dt)
 }
