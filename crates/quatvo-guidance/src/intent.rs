@@ -19,9 +19,8 @@
 //! τ is `c·τ + a·τ²/2` for the present climb rate c, except that a change
 //! towards level stops at level (a level-off does not become a dive), and
 //! any change stops once the climb rate has moved by
-//! [`MAX_CLIMB_CHANGE_M_S`]. So
-//! an intruder that only changes its climb rate has a chord too, with the
-//! horizontal part straight.
+//! [`MAX_CLIMB_CHANGE_M_S`]. So an intruder that only changes its climb
+//! rate has a chord too, with the horizontal part straight.
 //!
 //! Only non-cooperative intruders: a UAV running this guidance turns to
 //! avoid and turns back, which a constant turn would mispredict. A turn
@@ -107,10 +106,11 @@ fn cpa_time_s(p: DVec3, v: DVec3, q: DVec3, w: DVec3) -> f64 {
 /// velocity to its place at the closest approach (three passes of the
 /// fixed point from the straight line's time; the time at most the
 /// horizon and, turning, half a circle, and at least 1 s). With neither,
-/// its velocity.
+/// its velocity; a rate or a change that is not finite is taken as none.
 #[must_use]
 pub fn chord_velocity(p: DVec3, v: DVec3, o: &ObstacleState, rate: f64, horizon_s: f64) -> DVec3 {
-    let accel = o.climb_accel_m_s2;
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    let (rate, accel) = (finite(rate), finite(o.climb_accel_m_s2));
     if rate == 0.0 && accel == 0.0 {
         return o.v_n;
     }
@@ -243,6 +243,20 @@ mod tests {
         // From level at 1 m/s², the change stops at 10 m/s after 10 s:
         // 50 m, then 10 s more at 10 m/s, 150 m in all.
         assert!((climb_offset_m(0.0, 1.0, 20.0) - 150.0).abs() < 1e-12);
+    }
+
+    /// A rate or a climb change that is not finite is taken as none: the
+    /// chord is the velocity itself, finite.
+    #[test]
+    fn a_rate_or_change_that_is_not_finite_is_taken_as_none() {
+        let (p, v) = (DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0));
+        let mut o = obstacle(DVec3::new(900.0, 50.0, 0.0), DVec3::new(-30.0, 5.0, 1.0));
+        for bad in [f64::NAN, f64::INFINITY] {
+            assert_eq!(chord_velocity(p, v, &o, bad, 60.0), o.v_n);
+            o.climb_accel_m_s2 = bad;
+            assert_eq!(chord_velocity(p, v, &o, 0.0, 60.0), o.v_n);
+            o.climb_accel_m_s2 = 0.0;
+        }
     }
 
     /// An intruder that levels off while it turns, flown by small steps
