@@ -101,16 +101,23 @@ fn cpa_time_s(p: DVec3, v: DVec3, q: DVec3, w: DVec3) -> f64 {
 }
 
 /// The velocity the decision takes for an intruder `o` turning at `rate`
-/// (rad/s) while its climb rate changes at `o.climb_accel_m_s2`, seen
+/// (rad/s) while its climb rate changes at `climb_accel` (m/s², up), seen
 /// from the ownship at `p` flying `v`, over at most `horizon_s`: the chord
 /// velocity to its place at the closest approach (three passes of the
 /// fixed point from the straight line's time; the time at most the
 /// horizon and, turning, half a circle, and at least 1 s). With neither,
 /// its velocity; a rate or a change that is not finite is taken as none.
 #[must_use]
-pub fn chord_velocity(p: DVec3, v: DVec3, o: &ObstacleState, rate: f64, horizon_s: f64) -> DVec3 {
+pub fn chord_velocity(
+    p: DVec3,
+    v: DVec3,
+    o: &ObstacleState,
+    rate: f64,
+    climb_accel: f64,
+    horizon_s: f64,
+) -> DVec3 {
     let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
-    let (rate, accel) = (finite(rate), finite(o.climb_accel_m_s2));
+    let (rate, accel) = (finite(rate), finite(climb_accel));
     if rate == 0.0 && accel == 0.0 {
         return o.v_n;
     }
@@ -153,12 +160,8 @@ pub(crate) fn predicted(
         } else {
             0.0
         };
-        let taken = ObstacleState {
-            climb_accel_m_s2: accel,
-            ..*o
-        };
         ObstacleState {
-            v_n: chord_velocity(p, v, &taken, rate, horizon_s),
+            v_n: chord_velocity(p, v, o, rate, accel, horizon_s),
             ..*o
         }
     }));
@@ -218,7 +221,7 @@ mod tests {
             DVec3::new(-30.0, 20.0, 0.0),
         );
         let rate = 0.04;
-        let w = chord_velocity(p, v, &o, rate, 60.0);
+        let w = chord_velocity(p, v, &o, rate, 0.0, 60.0);
         let tau = cpa_time_s(p, v, o.p_n, w);
         let on_arc = o.p_n + arc_offset(o.v_n, rate, tau);
         let on_chord = o.p_n + w * tau;
@@ -250,12 +253,10 @@ mod tests {
     #[test]
     fn a_rate_or_change_that_is_not_finite_is_taken_as_none() {
         let (p, v) = (DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0));
-        let mut o = obstacle(DVec3::new(900.0, 50.0, 0.0), DVec3::new(-30.0, 5.0, 1.0));
+        let o = obstacle(DVec3::new(900.0, 50.0, 0.0), DVec3::new(-30.0, 5.0, 1.0));
         for bad in [f64::NAN, f64::INFINITY] {
-            assert_eq!(chord_velocity(p, v, &o, bad, 60.0), o.v_n);
-            o.climb_accel_m_s2 = bad;
-            assert_eq!(chord_velocity(p, v, &o, 0.0, 60.0), o.v_n);
-            o.climb_accel_m_s2 = 0.0;
+            assert_eq!(chord_velocity(p, v, &o, bad, 0.0, 60.0), o.v_n);
+            assert_eq!(chord_velocity(p, v, &o, 0.0, bad, 60.0), o.v_n);
         }
     }
 
@@ -268,12 +269,11 @@ mod tests {
     fn the_chord_meets_a_levelling_off_intruder_flown_by_small_steps() {
         let (p, v) = (DVec3::ZERO, DVec3::new(40.0, 0.0, 0.0));
         let (rate, accel) = (0.03, 1.0);
-        let mut o = obstacle(
+        let o = obstacle(
             DVec3::new(1500.0, -200.0, 60.0),
             DVec3::new(-35.0, 10.0, 6.0),
         );
-        o.climb_accel_m_s2 = accel;
-        let w = chord_velocity(p, v, &o, rate, 60.0);
+        let w = chord_velocity(p, v, &o, rate, accel, 60.0);
         let tau = cpa_time_s(p, v, o.p_n, w);
         let (mut q, mut u, dt) = (o.p_n, o.v_n, 1e-3);
         let steps = (tau / dt).round() as usize;
@@ -285,12 +285,7 @@ mod tests {
         }
         let on_chord = o.p_n + w * steps as f64 * dt;
         assert!(q.distance(on_chord) < 0.5, "{}", q.distance(on_chord));
-        let level = {
-            let mut s = o;
-            s.climb_accel_m_s2 = 0.0;
-            s
-        };
-        let w0 = chord_velocity(p, v, &level, rate, 60.0);
+        let w0 = chord_velocity(p, v, &o, rate, 0.0, 60.0);
         let off = (o.p_n + w0 * cpa_time_s(p, v, o.p_n, w0)).z - q.z;
         assert!(off.abs() > 20.0, "{off}");
     }
