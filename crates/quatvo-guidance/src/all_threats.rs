@@ -236,19 +236,31 @@ impl Core {
 
     /// Whether `o`, within its threat range at `v_goal`, still holds the
     /// avoidance on: its VO (and well-clear VO, when kept) holds `v_goal`
-    /// as the mode assesses it, or the pair closes (λ > λ*) at `v_goal`
-    /// or at the present velocity. An avoidance so ends only where eq. 15
-    /// cannot enter again at once, as it needs the pair closing (D54).
+    /// as the mode assesses it, or the pair closes at `v_goal` or at the
+    /// present velocity ([`Self::closes_near`]). An avoidance so ends only
+    /// where eq. 15 cannot enter again at once, as it needs the pair
+    /// closing (D54).
     fn blocks_return(
         &self,
         state: &KinematicState,
         v_goal: glam::DVec3,
         o: &ObstacleState,
     ) -> bool {
-        let star = self.config.lambda_star_rad;
         let a = self.assess(state.p_n, v_goal, 0, o);
-        let closing_now = || crate::mode::lambda_rad(state.p_n, state.v_n, o.p_n, o.v_n) > star;
-        a.distance_m <= a.gate_m && (a.in_vo || a.lambda_rad > star || closing_now())
+        a.distance_m <= a.gate_m
+            && (a.in_vo
+                || self.closes_near(state.p_n, v_goal, o)
+                || self.closes_near(state.p_n, state.v_n, o))
+    }
+
+    /// Whether the pair closes (λ > λ*) at the UAV's velocity `v` towards a
+    /// straight-line closest approach within [`Core::hold_range_m`]. A pair
+    /// that closes to a miss beyond it (two aircraft on near-parallel
+    /// tracks a kilometre apart) cannot meet eq. 15 on that path, as its
+    /// VO is far narrower, and does not hold the resume logic on (D54).
+    fn closes_near(&self, p: glam::DVec3, v: glam::DVec3, o: &ObstacleState) -> bool {
+        crate::mode::lambda_rad(p, v, o.p_n, o.v_n) > self.config.lambda_star_rad
+            && crate::mode::closest_approach_m(p, v, o.p_n, o.v_n) <= self.hold_range_m(o)
     }
 
     /// While resuming ([`ModeLogic::ResumeWhenClear`]) and closing on no
@@ -266,10 +278,9 @@ impl Core {
         let goal = self.goal_velocity(state).filter(|_| self.resuming)?;
         let v = state.v_n;
         // Not while closing on a threat in range: that is the latch's.
-        let star = self.config.lambda_star_rad;
         let closing = obstacles.iter().any(|o| {
             (o.p_n - state.p_n).length() <= self.gate_m(goal, o)
-                && crate::mode::lambda_rad(state.p_n, v, o.p_n, o.v_n) > star
+                && self.closes_near(state.p_n, v, o)
         });
         if closing {
             return None;

@@ -51,7 +51,7 @@ pub use guidance::Guidance;
 pub use intent::{
     Intent, MAX_CLIMB_CHANGE_M_S, MIN_CLIMB_ACCEL_M_S2, MIN_TURN_RATE_RAD_S, chord_velocity,
 };
-pub use mode::{ModeLogic, ModeReason, enters, lambda_rad};
+pub use mode::{ModeLogic, ModeReason, closest_approach_m, enters, lambda_rad};
 pub use mvp::{Mvp, MvpSettings};
 pub use shared::{RESPONSE_ITERATIONS, RESPONSE_TOLERANCE_RAD, decision_frame};
 pub use state::{GuidanceCommand, KinematicState, ObstacleState, PlaneChoice};

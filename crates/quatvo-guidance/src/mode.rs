@@ -21,6 +21,22 @@ pub fn lambda_rad(p_uav_n: DVec3, v_uav_n: DVec3, p_obs_n: DVec3, v_obs_n: DVec3
     (r.dot(w) / (rl * wl)).clamp(-1.0, 1.0).acos()
 }
 
+/// The separation at the pair's straight-line closest approach from now
+/// on, m: the least ‖(p_UAV + v_UAV·t) − (p_OBS + v_OBS·t)‖ over t ≥ 0, the
+/// present separation where the pair opens or keeps its distance.
+#[must_use]
+pub fn closest_approach_m(p_uav_n: DVec3, v_uav_n: DVec3, p_obs_n: DVec3, v_obs_n: DVec3) -> f64 {
+    let r = p_uav_n - p_obs_n;
+    let w = v_uav_n - v_obs_n;
+    let ww = w.length_squared();
+    let t = if ww > 0.0 {
+        (-r.dot(w) / ww).max(0.0)
+    } else {
+        0.0
+    };
+    (r + w * t).length()
+}
+
 /// How eq. 15 is evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ModeLogic {

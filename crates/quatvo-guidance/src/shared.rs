@@ -172,8 +172,21 @@ impl Core {
 
     /// The range within which `o` is a threat, m ([`threat_range_m`]).
     pub(crate) fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
+        self.gate_at_m((v - o.v_n).length(), o)
+    }
+
+    /// The threat range of [`Self::gate_m`] at zero relative speed, m:
+    /// d_safe (or the protected radius, if larger), or the well-clear
+    /// volume's reach when kept. The resume logic holds an avoidance on
+    /// a pair that closes only while its closest approach is within it
+    /// (D54).
+    pub(crate) fn hold_range_m(&self, o: &ObstacleState) -> f64 {
+        self.gate_at_m(0.0, o)
+    }
+
+    /// [`Self::gate_m`] at the relative speed `v_rel` (m/s), m.
+    fn gate_at_m(&self, v_rel: f64, o: &ObstacleState) -> f64 {
         let c = &self.config;
-        let v_rel = (v - o.v_n).length();
         let gate = threat_range_m(
             c.safe_distance_m,
             self.radius_m(o),
