@@ -135,8 +135,11 @@ fn rows<'py>(
 /// The dict a policy gets: the ownship (`p_own_n`, `v_own_n`, `q_nb`,
 /// scalar first), the intruders within their threat range
 /// (`p_intruders_n`, `v_intruders_n`, `protected_radius_m`, as
-/// `quatvo.avoid` takes them), the frame the built-in decisions solve in
-/// (`v_decision_n` and `s_frame_n`, rows x_s, y_s, z_s in n), and the
+/// `quatvo.avoid` takes them; and each one's track's `turn_rate_rad_s`,
+/// positive to the right, and `climb_accel_m_s2`, positive up, as intent
+/// takes them, 0 where the track shows none or intent is straight), the
+/// frame the built-in decisions solve in (`v_decision_n` and `s_frame_n`,
+/// rows x_s, y_s, z_s in n), and the
 /// guidance's `goal_n_m`, `alpha_max_rad`, `response_delay_s`,
 /// `response_turn_rate_rad_s` and `period_s`.
 pub fn policy_context<'py>(
@@ -164,8 +167,15 @@ pub fn policy_context<'py>(
         "v_intruders_n",
         rows(py, intruders.iter().map(|(o, _)| o.v_n))?,
     )?;
-    let r: Vec<f64> = intruders.iter().map(|(_, r)| *r).collect();
-    d.set_item("protected_radius_m", PyArray1::from_vec(py, r))?;
+    let per = |f: fn(&ObstacleState) -> f64| {
+        PyArray1::from_vec(py, intruders.iter().map(|(o, _)| f(o)).collect())
+    };
+    d.set_item(
+        "protected_radius_m",
+        PyArray1::from_vec(py, intruders.iter().map(|(_, r)| *r).collect()),
+    )?;
+    d.set_item("turn_rate_rad_s", per(|o| o.turn_rate_rad_s))?;
+    d.set_item("climb_accel_m_s2", per(|o| o.climb_accel_m_s2))?;
     d.set_item("goal_n_m", vec(py, g.goal_n))?;
     d.set_item("alpha_max_rad", g.alpha_max_rad)?;
     d.set_item("response_delay_s", g.response.delay_s)?;

@@ -178,3 +178,52 @@ def test_ctrl_c_stops_a_long_run_within_a_second(tmp_path, call):
     err, waited = interrupt_after(script, BASE.parent, 1.5)
     assert "KeyboardInterrupt" in err, err[-2000:]
     assert waited < 1.0, f"{waited:.2f} s"
+
+
+def _arc_encounter(horizontal: bool) -> dict:
+    """The campaign base with a head-on intruder (40 m/s, due south, level)
+    that at t = 15 s turns through 20° by a fly-by arc at 6°/s: to the
+    right (west) if ``horizontal``, else up into a 20° climb."""
+    s = tomllib.loads(BASE.read_text())
+    g, leg_s = np.radians(20.0), 65.0
+    sideways = 40.0 * np.sin(g) * leg_s
+    east, up = (-sideways, 0.0) if horizontal else (0.0, sideways)
+    end = [1800.0 - 40.0 * np.cos(g) * leg_s, east, -100.0 - up]
+    s["obstacles"][0] = {
+        "waypoints_s_m": [
+            [0.0, 2400.0, 0.0, -100.0],
+            [15.0, 1800.0, 0.0, -100.0],
+            [15.0 + leg_s, *end],
+        ],
+        "turn_rate_deg_s": 6.0,
+    }
+    return s
+
+
+@pytest.mark.parametrize("horizontal", [True, False])
+def test_a_policy_is_given_the_track_turn_rate_and_climb_change_of_a_constant_rate_arc(monkeypatch, horizontal):
+    """Oracle: the intruder's own script, a fly-by arc at ω = 6°/s at 40 m/s
+    between two straight legs. Over any baseline inside the arc the heading
+    turns at exactly ω; the climb rate V·sin γ changes, by the mean value
+    theorem, at V·ω·cos γ* for some γ* in [0°, 20°]. Off the arc both are 0."""
+    monkeypatch.chdir(BASE.parent)
+    seen = []
+
+    def policy(ctx):
+        seen.append((ctx["turn_rate_rad_s"].copy(), ctx["climb_accel_m_s2"].copy()))
+        return fixed_plane_policy.fixed_45(ctx)
+
+    quatvo.run(_arc_encounter(horizontal), policy=policy)
+    turns = np.concatenate([t for t, _ in seen])
+    climbs = np.concatenate([c for _, c in seen])
+    assert len(seen) > 20 and all(len(t) == len(c) for t, c in seen)
+    omega, v = np.radians(6.0), 40.0
+    if horizontal:
+        assert abs(turns.max() - omega) < 1e-6 * omega and turns.min() >= 0.0
+        assert turns.max() <= omega * (1 + 1e-9) and np.all(climbs == 0.0)
+        assert np.count_nonzero(turns == 0.0) > 10, "straight before and after the arc"
+    else:
+        top = climbs.max()
+        assert v * omega * np.cos(np.radians(20.0)) <= top <= v * omega * (1 + 1e-9), top
+        assert climbs.min() >= 0.0 and np.all(np.abs(turns) < 1e-9)
+        assert np.count_nonzero(climbs == 0.0) > 10, "level before the arc, steady after it"
