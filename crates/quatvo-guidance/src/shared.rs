@@ -172,21 +172,8 @@ impl Core {
 
     /// The range within which `o` is a threat, m ([`threat_range_m`]).
     pub(crate) fn gate_m(&self, v: DVec3, o: &ObstacleState) -> f64 {
-        self.gate_at_m((v - o.v_n).length(), o)
-    }
-
-    /// The threat range of [`Self::gate_m`] at zero relative speed, m:
-    /// d_safe (or the protected radius, if larger), or the well-clear
-    /// volume's reach when kept. The resume logic holds an avoidance on
-    /// a pair that closes only while its closest approach is within it
-    /// (D54).
-    pub(crate) fn hold_range_m(&self, o: &ObstacleState) -> f64 {
-        self.gate_at_m(0.0, o)
-    }
-
-    /// [`Self::gate_m`] at the relative speed `v_rel` (m/s), m.
-    fn gate_at_m(&self, v_rel: f64, o: &ObstacleState) -> f64 {
         let c = &self.config;
+        let v_rel = (v - o.v_n).length();
         let gate = threat_range_m(
             c.safe_distance_m,
             self.radius_m(o),
@@ -203,6 +190,19 @@ impl Core {
                 v_rel,
             ))
         })
+    }
+
+    /// How near a pair that closes must pass, on straight lines, to hold
+    /// the resume logic's avoidance on, m (D54): d_safe (or the protected
+    /// radius, if larger), the threat range at zero relative speed. With
+    /// well clear kept, any closing pair holds it (infinite): released
+    /// at well clear's own reach, pairs lost well clear after the end.
+    pub(crate) fn hold_range_m(&self, o: &ObstacleState) -> f64 {
+        if self.config.well_clear.is_some() {
+            f64::INFINITY
+        } else {
+            self.config.safe_distance_m.max(self.radius_m(o))
+        }
     }
 
     /// The volume `c` as the VO about the apex of [`Self::apex_n`] must
