@@ -418,6 +418,42 @@ fn the_turn_buffer_keeps_out_of_the_nmac_cylinder_where_the_unbuffered_vo_grazes
     assert!(!nmac(Arm::QuatvoTurnBuffer), "buffered");
 }
 
+/// Whether encounter `i` of the short-warning set, flown by quatvo from
+/// `c`, ever shares the NMAC cylinder with its intruder ([`NmacByHand`]).
+fn short_warning_nmac(c: &quatvo_campaign::Campaign, i: u64) -> bool {
+    let (_, cfg) = quatvo_campaign::encounter_config(c, i, quatvo_campaign::Arm::Quatvo).unwrap();
+    let mut sim = quatvo_sim::Simulation::new(&cfg).unwrap();
+    let mut by_hand = NmacByHand::default();
+    while !sim.step(&mut [&mut by_hand]).unwrap() && sim.time_s() < 40.0 {}
+    by_hand.0
+}
+
+/// The exact cylinder in the decision (`avoidance.exact_cylinder`, D61):
+/// where the cone of the NMAC cylinder's bounding sphere leaves only a
+/// wide horizontal turn that the flown turn does not complete, the exact
+/// VO finds an escape over or under the cylinder. Encounters 789 and 7206
+/// of the short-warning set, NMACs of the default (10⁴ encounters: 18
+/// NMACs; with the key, none). The oracle is the NMAC cylinder checked by
+/// hand on the flown states.
+#[test]
+fn the_exact_cylinder_keeps_out_of_the_nmac_cylinder_where_the_bounding_sphere_turns_into_it() {
+    let src = crate::common::scenario_path("campaigns");
+    let file = src.join("short-warning.toml");
+    let shipped = quatvo_campaign::Campaign::from_path(&file).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(src.join("base-head-on.toml")).unwrap();
+    let keyed = base.replacen("[avoidance]\n", "[avoidance]\nexact_cylinder = true\n", 1);
+    assert_ne!(keyed, base);
+    std::fs::write(dir.path().join("base-head-on.toml"), keyed).unwrap();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let exact =
+        quatvo_campaign::Campaign::from_toml_str(&text, "exact.toml", Some(dir.path())).unwrap();
+    for i in [789, 7206] {
+        assert!(short_warning_nmac(&shipped, i), "{i}: the bounding sphere");
+        assert!(!short_warning_nmac(&exact, i), "{i}: the exact cylinder");
+    }
+}
+
 /// Two UAVs head-on, 3.9 km apart, 30 m off the line and B 40 m above A
 /// (so each has a side to take: A down, B up), closing at
 /// 80 m/s (τ_mod 43.9 s: well clear), each keeping well clear in the

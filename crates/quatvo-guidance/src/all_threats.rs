@@ -137,8 +137,10 @@ impl Core {
 
     /// The intruders within range for a turn by α: each at its position
     /// relative to the UAV after δ(α) (only the relative position shapes a
-    /// cone), with the well-clear volume if `well_clear`, and every radius
-    /// grown by `margin_m`.
+    /// cone), with the well-clear volume if `well_clear`, else, with
+    /// [`GuidanceConfig::exact_cylinder`](crate::GuidanceConfig), the
+    /// protected cylinder on its exact VO beside the sphere (D61), and
+    /// every radius grown by `margin_m`.
     fn intruders_at(
         &self,
         state: &KinematicState,
@@ -154,14 +156,17 @@ impl Core {
             .filter(|o| (o.p_n - p).length() <= self.gate_m(v, o))
             .map(|o| {
                 let (p2, o2) = self.cone_positions(p, v, o, d);
+                let exact = self.config.protect.filter(|_| self.config.exact_cylinder);
+                let (radius, volume) = match (well_clear, exact) {
+                    (true, _) => (self.radius_m(o), self.config.well_clear),
+                    (false, Some(c)) => (self.sphere_m(o) + o.uncertainty_m, Some(c)),
+                    (false, None) => (self.radius_m(o), None),
+                };
                 Intruder {
                     p_n: p + (o2 - p2),
                     v_n: self.apex_n(v, o),
-                    protected_radius_m: self.radius_m(o) + b,
-                    volume: well_clear
-                        .then_some(self.config.well_clear)
-                        .flatten()
-                        .map(|c| self.volume_about_apex(o, c.grown(o.uncertainty_m + b))),
+                    protected_radius_m: radius + b,
+                    volume: volume.map(|c| self.volume_about_apex(o, c.grown(o.uncertainty_m + b))),
                 }
             })
             .collect()

@@ -232,6 +232,11 @@ pub struct GuidanceConfig {
     /// constant rate strays from the kinodynamic model of it (false: the
     /// model alone, as before).
     pub turn_buffer: bool,
+    /// Whether the decision keeps [`Self::protect`]'s cylinder on its exact
+    /// VO ([`quatvo_geometry::VolumeVo`]) beside the sphere r_ps, instead of
+    /// the cone of its bounding sphere (false: that cone, as before; the
+    /// alert and the mode keep it either way; D61).
+    pub exact_cylinder: bool,
     /// Whether, while avoiding, a climb or descent weakens towards level
     /// flight as soon as that is clear ([`crate::LEVEL_OFF_TOL_RAD`]; D56):
     /// the present velocity with its flight-path angle brought to the goal

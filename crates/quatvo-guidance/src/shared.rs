@@ -230,12 +230,17 @@ impl Core {
         VolumeVo::new(p, o.p_n, o.v_n, wc).ok()
     }
 
-    /// `o`'s protected radius, m: its own, else r_ps.
+    /// The radius of the cone that alerts on `o`, m: its sphere (its own,
+    /// else r_ps) or, if larger, the bounding sphere of the protected
+    /// cylinder, grown by its uncertainty.
     pub(crate) fn radius_m(&self, o: &ObstacleState) -> f64 {
-        let sphere = o
-            .protected_radius_m
-            .unwrap_or(self.config.protected_radius_m);
-        self.config.protected_radius_for_m(sphere) + o.uncertainty_m
+        self.config.protected_radius_for_m(self.sphere_m(o)) + o.uncertainty_m
+    }
+
+    /// `o`'s protected sphere, m: its own, else r_ps.
+    pub(crate) fn sphere_m(&self, o: &ObstacleState) -> f64 {
+        o.protected_radius_m
+            .unwrap_or(self.config.protected_radius_m)
     }
 
     /// The positions the cone is built from: the UAV's and `o`'s after the

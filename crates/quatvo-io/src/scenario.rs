@@ -160,6 +160,13 @@ pub struct AvoidanceSection {
     /// `kinodynamic`). Default false (docs/deviations.md D53).
     #[serde(default)]
     pub turn_buffer: bool,
+    /// Whether the decision keeps `protect`'s NMAC cylinder on its exact
+    /// VO beside the sphere r_ps, instead of the cone of the cylinder's
+    /// bounding sphere, which overstates it by 124.9 m vertically (the
+    /// alert keeps that cone; nothing with `protect = "sphere"`). Default
+    /// false (docs/deviations.md D61).
+    #[serde(default)]
+    pub exact_cylinder: bool,
     /// Whether, while a non-cooperative intruder within its threat range
     /// is seen turning (its track's turn rate at least 0.5°/s, after the
     /// noise gate; only with `intent = "turn"`; never another UAV), the
@@ -838,6 +845,7 @@ impl Default for AvoidanceSection {
             protect: ProtectKey::default(),
             intent: IntentKey::default(),
             turn_buffer: false,
+            exact_cylinder: false,
             vertical_when_turning: true,
             level_off: false,
             level_off_margin_m: DEFAULT_LEVEL_OFF_MARGIN_M,
@@ -1298,6 +1306,7 @@ impl ScenarioFile {
                 IntentKey::Straight => quatvo_guidance::Intent::Straight,
             },
             turn_buffer: av.turn_buffer,
+            exact_cylinder: av.exact_cylinder,
             vertical_when_turning: av.vertical_when_turning,
             level_off: av.level_off,
             level_off_margin_m: av.level_off_margin_m,

@@ -67,6 +67,7 @@
 //!     well_clear: None,
 //!     intent: quatvo_guidance::Intent::Straight,
 //!     turn_buffer: false,
+//!     exact_cylinder: false,
 //!     level_off: false,
 //!     level_off_margin_m: 0.0,
 //!     vertical_bound_m: None,
