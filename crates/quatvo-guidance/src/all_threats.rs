@@ -156,7 +156,10 @@ impl Core {
             .filter(|o| (o.p_n - p).length() <= self.gate_m(v, o))
             .map(|o| {
                 let (p2, o2) = self.cone_positions(p, v, o, d);
-                let exact = self.config.protect.filter(|_| self.config.exact_cylinder);
+                // Not against an intruder seen manoeuvring: the bounding
+                // sphere's vertical excess covers its climb (D61).
+                let exact = (self.config.protect)
+                    .filter(|_| self.config.exact_cylinder && !crate::intent::manoeuvring(o));
                 let (radius, volume) = match (well_clear, exact) {
                     (true, _) => (self.radius_m(o), self.config.well_clear),
                     (false, Some(c)) => (self.sphere_m(o) + o.uncertainty_m, Some(c)),
