@@ -234,8 +234,9 @@ pub struct GuidanceConfig {
     pub turn_buffer: bool,
     /// Whether the decision keeps [`Self::protect`]'s cylinder on its exact
     /// VO ([`quatvo_geometry::VolumeVo`]) beside the sphere r_ps, instead of
-    /// the cone of its bounding sphere (false: that cone, as before; the
-    /// alert and the mode keep it either way; D61).
+    /// the cone of its bounding sphere, except against an intruder seen
+    /// manoeuvring (false: that cone, as before; the alert and the mode
+    /// keep it either way; D61).
     pub exact_cylinder: bool,
     /// Whether, while avoiding, a climb or descent weakens towards level
     /// flight as soon as that is clear ([`crate::LEVEL_OFF_TOL_RAD`]; D56):

@@ -162,9 +162,10 @@ pub struct AvoidanceSection {
     pub turn_buffer: bool,
     /// Whether the decision keeps `protect`'s NMAC cylinder on its exact
     /// VO beside the sphere r_ps, instead of the cone of the cylinder's
-    /// bounding sphere, which overstates it by 124.9 m vertically (the
-    /// alert keeps that cone; nothing with `protect = "sphere"`). Default
-    /// false (docs/deviations.md D61).
+    /// bounding sphere, which overstates it by 124.9 m vertically; against
+    /// an intruder seen manoeuvring it keeps that cone (the alert keeps it
+    /// always; nothing with `protect = "sphere"`). Default false
+    /// (docs/deviations.md D61).
     #[serde(default)]
     pub exact_cylinder: bool,
     /// Whether, while a non-cooperative intruder within its threat range
