@@ -23,7 +23,8 @@ pub fn lambda_rad(p_uav_n: DVec3, v_uav_n: DVec3, p_obs_n: DVec3, v_obs_n: DVec3
 
 /// The separation at the pair's straight-line closest approach from now
 /// on, m: the least ‖(p_UAV + v_UAV·t) − (p_OBS + v_OBS·t)‖ over t ≥ 0, the
-/// present separation where the pair opens or keeps its distance.
+/// present separation where the pair opens or keeps its distance. Never
+/// NaN: an input that is not finite gives 0, the most cautious miss.
 #[must_use]
 pub fn closest_approach_m(p_uav_n: DVec3, v_uav_n: DVec3, p_obs_n: DVec3, v_obs_n: DVec3) -> f64 {
     let r = p_uav_n - p_obs_n;
@@ -34,7 +35,8 @@ pub fn closest_approach_m(p_uav_n: DVec3, v_uav_n: DVec3, p_obs_n: DVec3, v_obs_
     } else {
         0.0
     };
-    (r + w * t).length()
+    let m = (r + w * t).length();
+    if m.is_finite() { m } else { 0.0 }
 }
 
 /// How eq. 15 is evaluated.

@@ -1,6 +1,6 @@
 //! The resume logic's hold (D54) on a pair that closes to a far miss.
 //! Oracle: each pair's closest approach on straight lines, found by a
-//! brute-force search (sampled every millisecond over 120 s), and its
+//! brute-force search (sampled every millisecond over 1,000 s), and its
 //! look-ahead threat range worked by hand (r_ps + T·‖v − v_o‖); neither
 //! is the guidance's.
 
@@ -85,7 +85,8 @@ fn brute_force_a_pair_closing_to_a_miss_beyond_d_safe_does_not_hold_the_resume_l
 }
 
 /// The separation at the straight-line closest approach, as the mode
-/// takes it, is the brute-force search's, to 1 mm.
+/// takes it, is the brute-force search's, to 1 mm; a position that is not
+/// finite gives 0, never NaN.
 #[test]
 fn brute_force_the_closest_approach_is_the_sampled_least_separation() {
     let cases = [
@@ -103,5 +104,10 @@ fn brute_force_the_closest_approach_is_the_sampled_least_separation() {
         let (least, _) = sampled_approach(DVec3::ZERO, v, &o);
         let m = quatvo_guidance::closest_approach_m(DVec3::ZERO, v, p_o, v_o);
         assert!((m - least).abs() < 1e-3, "{p_o}: {m} against {least}");
+    }
+    // Not finite in, the most cautious miss out, never NaN.
+    for bad in [f64::NAN, f64::INFINITY] {
+        let m = quatvo_guidance::closest_approach_m(DVec3::ZERO, v, DVec3::splat(bad), v);
+        assert_eq!(m, 0.0);
     }
 }
