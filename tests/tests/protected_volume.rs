@@ -402,26 +402,23 @@ impl quatvo_sim::Observer for NmacByHand {
 /// oracle is the NMAC cylinder checked by hand on the flown states.
 #[test]
 fn the_turn_buffer_keeps_out_of_the_nmac_cylinder_where_the_unbuffered_vo_grazes_it() {
-    use quatvo_campaign::{Arm, encounter_config};
+    use quatvo_campaign::Arm;
     let c = quatvo_campaign::Campaign::from_path(&crate::common::scenario_path(
         "campaigns/short-warning.toml",
     ))
     .unwrap();
-    let nmac = |arm| {
-        let (_, cfg) = encounter_config(&c, 335, arm).unwrap();
-        let mut sim = quatvo_sim::Simulation::new(&cfg).unwrap();
-        let mut by_hand = NmacByHand::default();
-        while !sim.step(&mut [&mut by_hand]).unwrap() && sim.time_s() < 40.0 {}
-        by_hand.0
-    };
-    assert!(nmac(Arm::Quatvo), "unbuffered");
-    assert!(!nmac(Arm::QuatvoTurnBuffer), "buffered");
+    assert!(short_warning_nmac(&c, 335, Arm::Quatvo), "unbuffered");
+    assert!(
+        !short_warning_nmac(&c, 335, Arm::QuatvoTurnBuffer),
+        "buffered"
+    );
 }
 
-/// Whether encounter `i` of the short-warning set, flown by quatvo from
-/// `c`, ever shares the NMAC cylinder with its intruder ([`NmacByHand`]).
-fn short_warning_nmac(c: &quatvo_campaign::Campaign, i: u64) -> bool {
-    let (_, cfg) = quatvo_campaign::encounter_config(c, i, quatvo_campaign::Arm::Quatvo).unwrap();
+/// Whether encounter `i` of the short-warning set, flown by `arm` from
+/// `c`, ever shares the NMAC cylinder with its intruder in its first 40 s
+/// ([`NmacByHand`]).
+fn short_warning_nmac(c: &quatvo_campaign::Campaign, i: u64, arm: quatvo_campaign::Arm) -> bool {
+    let (_, cfg) = quatvo_campaign::encounter_config(c, i, arm).unwrap();
     let mut sim = quatvo_sim::Simulation::new(&cfg).unwrap();
     let mut by_hand = NmacByHand::default();
     while !sim.step(&mut [&mut by_hand]).unwrap() && sim.time_s() < 40.0 {}
@@ -449,8 +446,15 @@ fn the_exact_cylinder_keeps_out_of_the_nmac_cylinder_where_the_bounding_sphere_t
     let exact =
         quatvo_campaign::Campaign::from_toml_str(&text, "exact.toml", Some(dir.path())).unwrap();
     for i in [789, 7206] {
-        assert!(short_warning_nmac(&shipped, i), "{i}: the bounding sphere");
-        assert!(!short_warning_nmac(&exact, i), "{i}: the exact cylinder");
+        let quatvo = quatvo_campaign::Arm::Quatvo;
+        assert!(
+            short_warning_nmac(&shipped, i, quatvo),
+            "{i}: the bounding sphere"
+        );
+        assert!(
+            !short_warning_nmac(&exact, i, quatvo),
+            "{i}: the exact cylinder"
+        );
     }
 }
 
